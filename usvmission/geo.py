@@ -10,6 +10,7 @@ chart); the paper's plane is plain lon/lat degrees. Both are a
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import lru_cache
 from typing import Literal
 
 import numpy as np
@@ -86,9 +87,14 @@ class LocalFrame:
         return shapely.transform(geom, lambda c: np.column_stack(self.to_lonlat(c[:, 0], c[:, 1])))
 
 
-def metric_frame(lon0_deg: float, lat0_deg: float) -> LocalFrame:
-    """A transverse Mercator frame in metres centred on a point."""
+@lru_cache(maxsize=64)
+def _cached_frame(lon0_deg: float, lat0_deg: float) -> LocalFrame:
     return LocalFrame(lon0_deg, lat0_deg, "tmerc")
+
+
+def metric_frame(lon0_deg: float, lat0_deg: float) -> LocalFrame:
+    """A transverse Mercator frame in metres centred on a point (rounded to 1e-4 deg and cached)."""
+    return _cached_frame(round(float(lon0_deg), 4), round(float(lat0_deg), 4))
 
 
 def geodesic_length_m(lon: npt.ArrayLike, lat: npt.ArrayLike) -> float:

@@ -1,0 +1,98 @@
+"""The improved A* and its baselines: admissibility, validity, counters, errors."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from usvmission.costs import WEIGHT_TABLE
+from usvmission.errors import NoPathError
+from usvmission.hexgrid import offset_distance
+from usvmission.search import astar, one_to_many
+
+from .maps import random_env, random_navigable_cells
+
+
+def path_cost(env, path, diagonal: bool = False) -> float:  # type: ignore[no-untyped-def]
+    """Eq. (16) recomputed from the cells: sum of step length times weight of the cell entered."""
+    total = 0.0
+    for k in range(1, len(path)):
+        step = 1.0
+        if diagonal and path.rows[k] != path.rows[k - 1] and path.cols[k] != path.cols[k - 1]:
+            step = np.sqrt(2.0)
+        total += step * WEIGHT_TABLE[env.blocked_neighbours[path.rows[k], path.cols[k]]]
+    return total
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(0, 10_000), st.integers(0, 10_000))
+def test_improved_astar_is_as_cheap_as_dijkstra(map_seed: int, pair_seed: int) -> None:
+    """Eq. (18): the guidance heuristic is admissible, so the cost equals Dijkstra's (h = 0)."""
+    _, env = random_env(map_seed)
+    a, b = random_navigable_cells(env, pair_seed)
+    try:
+        ref = astar(env, a, b, "dijkstra")
+    except NoPathError:
+        with pytest.raises(NoPathError):
+            astar(env, a, b, "improved")
+        return
+    for method in ("improved", "hex"):
+        got = astar(env, a, b, method)  # type: ignore[arg-type]
+        assert got.cost == pytest.approx(ref.cost, rel=1e-12)
+        assert (got.rows[0], got.cols[0]) == a and (got.rows[-1], got.cols[-1]) == b
+        assert env.navigable[got.rows, got.cols].all()
+        steps = offset_distance(got.rows[:-1], got.cols[:-1], got.rows[1:], got.cols[1:])
+        assert (steps == 1).all()
+        assert path_cost(env, got) == pytest.approx(got.cost)
+        assert got.traversed >= got.extended > 0
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.integers(0, 10_000), st.sampled_from([4, 8]))
+def test_square_grid_astar_is_optimal(seed: int, conn: int) -> None:
+    """The square-grid baselines find Dijkstra-cost paths with eq. (9) diagonals."""
+    _, env = random_env(seed, side=3.0, square=conn)
+    a, b = random_navigable_cells(env, seed + 1)
+    try:
+        got = astar(env, a, b, f"square{conn}")  # type: ignore[arg-type]
+    except NoPathError:
+        return
+    assert env.navigable[got.rows, got.cols].all()
+    assert path_cost(env, got, diagonal=conn == 8) == pytest.approx(got.cost)
+
+
+def test_closed_basin_is_unreachable() -> None:
+    """A lake enclosed by land: NoPathError naming both points."""
+    import shapely
+
+    from usvmission.costs import build_environment
+    from usvmission.hexgrid import HexGrid
+    from usvmission.navigable import NavigableArea
+
+    from .maps import FRAME
+
+    sea = shapely.box(0, 0, 100, 100)
+    ring = shapely.difference(shapely.Point(50, 50).buffer(30), shapely.Point(50, 50).buffer(20))
+    water = shapely.difference(sea, ring)
+    area = NavigableArea(FRAME, water, ring, shapely.Polygon(), sea)
+    env = build_environment(area, HexGrid.covering((0, 0, 100, 100), 2.0, FRAME))
+    inside = env.grid.cell_of(50, 50)
+    outside = env.grid.cell_of(5, 5)
+    with pytest.raises(NoPathError, match="task 3 is unreachable from start"):
+        astar(env, (int(inside[0]), int(inside[1])), (int(outside[0]), int(outside[1])), names=("start", "task 3"))
+
+
+def test_one_to_many_matches_pairwise() -> None:
+    """Multi-target Dijkstra gives the pairwise A* costs."""
+    _, env = random_env(7)
+    cells = random_navigable_cells(env, 3, k=6)
+    many = one_to_many(env, cells[0], cells[1:])
+    for cell, got in zip(cells[1:], many):
+        try:
+            ref = astar(env, cells[0], cell)
+        except NoPathError:
+            assert got is None
+            continue
+        assert got is not None and got.cost == pytest.approx(ref.cost)
