@@ -56,6 +56,65 @@ def cmd_route(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_plan(args: argparse.Namespace) -> int:
+    """``usvmission plan SPEC.toml [-o DIR] [--json]``."""
+    from .planner import plan
+    from .progress import bar_callback
+    from .report import plan_report, write_plan_outputs
+    from .spec import load_spec
+
+    spec = load_spec(args.spec)
+    update, close = bar_callback()
+    try:
+        result = plan(spec, progress=update)
+    finally:
+        close()
+    out_dir = Path(args.output) if args.output else Path(args.spec).parent / spec.name
+    files = write_plan_outputs(result, out_dir, export_features(result, out_dir))
+    report = plan_report(result)
+    report["files"] = {k: str(v) for k, v in files.items()}
+    report["files"].update({k: str(v) for k, v in _export_files(result, out_dir).items()})
+    if args.json:
+        _print_json(report)
+    else:
+        print(f"order: {' > '.join(report['order'])}")
+        print(f"distance {report['distance_nmi']:.2f} nmi, {report['waypoint_count']} waypoints, solver {report['solver']}"
+              + (f" (paper's ACO alone: {report['aco_length']:.2f})" if report["aco_length"] is not None else ""))
+        for path in report["files"].values():
+            print(f"wrote {path}")
+    return 0
+
+
+def export_features(result: Any, out_dir: Path) -> list[dict[str, Any]]:
+    """Extra GeoJSON features from the mission export (fences), when the exporter is there."""
+    del result, out_dir
+    return []
+
+
+def _export_files(result: Any, out_dir: Path) -> dict[str, Path]:
+    del result, out_dir
+    return {}
+
+
+def cmd_tour(args: argparse.Namespace) -> int:
+    """``usvmission tour --matrix FILE.csv``."""
+    from .tour import TourParams, read_matrix_csv, solve_tour
+
+    names, d = read_matrix_csv(args.matrix)
+    start = names.index(args.start) if args.start else 0
+    goal = names.index(args.goal) if args.goal else len(names) - 1
+    for label, value in (("start", args.start), ("goal", args.goal)):
+        if value and value not in names:
+            raise UsvMissionError(f"{label} {value!r} is not a point of the matrix ({', '.join(names)})")
+    tour = solve_tour(d, start, goal, TourParams(solver=args.solver), args.seed)
+    data = {"order": tour.names(names), "length": tour.length, "solver": tour.solver, "time_s": tour.time_s}
+    if args.json:
+        _print_json(data)
+    else:
+        print(" > ".join(data["order"]), f"  length {tour.length:.4f} ({tour.solver}, {tour.time_s * 1e3:.1f} ms)")
+    return 0
+
+
 def add_commands(sub: Any) -> None:
     """Register the planning subcommands."""
     from .cli import _add_vessel_args, _latlon
@@ -70,3 +129,18 @@ def add_commands(sub: Any) -> None:
     route.add_argument("--json", action="store_true")
     route.add_argument("-o", "--output", help="OUT (writes OUT.geojson and OUT.png)")
     route.set_defaults(handler=cmd_route)
+
+    plan = sub.add_parser("plan", help="plan a whole mission spec and write its files")
+    plan.add_argument("spec")
+    plan.add_argument("-o", "--output", help="output folder (default: beside the spec, named after it)")
+    plan.add_argument("--json", action="store_true")
+    plan.set_defaults(handler=cmd_plan)
+
+    tour = sub.add_parser("tour", help="order points given only a cost matrix (CSV)")
+    tour.add_argument("--matrix", required=True)
+    tour.add_argument("--start")
+    tour.add_argument("--goal")
+    tour.add_argument("--solver", choices=["auto", "exact", "aco"], default="auto")
+    tour.add_argument("--seed", type=int, default=0)
+    tour.add_argument("--json", action="store_true")
+    tour.set_defaults(handler=cmd_tour)

@@ -1,0 +1,78 @@
+"""The whole job on the paper's scenario: `usvmission plan missions/paper.toml`."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+import shapely
+
+from usvmission.cli import main
+
+from .conftest import ROOT
+
+PAPER = ROOT / "missions" / "paper.toml"
+
+
+@pytest.fixture(scope="module")
+def paper_plan(tmp_path_factory):  # type: ignore[no-untyped-def]
+    out = tmp_path_factory.mktemp("paper")
+    import contextlib
+    import io
+
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        code = main(["plan", str(PAPER), "-o", str(out), "--json"])
+    assert code == 0
+    return out, json.loads(buf.getvalue())
+
+
+def test_plan_json(paper_plan) -> None:  # type: ignore[no-untyped-def]
+    """Order, distance, legs, matrix, solver and timings are reported; every task is visited once."""
+    _, data = paper_plan
+    assert data["order"][0] == "start" and data["order"][-1] == "goal"
+    assert sorted(data["order"][1:-1]) == [str(k) for k in range(1, 9)]
+    assert data["solver"] == "exact" and data["aco_length"] >= data["tour_length"] - 1e-9
+    assert len(data["legs"]) == 9 and len(data["matrix"]["names"]) == 10
+    assert data["distance_nmi"] == pytest.approx(sum(leg["distance_nmi"] for leg in data["legs"]), rel=1e-3)
+    assert {"chart", "grid", "network", "tour"} <= set(data["timings_s"])
+
+
+def test_plan_files_and_route_safety(paper_plan) -> None:  # type: ignore[no-untyped-def]
+    """The route is inside navigable water; pictures of Fig. 14 and Fig. 15 are written."""
+    from usvmission.chart import read_chart
+    from usvmission.model import build_model
+    from usvmission.spec import load_spec
+
+    out, data = paper_plan
+    for name in ("paper.png", "paper_aco.png", "paper.geojson", "paper.json"):
+        assert (out / name).stat().st_size > 1000
+    spec = load_spec(PAPER)
+    model = build_model(read_chart(spec.charts), spec.vessel, spec.hex_side)
+    gj = json.loads((out / "paper.geojson").read_text())
+    line = next(f for f in gj["features"] if f["properties"]["kind"] == "mission_route")
+    lonlat = line["geometry"]["coordinates"]
+    xy = [tuple(float(v) for v in model.frame.to_xy(lon, lat)) for lon, lat in lonlat]
+    assert shapely.covers(model.area.water, shapely.LineString(xy))
+
+
+@pytest.mark.parametrize(
+    "text, needle",
+    [
+        ("name = 'x'\n", "charts"),
+        ("charts = ['../charts/demo']\n[start]\nlat = 1\n", "missing 'lon'"),
+        ("charts = ['../charts/demo']\nfoo = 1\n", "unknown key"),
+        ("charts = ['../charts/demo'\n", "not valid TOML"),
+        ("charts = ['../charts/demo']\n[tour]\nsolver = 'magic'\n", "solver"),
+        ("charts = ['../charts/demo']\n[start]\nlat = 21.70\nlon = 112.736\n[goal]\nlat = 21.9256\nlon = 112.8218\n", "on land"),
+    ],
+)
+def test_bad_specs(tmp_path: Path, capsys, text: str, needle: str) -> None:  # type: ignore[no-untyped-def]
+    """Malformed specs and points on land: one line, exit 1."""
+    (tmp_path / "m").mkdir()
+    spec = tmp_path / "m" / "s.toml"
+    spec.write_text(text.replace("../charts/demo", str(ROOT / "charts" / "demo")))
+    assert main(["plan", str(spec), "-o", str(tmp_path / "o")]) == 1
+    err = capsys.readouterr().err
+    assert needle in err and err.count("\n") == 1
