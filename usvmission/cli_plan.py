@@ -60,6 +60,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
     """``usvmission plan SPEC.toml [-o DIR] [--json]``."""
     from .planner import plan
     from .progress import bar_callback
+    from .missionjson import mission_features
     from .report import plan_report, write_plan_outputs
     from .spec import load_spec
 
@@ -70,10 +71,12 @@ def cmd_plan(args: argparse.Namespace) -> int:
     finally:
         close()
     out_dir = Path(args.output) if args.output else Path(args.spec).parent / spec.name
-    files = write_plan_outputs(result, out_dir, export_features(result, out_dir))
+    mission, fences = build_mission(result)
+    files = write_plan_outputs(result, out_dir, mission_features(mission))
+    files.update(write_mission_files(mission, out_dir / spec.name, ("plan", "waypoints")))
     report = plan_report(result)
+    report["mission"] = mission_summary(mission, fences)
     report["files"] = {k: str(v) for k, v in files.items()}
-    report["files"].update({k: str(v) for k, v in _export_files(result, out_dir).items()})
     if args.json:
         _print_json(report)
     else:
@@ -85,15 +88,81 @@ def cmd_plan(args: argparse.Namespace) -> int:
     return 0
 
 
-def export_features(result: Any, out_dir: Path) -> list[dict[str, Any]]:
-    """Extra GeoJSON features from the mission export (fences), when the exporter is there."""
-    del result, out_dir
-    return []
+def mission_params(spec: Any) -> Any:
+    """MissionParams from a spec's [mission] table."""
+    from .mission import MissionParams
+
+    try:
+        return MissionParams(**spec.mission)
+    except (TypeError, ValueError) as exc:
+        raise UsvMissionError(f"[mission] in {spec.source}: {exc}") from None
 
 
-def _export_files(result: Any, out_dir: Path) -> dict[str, Path]:
-    del result, out_dir
-    return {}
+def build_mission(result: Any) -> Any:
+    """The mission (and fences) of a plan result."""
+    from .export import mission_from_plan
+
+    return mission_from_plan(result, mission_params(result.spec))
+
+
+def mission_summary(mission: Any, fences: Any) -> dict[str, Any]:
+    """What the exporter made: counts, task items and the vehicle parameters to set."""
+    return {
+        "items": len(mission.items), "waypoints": len(mission.waypoints()), "fence_items": len(mission.fence),
+        "fence_polygons": (len(fences.inclusion) + len(fences.exclusion)) if fences else 0,
+        "fence_polygons_dropped": fences.dropped if fences else 0,
+        "rally_items": len(mission.rally), "task_items": mission.task_items, "vehicle_params": mission.vehicle_params,
+    }
+
+
+def write_mission_files(mission: Any, stem: Path, formats: tuple[str, ...]) -> dict[str, Path]:
+    """Write NAME.plan / NAME.waypoints / NAME.geojson as asked."""
+    from .atomic import write_text
+    from .missionjson import mission_features
+    from .qgc_plan import write_plan
+    from .wpl import write_waypoints
+
+    out: dict[str, Path] = {}
+    for fmt in formats:
+        if fmt == "plan":
+            out["plan"] = stem.with_suffix(".plan")
+            write_plan(mission, out["plan"])
+        elif fmt == "waypoints":
+            out["waypoints"] = stem.with_suffix(".waypoints")
+            write_waypoints(mission, out["waypoints"])
+        elif fmt == "geojson":
+            out["geojson"] = stem.with_suffix(".geojson")
+            write_text(out["geojson"], json.dumps({"type": "FeatureCollection", "features": mission_features(mission)}, indent=1))
+    return out
+
+
+def load_mission(path: str) -> Any:
+    """A mission from SPEC.toml (planned), NAME.plan or NAME.waypoints."""
+    suffix = Path(path).suffix.lower()
+    if suffix == ".plan":
+        from .qgc_plan import read_plan
+
+        return read_plan(path)
+    if suffix in (".waypoints", ".txt"):
+        from .wpl import read_waypoints
+
+        return read_waypoints(path)
+    if suffix == ".toml":
+        from .planner import plan
+        from .spec import load_spec
+
+        return build_mission(plan(load_spec(path)))[0]
+    raise UsvMissionError(f"{path}: expected a .toml spec, a .plan or a .waypoints file")
+
+
+def cmd_export(args: argparse.Namespace) -> int:
+    """``usvmission export SPEC.toml|NAME.plan|NAME.waypoints --format F -o OUT``."""
+    mission = load_mission(args.source)
+    out = Path(args.output)
+    target = out.with_suffix(f".{args.format}")
+    write_mission_files(mission, target.with_suffix(""), (args.format,))
+    print(f"wrote {target} ({len(mission.items)} items, {len(mission.fence)} fence, {len(mission.rally)} rally)")
+    return 0
 
 
 def cmd_tour(args: argparse.Namespace) -> int:
@@ -135,6 +204,12 @@ def add_commands(sub: Any) -> None:
     plan.add_argument("-o", "--output", help="output folder (default: beside the spec, named after it)")
     plan.add_argument("--json", action="store_true")
     plan.set_defaults(handler=cmd_plan)
+
+    export = sub.add_parser("export", help="convert a spec or mission file to .plan, .waypoints or .geojson")
+    export.add_argument("source")
+    export.add_argument("--format", choices=["plan", "waypoints", "geojson"], required=True)
+    export.add_argument("-o", "--output", required=True)
+    export.set_defaults(handler=cmd_export)
 
     tour = sub.add_parser("tour", help="order points given only a cost matrix (CSV)")
     tour.add_argument("--matrix", required=True)

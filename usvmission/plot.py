@@ -95,8 +95,9 @@ def route_picture(
     raw_xy: Sequence[npt.NDArray[np.float64]] = (),
     labels: Sequence[tuple[str, float, float]] = (),
     title: str = "",
+    fences: Sequence[tuple[npt.NDArray[np.float64], bool]] = (),
 ) -> None:
-    """Chart, unnavigable cells, raw cell paths dotted, smoothed paths solid, numbered points."""
+    """Chart, unnavigable cells, raw cell paths dotted, smoothed paths solid, numbered points, fences."""
     plt = _plt()
     fig, ax = plt.subplots(figsize=(9, 9))
     env = model.env
@@ -108,6 +109,10 @@ def route_picture(
     for line in paths_xy:
         ax.plot(line[:, 0], line[:, 1], "-", color=(0.85, 0.1, 0.1), linewidth=1.6)
         ax.plot(line[:, 0], line[:, 1], ".", color=(0.5, 0.0, 0.0), markersize=3)
+    for ring, inclusion in fences:
+        closed = np.vstack([ring, ring[:1]])
+        ax.plot(closed[:, 0], closed[:, 1], "-" if inclusion else "--",
+                color=(0.1, 0.6, 0.1) if inclusion else (0.9, 0.45, 0.0), linewidth=0.9)
     for text, x, y in labels:
         ax.plot([x], [y], "o", color="black", markersize=5)
         ax.annotate(text, (x, y), xytext=(4, 4), textcoords="offset points", fontsize=8, weight="bold")

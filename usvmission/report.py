@@ -77,8 +77,15 @@ def write_plan_outputs(result: PlanResult, out_dir: str | Path, extra_features: 
         p = result.network.points[idx]
         x, y = model.frame.to_xy(p.lon_deg, p.lat_deg)
         labels.append((f"{visit}:{p.name}", float(x), float(y)))
+    fences = []
+    for f in extra_features or []:
+        if f["properties"].get("kind") == "fence":
+            ring = np.asarray(f["geometry"]["coordinates"][0], dtype=float)
+            fx, fy = model.frame.to_xy(ring[:, 0], ring[:, 1])
+            fences.append((np.column_stack([fx, fy]), bool(f["properties"]["inclusion"])))
     route_picture(model, files["png"], [result.route.xy], [leg.raw_xy for leg in result.route.legs], labels,
-                  f"{name}: {' > '.join(result.order_names)}  ({result.route.distance_nmi:.2f} nmi, {result.tour.solver})")
+                  f"{name}: {' > '.join(result.order_names)}  ({result.route.distance_nmi:.2f} nmi, {result.tour.solver})",
+                  fences)
     if result.aco and result.aco.history:
         convergence_picture(files["aco_png"], result.aco.history,
                             f"improved ACO (paper eq. 20-25), best {result.aco.length:.2f}")

@@ -39,6 +39,13 @@ class RouteTurn:
     exit_lat_deg: float
     exit_lon_deg: float
     arc_safe: bool
+    frame: LocalFrame = field(repr=False, compare=False, default=None)  # type: ignore[assignment]
+
+    def arc_lonlat(self, tolerance_m: float) -> FloatArray:
+        """Points along the turn arc (entry to exit) as lon/lat, chords within ``tolerance_m``."""
+        arc = self.turn.arc(tolerance_m)
+        lon, lat = self.frame.to_lonlat(arc[:, 0], arc[:, 1])
+        return np.column_stack([lon, lat])
 
     def as_dict(self) -> dict[str, object]:
         """JSON-ready summary."""
@@ -156,7 +163,7 @@ def route_turns(model: Model, checker: Checker, xy: FloatArray, lonlat: FloatArr
                                      [turn.centre_xy[1], turn.entry_xy[1], turn.exit_xy[1]])
         out.append(RouteTurn(
             turn, k, float(lonlat[k, 1]), float(lonlat[k, 0]), float(clat[0]), float(clon[0]),
-            float(clat[1]), float(clon[1]), float(clat[2]), float(clon[2]), safe,
+            float(clat[1]), float(clon[1]), float(clat[2]), float(clon[2]), safe, frame,
         ))
     return tuple(out)
 
