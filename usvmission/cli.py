@@ -166,9 +166,10 @@ def build_parser() -> argparse.ArgumentParser:
     grid.add_argument("--json", action="store_true")
     grid.set_defaults(handler=cmd_grid)
 
-    from . import cli_plan
+    from . import cli_plan, cli_vehicle
 
     cli_plan.add_commands(sub)
+    cli_vehicle.add_commands(sub)
     return parser
 
 

@@ -23,7 +23,9 @@ the command line catches only that root and prints one line.
     └── LinkError
         ├── LinkTimeout             the vehicle went silent
         ├── MissionRejected         the vehicle NACKed a transfer
-        └── MissionVerifyError      the read-back differs from what was sent
+        ├── MissionVerifyError      the read-back differs from what was sent
+        ├── VehicleRefused          a command (mode, arm, start) was refused
+        └── MonitorError            the mission stopped: timeout, disarm, mode change
 """
 
 from __future__ import annotations
@@ -134,3 +136,18 @@ class MissionRejected(LinkError):
 
 class MissionVerifyError(LinkError):
     """The mission read back from the vehicle differs from the one uploaded."""
+
+
+class VehicleRefused(LinkError):
+    """The vehicle refused a command; carries its COMMAND_ACK result and STATUSTEXT."""
+
+    def __init__(self, command: str, result: str, texts: list[str]) -> None:
+        self.command = command
+        self.result = result
+        self.texts = texts
+        said = f": {texts[-1]}" if texts else ""
+        super().__init__(f"vehicle refused {command} ({result}){said}")
+
+
+class MonitorError(LinkError):
+    """The mission did not complete: timeout, disarm, or a mode change away from AUTO."""
