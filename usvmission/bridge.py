@@ -27,6 +27,7 @@ class UploadReport:
 
     counts: dict[str, int]
     verified: bool
+    acked: dict[str, bool]
 
 
 def _partial(exc: LinkError, kind: str) -> LinkError:
@@ -64,11 +65,12 @@ def upload_and_verify(
     if rally:
         parts.append((MissionType.RALLY, mission.rally))
     counts = {}
+    acked = {}
     for mtype, items in parts:
         kind = mtype.name.lower()
         cb = (lambda done, total, k=kind: progress(f"upload {k}", done, total)) if progress else None
         try:
-            upload(port, items, mtype, params, progress=cb)
+            acked[kind] = upload(port, items, mtype, params, progress=cb)
             got = download(port, mtype, params)
         except (LinkTimeout, MissionRejected) as exc:
             raise _partial(exc, kind) from None
@@ -78,7 +80,7 @@ def upload_and_verify(
             note = "; the vehicle's stored mission may now be partial" if kind == "mission" else ""
             raise MissionVerifyError(f"read-back differs: {diffs[0]}{more}{note}")
         counts[kind] = len(items)
-    return UploadReport(counts, True)
+    return UploadReport(counts, True, acked)
 
 
 def mission_from_download(mission: tuple[MissionItem, ...], fence: tuple[MissionItem, ...],

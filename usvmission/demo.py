@@ -45,7 +45,7 @@ def fly(result: PlanResult, mission: Mission, speedup: float = 100.0, lossy: boo
             t0 = time.perf_counter()
             for name, value in mission.vehicle_params.items():
                 link.set_param(name, value)
-            params = TransferParams(timeout_s=0.5 if lossy else 1.5, retries=10 if lossy else 5)
+            params = TransferParams(timeout_s=0.2 if lossy else 1.5, retries=15 if lossy else 5)
             upload_and_verify(link.port(), mission, params=params)
             upload_s = time.perf_counter() - t0
             start_mission(link, ready_timeout_s=20)

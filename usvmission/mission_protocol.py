@@ -112,17 +112,25 @@ class TransferParams:
         Re-sends of one message before giving up (spec: 5).
     deadline_s
         Overall limit for one transfer; 0 scales it with the item count.
+    window
+        Item requests kept outstanding during a download (1: strictly in
+        order, which MAVSDK's vehicle side requires; ArduPilot serves any order).
+    restarts
+        Times an upload starts again from MISSION_COUNT when the vehicle
+        abandons it mid-transfer (its own retries ran out).
     """
 
     timeout_s: float = 1.5
     retries: int = 5
     deadline_s: float = 0.0
+    window: int = 1
+    restarts: int = 3
 
     def deadline_for(self, count: int) -> float:
         """Overall deadline of a transfer of ``count`` items."""
         if self.deadline_s > 0:
             return self.deadline_s
-        return (self.retries + 1) * self.timeout_s * 2 + 0.5 * count
+        return (self.restarts + 1) * ((self.retries + 1) * self.timeout_s * 2 + 0.5 * count)
 
 
 RECOVERABLE = (MissionResult.INVALID_SEQUENCE, MissionResult.DENIED)
@@ -144,6 +152,12 @@ class _Timer:
         return self.clock() >= self.end
 
 
+def _is_error_ack(msg: Message, mission_type: MissionType) -> bool:
+    """An ACK that ends a download: not ACCEPTED (a late duplicate of an upload's ACK) nor recoverable."""
+    return (isinstance(msg, MissionAck) and msg.mission_type == mission_type
+            and msg.result != MissionResult.ACCEPTED and msg.result not in RECOVERABLE)
+
+
 def _status_detail(texts: list[str]) -> str:
     return "; ".join(texts[-2:])
 
@@ -155,9 +169,13 @@ def upload(
     params: TransferParams = TransferParams(),
     clock: Clock = time.monotonic,
     progress: Progress | None = None,
-) -> None:
+) -> bool:
     """
     Upload ``items`` of one mission type.
+
+    Returns True when the vehicle ACCEPTED it, False when every item went out
+    and was requested but the final ACK never came (on a lossy link it can be
+    lost, and the vehicle does not repeat it): then only a read-back can tell.
 
     Raises
     ------
@@ -173,6 +191,7 @@ def upload(
     last_sent = -1
     highest = -1
     retries = 0
+    restarts = 0
     texts: list[str] = []
     stage = f"MISSION_COUNT ({kind}, {n} items)"
     while True:
@@ -182,7 +201,16 @@ def upload(
         if msg is None:
             retries += 1
             if retries > params.retries:
-                raise LinkTimeout(stage, params.retries)
+                if n > 0 and highest == n - 1:
+                    return False
+                if last_sent < 0 or restarts >= params.restarts:
+                    raise LinkTimeout(stage, params.retries)
+                restarts += 1  # the vehicle gave up on this transfer: start it again
+                retries = 0
+                last_sent = -1
+                highest = -1
+                port.send(MissionCount(n, mission_type))
+                continue
             if last_sent < 0:
                 port.send(MissionCount(n, mission_type))
             else:
@@ -206,7 +234,7 @@ def upload(
         if isinstance(msg, MissionAck) and msg.mission_type == mission_type:
             if msg.result == MissionResult.ACCEPTED:
                 if n == 0 or highest == n - 1:
-                    return
+                    return True
                 continue
             if msg.result in RECOVERABLE:
                 continue
@@ -246,31 +274,54 @@ def download(
             texts.append(msg.text)
         elif isinstance(msg, MissionCount) and msg.mission_type == mission_type:
             count = msg.count
-        elif isinstance(msg, MissionAck) and msg.mission_type == mission_type and msg.result not in RECOVERABLE:
-            raise MissionRejected(msg.result.name, f"{kind} download", _status_detail(texts))
+        elif _is_error_ack(msg, mission_type):
+            raise MissionRejected(msg.result.name, f"{kind} download", _status_detail(texts))  # type: ignore[union-attr]
     timer = _Timer(clock, params.deadline_for(count), f"{kind} download")
-    got: list[MissionItem] = []
-    for seq in range(count):
-        port.send(MissionRequest(seq, mission_type))
-        retries = 0
-        while True:
-            if timer.expired():
-                raise LinkTimeout(f"MISSION_ITEM seq={seq} ({kind}) (deadline)", retries)
-            msg = port.receive(timer.remaining(params.timeout_s))
-            if msg is None:
-                retries += 1
-                if retries > params.retries:
-                    raise LinkTimeout(f"MISSION_ITEM seq={seq} ({kind})", params.retries)
+    got: dict[int, MissionItem] = {}
+    window = max(1, params.window)
+    retries = 0
+    asked: list[int] = []
+
+    def ask() -> None:
+        asked.clear()
+        for seq in range(count):
+            if seq not in got:
+                asked.append(seq)
                 port.send(MissionRequest(seq, mission_type))
-            elif isinstance(msg, MissionItemMsg) and msg.item.seq == seq and msg.item.mission_type == mission_type:
-                got.append(msg.item)
+                if len(asked) == window:
+                    break
+
+    if count:
+        ask()
+    while len(got) < count:
+        missing = next(seq for seq in range(count) if seq not in got)
+        if timer.expired():
+            raise LinkTimeout(f"MISSION_ITEM seq={missing} ({kind}) (deadline)", retries)
+        msg = port.receive(timer.remaining(params.timeout_s))
+        if msg is None:
+            retries += 1
+            if retries > params.retries:
+                raise LinkTimeout(f"MISSION_ITEM seq={missing} ({kind})", params.retries)
+            # a vehicle may have dropped the download (MAVSDK's does on an out-of-order
+            # request): one request at a time, and every third timeout re-open the
+            # listing and start again from item 0
+            window = 1
+            if retries % 3 == 0:
+                port.send(MissionRequestList(mission_type))
+                got.clear()
+            ask()
+        elif isinstance(msg, MissionItemMsg) and msg.item.mission_type == mission_type and 0 <= msg.item.seq < count:
+            if msg.item.seq not in got:
+                got[msg.item.seq] = msg.item
+                retries = 0
                 if progress:
-                    progress(seq + 1, count)
-                break
-            elif isinstance(msg, MissionAck) and msg.mission_type == mission_type and msg.result not in RECOVERABLE:
-                raise MissionRejected(msg.result.name, f"{kind} download seq={seq}")
+                    progress(len(got), count)
+                if all(seq in got for seq in asked):
+                    ask()
+        elif _is_error_ack(msg, mission_type):
+            raise MissionRejected(msg.result.name, f"{kind} download seq={missing}")  # type: ignore[union-attr]
     port.send(MissionAck(MissionResult.ACCEPTED, mission_type))
-    return tuple(got)
+    return tuple(got[seq] for seq in range(count))
 
 
 def clear(port: MissionPort, mission_type: MissionType, params: TransferParams = TransferParams(),

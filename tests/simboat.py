@@ -1,0 +1,37 @@
+"""Helpers: a simulated boat on a free port and a raw pymavlink GCS socket to poke it."""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+from sitl.vehicle import SimConfig, SimVehicle
+from usvmission.demo import free_udp_port
+
+
+def start_boat(**kw: Any) -> tuple[SimVehicle, int]:
+    port = free_udp_port()
+    cfg = SimConfig(21.83, 112.663, connect=f"udpin:127.0.0.1:{port}", **kw)
+    return SimVehicle(cfg).start(), port
+
+
+def raw_gcs(port: int, mavlink1: bool = False) -> Any:
+    """A bare pymavlink connection (MAVLink 2 unless ``mavlink1``)."""
+    from pymavlink import mavutil
+    from pymavlink.dialects.v10 import ardupilotmega as v10
+    from pymavlink.dialects.v20 import ardupilotmega as v20
+
+    conn = mavutil.mavlink_connection(f"udpout:127.0.0.1:{port}", source_system=255, source_component=190)
+    codec = v10 if mavlink1 else v20
+    conn.mav = codec.MAVLink(conn, srcSystem=255, srcComponent=190, use_native=False)
+    conn.mav.heartbeat_send(6, 8, 0, 0, 0)
+    return conn
+
+
+def wait(conn: Any, kind: str | list[str], timeout_s: float = 3.0) -> Any:
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end:
+        msg = conn.recv_match(type=kind, blocking=True, timeout=end - time.monotonic())
+        if msg is not None:
+            return msg
+    return None
