@@ -12,7 +12,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 demo: $(STAMP)
-	$(VENV)/bin/usvmission demo missions/paper.toml -o missions/paper
+	$(VENV)/bin/usvmission demo missions/paper.toml -o missions/paper --speedup 2000
 
 test: $(STAMP)
 	$(PY) -m pytest -q

@@ -500,7 +500,10 @@ class SimVehicle:
                 self._physics(sim_dt / steps)
             self._check_upload_timeout()
             self._streams(now, last)
-            time.sleep(0.002)
+            try:
+                self.conn.select(0.002)  # wake as soon as a datagram arrives
+            except (OSError, ValueError):
+                time.sleep(0.002)
 
     def start(self) -> SimVehicle:
         """Run in a background thread."""

@@ -38,7 +38,7 @@ def test_improved_astar_is_as_cheap_as_dijkstra(map_seed: int, pair_seed: int) -
         with pytest.raises(NoPathError):
             astar(env, a, b, "improved")
         return
-    for method in ("improved", "hex"):
+    for method in ("guided", "improved", "hex"):
         got = astar(env, a, b, method)  # type: ignore[arg-type]
         assert got.cost == pytest.approx(ref.cost, rel=1e-12)
         assert (got.rows[0], got.cols[0]) == a and (got.rows[-1], got.cols[-1]) == b

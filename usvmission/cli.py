@@ -77,7 +77,7 @@ def cmd_chart_info(args: argparse.Namespace) -> int:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         coverage = chart.coverage()
-    info = {
+    info: dict[str, Any] = {
         "sources": [c.path for c in chart.cells],
         "cells": [
             {"name": c.name, "driver": c.driver, "producer": c.producer, "edition": c.edition,

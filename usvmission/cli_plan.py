@@ -38,7 +38,7 @@ def cmd_route(args: argparse.Namespace) -> int:
             [("start", *route.xy[0]), ("goal", *route.xy[-1])],
             f"{args.method} A*: {m.distance_nmi:.2f} nmi, {m.waypoint_count} waypoints, {m.turning_times} turns",
         )
-    data = {
+    data: dict[str, Any] = {
         **route.metrics.as_dict(),
         "cells": model.grid.size,
         "method": args.method,
@@ -176,7 +176,7 @@ def cmd_tour(args: argparse.Namespace) -> int:
         if value and value not in names:
             raise UsvMissionError(f"{label} {value!r} is not a point of the matrix ({', '.join(names)})")
     tour = solve_tour(d, start, goal, TourParams(solver=args.solver), args.seed)
-    data = {"order": tour.names(names), "length": tour.length, "solver": tour.solver, "time_s": tour.time_s}
+    data: dict[str, Any] = {"order": tour.names(names), "length": tour.length, "solver": tour.solver, "time_s": tour.time_s}
     if args.json:
         _print_json(data)
     else:
@@ -193,7 +193,8 @@ def add_commands(sub: Any) -> None:
     route.add_argument("--from", dest="from_", type=_latlon, required=True, metavar="LAT,LON")
     route.add_argument("--to", type=_latlon, required=True, metavar="LAT,LON")
     _add_vessel_args(route)
-    route.add_argument("--method", choices=["improved", "hex", "square4", "square8", "dijkstra"], default="improved")
+    route.add_argument("--method", choices=["guided", "improved", "hex", "square4", "square8", "dijkstra"], default="guided",
+                       help="guided (default: h = D with the paper's guidance value as tie-breaker), improved (the paper's h = D p), ...")
     route.add_argument("--no-smooth", action="store_true")
     route.add_argument("--json", action="store_true")
     route.add_argument("-o", "--output", help="OUT (writes OUT.geojson and OUT.png)")

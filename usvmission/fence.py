@@ -17,6 +17,7 @@ around the same fences.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -51,7 +52,8 @@ def _ring(poly: shapely.Polygon, frame: LocalFrame) -> FloatArray:
     return np.column_stack([lon, lat])
 
 
-def _fit(poly: shapely.Polygon, ok: object, max_vertices: int, start_tol: float) -> shapely.Polygon | None:
+def _fit(poly: shapely.Polygon, ok: Callable[[shapely.Polygon], bool], max_vertices: int,
+         start_tol: float) -> shapely.Polygon | None:
     """Simplify until at most ``max_vertices`` and ``ok(p)``; None if impossible."""
     tol = start_tol
     candidate = shapely.Polygon(shapely.get_exterior_ring(poly))
@@ -59,7 +61,7 @@ def _fit(poly: shapely.Polygon, ok: object, max_vertices: int, start_tol: float)
         simple = shapely.simplify(candidate, tol, preserve_topology=True)
         if simple.geom_type == "Polygon" and not simple.is_empty:
             n = len(simple.exterior.coords) - 1
-            if 3 <= n <= max_vertices and ok(simple):  # type: ignore[operator]
+            if 3 <= n <= max_vertices and ok(simple):
                 return simple
         tol *= 1.8
     return None
@@ -70,8 +72,9 @@ def build_fences(model: Model, route_lonlat: FloatArray, margin_m: float, max_ve
     frame = _metric(model, route_lonlat)
     x, y = frame.to_xy(route_lonlat[:, 0], route_lonlat[:, 1])
     route = shapely.LineString(np.column_stack([x, y]))
-    to_m = (lambda g: g) if model.frame is frame else (lambda g: frame.geometry_to_xy(model.frame.geometry_to_lonlat(g)))
-    water = to_m(model.area.water)
+    water = model.area.water
+    if model.frame is not frame:
+        water = frame.geometry_to_xy(model.frame.geometry_to_lonlat(water))
     area = shapely.buffer(route, margin_m, quad_segs=4)
     inc = _fit(area, lambda p: shapely.covers(shapely.buffer(p, 1e-6), route), max_vertices, margin_m / 20)
     if inc is None:

@@ -303,12 +303,13 @@ def download(
             if retries > params.retries:
                 raise LinkTimeout(f"MISSION_ITEM seq={missing} ({kind})", params.retries)
             # a vehicle may have dropped the download (MAVSDK's does on an out-of-order
-            # request): one request at a time, and every third timeout re-open the
-            # listing and start again from item 0
+            # request): one request at a time; every third timeout re-open the listing,
+            # every sixth also start again from item 0
             window = 1
             if retries % 3 == 0:
                 port.send(MissionRequestList(mission_type))
-                got.clear()
+                if retries % 6 == 0:
+                    got.clear()
             ask()
         elif isinstance(msg, MissionItemMsg) and msg.item.mission_type == mission_type and 0 <= msg.item.seq < count:
             if msg.item.seq not in got:

@@ -29,11 +29,11 @@ import numpy.typing as npt
 from .costs import WEIGHT_TABLE
 from .errors import NoPathError
 from .model import Model
-from .route import Route, route_from_path
+from .route import Route, reversed_route, route_from_path
 from .search import GridPath, astar, one_to_many
 
 FloatArray = npt.NDArray[np.float64]
-DEFAULT_CROSSOVER = 22
+DEFAULT_CROSSOVER = 100
 
 
 @dataclass(frozen=True)
@@ -97,7 +97,7 @@ def build_network(
         def run(pair: tuple[int, int]) -> tuple[tuple[int, int], GridPath | None]:
             i, j = pair
             try:
-                return pair, astar(model.env, cells[i], cells[j], "improved", (points[i].name, points[j].name))
+                return pair, astar(model.env, cells[i], cells[j], "guided", (points[i].name, points[j].name))
             except NoPathError:
                 return pair, None
         with ThreadPoolExecutor(workers) as pool:
@@ -132,12 +132,12 @@ def build_network(
     for (i, j), path in found.items():
         if path is None:
             continue
-        for a, b, p in ((i, j, path), (j, i, _reverse(path, w[i], w[j]))):
-            r = route_from_path(model, p, (points[a].lat_deg, points[a].lon_deg),
-                                (points[b].lat_deg, points[b].lon_deg), "improved",
-                                names=(points[a].name, points[b].name))
+        fwd = route_from_path(model, path, (points[i].lat_deg, points[i].lon_deg),
+                              (points[j].lat_deg, points[j].lon_deg), "guided", names=(points[i].name, points[j].name))
+        back = reversed_route(model, fwd, _reverse(path, w[i], w[j]))
+        for a, b, r in ((i, j, fwd), (j, i, back)):
             routes[(a, b)] = r
             dist[a, b] = r.metrics.distance_nmi
-            cost[a, b] = p.cost
+            cost[a, b] = r.search.cost
     t2 = time.perf_counter()
     return CostNetwork(tuple(points), dist, cost, routes, chosen, {"search": t1 - t0, "smooth": t2 - t1})

@@ -58,7 +58,8 @@ def _cells(ax: Any, model: Model, values: npt.NDArray[np.float64], navigable: np
     if grid.size <= _MAX_POLYGONS:
         off = grid.vertex_offsets()
         verts = np.stack([cx[:, None] + off[None, :, 0], cy[:, None] + off[None, :, 1]], axis=-1)
-        ax.add_collection(PolyCollection(verts, facecolors=colours, edgecolors=(0.6, 0.65, 0.7, 0.5), linewidths=0.15))
+        polys = PolyCollection(list(verts), facecolors=colours, edgecolors=(0.6, 0.65, 0.7, 0.5), linewidths=0.15)
+        ax.add_collection(polys)
     else:
         ax.scatter(cx, cy, c=colours, s=0.2, marker="h", linewidths=0)
 

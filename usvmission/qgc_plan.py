@@ -134,7 +134,7 @@ def _read_item(raw: Any, k: int, path: str) -> MissionItem:
         raise PlanFormatError(path, f"{where}command/frame", (command, frame),
                               f"commands {[c.value for c in MavCmd]}, frames {[f.value for f in MavFrame]}") from None
     lat, lon = vals[4], vals[5]
-    return MissionItem(0, frm, cmd, 0, int(auto), *vals[:4],
+    return MissionItem(0, frm, cmd, 0, int(auto), vals[0], vals[1], vals[2], vals[3],
                        x=0 if math.isnan(lat) else to_e7(lat), y=0 if math.isnan(lon) else to_e7(lon),
                        z=0.0 if math.isnan(vals[6]) else vals[6])
 

@@ -28,14 +28,20 @@ FloatArray = npt.NDArray[np.float64]
 
 
 class GridLike(Protocol):
-    """What the kernels need of a grid."""
+    """What the kernels need of a grid (read-only attributes)."""
 
-    kind: int
-    x0: float
-    y0: float
-    side: float
-    nrows: int
-    ncols: int
+    @property
+    def kind(self) -> int: ...
+    @property
+    def x0(self) -> float: ...
+    @property
+    def y0(self) -> float: ...
+    @property
+    def side(self) -> float: ...
+    @property
+    def nrows(self) -> int: ...
+    @property
+    def ncols(self) -> int: ...
 
 
 def grid_params(grid: GridLike) -> tuple[int, float, float, float, int, int]:
@@ -272,4 +278,4 @@ def segment_cells(
 ) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]:
     """``(rows, cols)`` of every cell a segment touches (conservatively), off-grid cells included."""
     kind, x0, y0, s, _, _ = grid_params(grid)
-    return segment_cells_kernel(kind, x0, y0, s, float(x1), float(y1), float(x2), float(y2), tol)  # type: ignore[no-any-return]
+    return segment_cells_kernel(kind, x0, y0, s, float(x1), float(y1), float(x2), float(y2), tol)

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import numpy.typing as npt
@@ -124,19 +124,26 @@ def heading_changes(xy: FloatArray, tol_rad: float = 1e-6) -> int:
 def potential_hazards(env: EnvironmentModel, xy: FloatArray) -> int:
     """Unnavigable cells within one cell of the path (the cells it crosses and their neighbours)."""
     grid = env.grid
-    touched: set[tuple[int, int]] = set()
+    nrows, ncols = grid.shape
+    near = np.zeros((nrows + 2, ncols + 2), dtype=bool)  # padded: off-grid neighbours count as unnavigable
     for p, q in zip(xy[:-1], xy[1:]):
         rows, cols = segment_cells(grid, p[0], p[1], q[0], q[1])
-        touched.update(zip(rows.tolist(), cols.tolist()))
-    near: set[tuple[int, int]] = set()
-    for r, c in touched:
-        if isinstance(grid, HexGrid):
-            offs = ODD_ROW_NEIGHBOURS if r & 1 else EVEN_ROW_NEIGHBOURS
-        else:
-            offs = SQUARE8
-        near.update((r + int(dr), c + int(dc)) for dr, dc in offs)
-    near |= touched
-    return sum(1 for r, c in near if not (0 <= r < grid.nrows and 0 <= c < grid.ncols) or not env.navigable[r, c])
+        keep = (rows >= -1) & (rows <= nrows) & (cols >= -1) & (cols <= ncols)
+        rows, cols = rows[keep], cols[keep]
+        near[rows + 1, cols + 1] = True
+        for parity in (0, 1):
+            sel = (rows & 1) == parity
+            if isinstance(grid, HexGrid):
+                offs = ODD_ROW_NEIGHBOURS if parity else EVEN_ROW_NEIGHBOURS
+            else:
+                offs = SQUARE8
+            for dr, dc in offs:
+                r2 = np.clip(rows[sel] + dr + 1, 0, nrows + 1)
+                c2 = np.clip(cols[sel] + dc + 1, 0, ncols + 1)
+                near[r2, c2] = True
+    blocked = np.ones((nrows + 2, ncols + 2), dtype=bool)
+    blocked[1:-1, 1:-1] = ~env.navigable
+    return int((near & blocked).sum())
 
 
 def _turn_frame(model: Model, lonlat: FloatArray) -> LocalFrame:
@@ -172,7 +179,7 @@ def plan_route(
     model: Model,
     start_latlon: tuple[float, float],
     goal_latlon: tuple[float, float],
-    method: Method = "improved",
+    method: Method = "guided",
     smooth: bool = True,
     smooth_params: SmoothParams = SmoothParams(),
     names: tuple[str, str] = ("start", "goal"),
@@ -238,3 +245,15 @@ def route_from_path(
 def route_distance_nmi(route: Route) -> float:
     """The route's geodesic length in nautical miles."""
     return route.length_m / METRES_PER_NMI if math.isfinite(route.length_m) else math.inf
+
+
+def reversed_route(model: Model, route: Route, path: GridPath) -> Route:
+    """The same smoothed path sailed the other way (segment checks are symmetric), with its own turns."""
+    xy = route.xy[::-1].copy()
+    lonlat = route.lonlat[::-1].copy()
+    t0 = time.perf_counter()
+    turns = route_turns(model, Checker(model.env), xy, lonlat)
+    metrics = replace(route.metrics, traversed=path.traversed, extended=path.extended, average=path.average)
+    timings = {**route.timings_s, "turns": time.perf_counter() - t0}
+    return Route(route.goal_name, route.start_name, route.method, path, route.raw_xy[::-1].copy(), xy, lonlat,
+                 turns, metrics, timings)

@@ -10,6 +10,11 @@ Heuristics (``method``):
   value ``p(i) = 3 / (4 - sin(theta))``, theta the angle between the line from
   cell i to the goal and the line from start to goal. ``p`` is in [3/4, 1], so
   ``h <= D <= h*`` and the search stays admissible (eq. 18);
+* ``"guided"`` (beyond the paper, the planner's default) - ``h = D``, and among
+  open cells of equal ``f`` and equal ``D`` the one with the smaller guidance
+  deviation ``sin(theta)`` first: the paper's aim (fewer ties, paths near the
+  start-goal line) with a tight heuristic, so far fewer cells are expanded
+  than with ``h = D p`` (``p <= 1`` weakens it);
 * ``"hex"`` - traditional A* on the hex grid, ``h = D``;
 * ``"dijkstra"`` - ``h = 0``;
 * ``"square4"`` / ``"square8"`` - A* on a square grid (Manhattan / octile).
@@ -40,8 +45,8 @@ from .errors import NoPathError
 from .hexgrid import EVEN_ROW_NEIGHBOURS, ODD_ROW_NEIGHBOURS, HexGrid
 from .raster import _col_x0, _dx, _row_y, grid_params
 
-Method = Literal["improved", "hex", "dijkstra", "square4", "square8"]
-_MODES = {"dijkstra": 0, "hex": 1, "improved": 2, "square4": 3, "square8": 4}
+Method = Literal["guided", "improved", "hex", "dijkstra", "square4", "square8"]
+_MODES = {"dijkstra": 0, "hex": 1, "improved": 2, "square4": 3, "square8": 4, "guided": 5}
 IntArray = npt.NDArray[np.int64]
 
 
@@ -80,9 +85,9 @@ def _heuristic(mode: int, r: int, c: int, gr: int, gc: int, sin_ax: float, sin_a
                cx: float, cy: float, gx: float, gy: float) -> float:
     if mode == 0:
         return 0.0
-    if mode == 1 or mode == 2:
+    if mode == 1 or mode == 2 or mode == 5:
         d = _cube_d(r, c, gr, gc)
-        if mode == 1 or d == 0.0:
+        if mode == 1 or mode == 5 or d == 0.0:
             return d
         lx = gx - cx
         ly = gy - cy
@@ -98,6 +103,17 @@ def _heuristic(mode: int, r: int, c: int, gr: int, gc: int, sin_ax: float, sin_a
     lo = min(dr, dc)
     hi = max(dr, dc)
     return hi + (math.sqrt(2.0) - 1.0) * lo
+
+
+@numba.njit(cache=True, inline="always")
+def _tie(mode: int, h: float, sin_ax: float, sin_ay: float, cx: float, cy: float, gx: float, gy: float) -> float:
+    """Secondary heap key: h, and for "guided" h + 1e-3 sin(theta) (D is a whole number of cells)."""
+    if mode != 5 or h == 0.0:
+        return h
+    lx = gx - cx
+    ly = gy - cy
+    norm = math.sqrt(lx * lx + ly * ly)
+    return h + 1e-3 * (abs(lx * sin_ay - ly * sin_ax) / norm if norm > 0 else 0.0)
 
 
 @numba.njit(cache=True, inline="always")
@@ -183,7 +199,7 @@ def search_kernel(
     parent[src] = -1
     stamp[src] = open_tag
     h0 = _heuristic(h_mode, sr, sc, gr, gc, ax, ay, sx, sy, gx, gy)
-    n = _push(hf, hh, hn, 0, h0, h0, src)
+    n = _push(hf, hh, hn, 0, h0, _tie(h_mode, h0, ax, ay, sx, sy, gx, gy), src)
     traversed = 1
     extended = 0
     reached = 0
@@ -233,7 +249,7 @@ def search_kernel(
                 hh2[:n] = hh[:n]
                 hn2[:n] = hn[:n]
                 hf, hh, hn = hf2, hh2, hn2
-            n = _push(hf, hh, hn, n, gv + hv, hv, v)
+            n = _push(hf, hh, hn, n, gv + hv, _tie(h_mode, hv, ax, ay, vx, vy, gx, gy), v)
     return traversed, extended, reached
 
 
@@ -296,7 +312,7 @@ def _neighbour_tables(env: EnvironmentModel, method: Method) -> tuple[npt.NDArra
 def _run(env: EnvironmentModel, src: int, targets: IntArray, method: Method, ws: Workspace) -> tuple[int, int, int]:
     offs, stepc = _neighbour_tables(env, method)
     kind, x0, y0, s, _, _ = grid_params(env.grid)
-    return search_kernel(  # type: ignore[no-any-return]
+    return search_kernel(
         env.navigable, env.blocked_neighbours, WEIGHT_TABLE, offs, stepc, kind, x0, y0, s,
         src, targets, _MODES[method], ws.g, ws.parent, ws.stamp, ws.next_query(),
     )
@@ -306,7 +322,7 @@ def astar(
     env: EnvironmentModel,
     start: tuple[int, int],
     goal: tuple[int, int],
-    method: Method = "improved",
+    method: Method = "guided",
     names: tuple[str, str] = ("start", "goal"),
 ) -> GridPath:
     """

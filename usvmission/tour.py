@@ -123,7 +123,12 @@ def solve_tour(d: FloatArray, start: int, goal: int, params: TourParams = TourPa
         history = tuple(float(v) for v in hist)
         solver = "aco"
     else:
-        aco = AcoParams(**{**params.aco.__dict__, "polish": True, "ants": params.aco.ants or min(n, 20)})
+        # fewer cycles on large instances: each cycle's best is polished by 2-opt/Or-opt, then ILS refines
+        t3 = params.aco.thresholds[2] if n <= 150 else (100 if n <= 300 else 50)
+        scale = t3 / params.aco.thresholds[2]
+        t1, t2 = (max(1, int(params.aco.thresholds[k] * scale)) for k in (0, 1))
+        aco = AcoParams(**{**params.aco.__dict__, "polish": True, "ants": params.aco.ants or min(n, 20),
+                           "thresholds": (t1, max(t1 + 1, t2), max(t2 + 2, t3))})
         order, length, hist, _ = run_aco(m, start, goal, aco, seed)
         history = tuple(float(v) for v in hist)
         if len(order) == n:

@@ -102,7 +102,7 @@ def _nn_length(d: FloatArray, s: int, t: int) -> float:
         total += bd
         seen[best] = True
         cur = best
-    return total + d[cur, t]
+    return float(total + d[cur, t])
 
 
 @numba.njit(cache=True)
@@ -259,7 +259,7 @@ def aco_kernel(
 
 def run_aco(d: FloatArray, s: int, t: int, params: AcoParams, seed: int) -> tuple[IntArray, float, FloatArray, FloatArray]:
     """Run the improved ACO on cost matrix ``d`` (inf = no arc) from ``s`` to ``t``."""
-    return aco_kernel(  # type: ignore[no-any-return]
+    return aco_kernel(
         np.ascontiguousarray(d, dtype=np.float64), int(s), int(t), int(params.ants), float(params.alpha),
         float(params.beta), np.asarray(params.thresholds, dtype=np.int64), np.asarray(params.q_values, dtype=np.float64),
         float(params.rho0), float(params.rho_decay), float(params.rho_min), int(params.stall_cycles),

@@ -82,4 +82,4 @@ def held_karp(d: FloatArray, s: int, t: int) -> tuple[IntArray, float]:
     k = d.shape[0] - 2
     if k > MAX_EXACT_TASKS:
         raise TourError(f"exact solver is limited to {MAX_EXACT_TASKS} task points, got {k}")
-    return held_karp_kernel(np.ascontiguousarray(d, dtype=np.float64), int(s), int(t))  # type: ignore[no-any-return]
+    return held_karp_kernel(np.ascontiguousarray(d, dtype=np.float64), int(s), int(t))
