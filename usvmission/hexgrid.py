@@ -99,8 +99,30 @@ def cube_round(qf: FloatArray, rf: FloatArray) -> tuple[IntArray, IntArray]:
     return rx.astype(np.int64), rz.astype(np.int64)
 
 
+class GridExtent:
+    """What every grid (hex or square) offers from its row and column counts."""
+
+    nrows: int
+    ncols: int
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """``(nrows, ncols)``."""
+        return self.nrows, self.ncols
+
+    @property
+    def size(self) -> int:
+        """Number of cells."""
+        return self.nrows * self.ncols
+
+    def contains(self, row: npt.ArrayLike, col: npt.ArrayLike) -> npt.NDArray[np.bool_]:
+        """Whether ``(row, col)`` lies on the grid."""
+        r, c = np.asarray(row), np.asarray(col)
+        return np.asarray((r >= 0) & (r < self.nrows) & (c >= 0) & (c < self.ncols))
+
+
 @dataclass(frozen=True)
-class HexGrid:
+class HexGrid(GridExtent):
     """
     A rectangle of even-r pointy-top hexes laid on a plane.
 
@@ -155,16 +177,6 @@ class HexGrid:
         return cls(xmin - SQRT3 * side * 0.75, ymax + side * 0.75, side, nrows, ncols, frame)
 
     @property
-    def shape(self) -> tuple[int, int]:
-        """``(nrows, ncols)``."""
-        return self.nrows, self.ncols
-
-    @property
-    def size(self) -> int:
-        """Number of cells."""
-        return self.nrows * self.ncols
-
-    @property
     def step(self) -> float:
         """Distance between neighbouring centres, ``sqrt(3) * side``."""
         return SQRT3 * self.side
@@ -195,11 +207,6 @@ class HexGrid:
         qf = (np.asarray(x, dtype=np.float64) - self.x0 - SQRT3 * s) / (SQRT3 * s) - rf / 2
         cx, cz = cube_round(qf, rf)
         return cube_to_offset(cx, -cx - cz, cz)
-
-    def contains(self, row: npt.ArrayLike, col: npt.ArrayLike) -> npt.NDArray[np.bool_]:
-        """Whether ``(row, col)`` lies on the grid."""
-        r, c = np.asarray(row), np.asarray(col)
-        return np.asarray((r >= 0) & (r < self.nrows) & (c >= 0) & (c < self.ncols))
 
     def neighbours(self, row: int, col: int) -> list[tuple[int, int]]:
         """The six neighbours of a cell (those on the grid), in CUBE_DIRECTIONS order."""

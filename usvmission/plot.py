@@ -64,6 +64,14 @@ def _cells(ax: Any, model: Model, values: npt.NDArray[np.float64], navigable: np
         ax.scatter(cx, cy, c=colours, s=0.2, marker="h", linewidths=0)
 
 
+def _chart_layers(ax: Any, model: Model) -> None:
+    """Cells (dark unnavigable, shaded by weight), the chart's land, hazard clearances."""
+    env = model.env
+    _cells(ax, model, np.where(env.navigable, env.weight, 10.0), env.navigable)
+    _draw_geometry(ax, model.area.land, facecolors=(0.85, 0.75, 0.55, 0.85), edgecolors=(0.4, 0.3, 0.2, 1), linewidths=0.5)
+    _draw_geometry(ax, model.area.hazards, facecolors="none", edgecolors=(0.8, 0.1, 0.1, 1), linewidths=0.6)
+
+
 def _finish(fig: Any, ax: Any, model: Model, path: str | Path, title: str) -> None:
     b = model.grid.bounds() if hasattr(model.grid, "bounds") else shapely.bounds(model.area.coverage)
     ax.set_xlim(b[0], b[2])
@@ -82,9 +90,7 @@ def grid_picture(model: Model, path: str | Path) -> None:
     plt = _plt()
     fig, ax = plt.subplots(figsize=(9, 9))
     env = model.env
-    _cells(ax, model, np.where(env.navigable, env.weight, 10.0), env.navigable)
-    _draw_geometry(ax, model.area.land, facecolors=(0.85, 0.75, 0.55, 0.8), edgecolors=(0.4, 0.3, 0.2, 1), linewidths=0.5)
-    _draw_geometry(ax, model.area.hazards, facecolors="none", edgecolors=(0.8, 0.1, 0.1, 1), linewidths=0.6)
+    _chart_layers(ax, model)
     nav = int(env.navigable.sum())
     _finish(fig, ax, model, path, f"{model.grid.size} cells, {nav} navigable; dark = unnavigable, shade = weight (eq. 2)")
 
@@ -101,10 +107,7 @@ def route_picture(
     """Chart, unnavigable cells, raw cell paths dotted, smoothed paths solid, numbered points, fences."""
     plt = _plt()
     fig, ax = plt.subplots(figsize=(9, 9))
-    env = model.env
-    _cells(ax, model, np.where(env.navigable, env.weight, 10.0), env.navigable)
-    _draw_geometry(ax, model.area.land, facecolors=(0.85, 0.75, 0.55, 0.9), edgecolors=(0.4, 0.3, 0.2, 1), linewidths=0.5)
-    _draw_geometry(ax, model.area.hazards, facecolors="none", edgecolors=(0.8, 0.1, 0.1, 1), linewidths=0.6)
+    _chart_layers(ax, model)
     for raw in raw_xy:
         ax.plot(raw[:, 0], raw[:, 1], ":", color=(0.1, 0.5, 0.1), linewidth=1.0)
     for line in paths_xy:

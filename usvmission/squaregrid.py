@@ -17,7 +17,7 @@ import shapely
 
 from .errors import GridError
 from .geo import LocalFrame
-from .hexgrid import MAX_CELLS
+from .hexgrid import MAX_CELLS, GridExtent
 
 IntArray = npt.NDArray[np.int64]
 FloatArray = npt.NDArray[np.float64]
@@ -26,7 +26,7 @@ EQUAL_AREA_FACTOR = math.sqrt(1.5 * math.sqrt(3.0))
 
 
 @dataclass(frozen=True)
-class SquareGrid:
+class SquareGrid(GridExtent):
     """Axis-aligned square cells; row 0 at the top, as the hex grid."""
 
     x0: float
@@ -53,16 +53,6 @@ class SquareGrid:
         return cls(xmin - side * 0.75, ymax + side * 0.75, side, nrows + 1, ncols + 1, frame)
 
     @property
-    def shape(self) -> tuple[int, int]:
-        """``(nrows, ncols)``."""
-        return self.nrows, self.ncols
-
-    @property
-    def size(self) -> int:
-        """Number of cells."""
-        return self.nrows * self.ncols
-
-    @property
     def step(self) -> float:
         """Distance between 4-neighbour centres."""
         return self.side
@@ -87,11 +77,6 @@ class SquareGrid:
         col = np.floor((np.asarray(x, dtype=np.float64) - self.x0) / self.side).astype(np.int64)
         row = np.floor((self.y0 - np.asarray(y, dtype=np.float64)) / self.side).astype(np.int64)
         return row, col
-
-    def contains(self, row: npt.ArrayLike, col: npt.ArrayLike) -> npt.NDArray[np.bool_]:
-        """Whether ``(row, col)`` lies on the grid."""
-        r, c = np.asarray(row), np.asarray(col)
-        return np.asarray((r >= 0) & (r < self.nrows) & (c >= 0) & (c < self.ncols))
 
     def vertex_offsets(self) -> FloatArray:
         """Corners relative to the centre, counter-clockwise."""
