@@ -42,14 +42,12 @@ PAPER = {  # Table 2: square A*, hex A*, square A* + smoothing, improved hex A*
 }
 
 
-def table2() -> None:
-    chart = read_chart(ROOT / "charts" / "demo")
-    start, goal = (21.83, 112.663), (21.664787, 112.753098)
+def table_for(chart, start, goal, side: HexSide, title: str) -> object:  # type: ignore[no-untyped-def]
+    """Every row of Table 2 for one pair: six of our columns beside the paper's four."""
     v = VesselProfile()
-    side = parse_hex_side("0.002 deg")
     models = {0: build_model(chart, v, side), 4: build_model(chart, v, side, square=4), 8: build_model(chart, v, side, square=8)}
-    for m in models.values():  # compile/load kernels before timing
-        plan_route(m, start, goal, "improved" if m is models[0] else ("square4" if m is models[4] else "square8"))
+    for sq, meth in ((0, "improved"), (4, "square4"), (8, "square8")):  # load kernels before timing
+        plan_route(models[sq], start, goal, meth)
     cols = [
         ("sq4 A*", 4, "square4", False, False), ("sq8 A*", 8, "square8", False, False),
         ("hex A*", 0, "hex", False, False), ("sq8+smooth", 8, "square8", True, False),
@@ -63,13 +61,12 @@ def table2() -> None:
             if best is None or r.metrics.computation_s < best.metrics.computation_s:
                 best = r
         results[name] = (models[sq], best)
-    print("\n== Table 2 on the demo chart: start (21.830 N 112.663 E) -> task point 4 (21.664787 N 112.753098 E) ==")
-    print("columns: ours [sq4 raw, sq8 raw, hex traditional raw, sq8 + paper smoothing, improved hex + paper smoothing,"
-          " improved + our refinement] | paper [square, hex, square + smoothing, improved]")
+    print(f"\n== Table 2: {title} ==")
     head = "".join(f"{n:>12}" for n, *_ in cols)
     print(f"{'row':<20}{head}   | paper")
+    unit = models[0].frame.unit
     rows = {
-        "grid side (deg)": lambda m, r: f"{m.grid.side:.4f}",
+        "grid side (deg)": lambda m, r: f"{m.grid.side:.4f}" if unit == "deg" else f"{m.grid.side:.1f} m",
         "distance (nmi)": lambda m, r: f"{r.metrics.distance_nmi:.2f}",
         "waypoints": lambda m, r: str(r.metrics.waypoint_count),
         "traversed": lambda m, r: str(r.metrics.traversed),
@@ -82,9 +79,25 @@ def table2() -> None:
     for row, fn in rows.items():
         vals = "".join(f"{fn(m, r):>12}" for m, r in results.values())
         print(f"{row:<20}{vals}   | {'  '.join(str(x) for x in PAPER[row])}")
-    m, r = results["improved"]
+    return results
+
+
+def table2() -> None:
+    print("columns: ours [sq4 raw, sq8 raw, hex traditional raw, sq8 + paper smoothing, improved hex + paper smoothing,"
+          " improved + our refinement] | paper [square, hex, square + smoothing, improved]")
+    chart = read_chart(ROOT / "charts" / "demo")
+    res = table_for(chart, (21.83, 112.663), (21.664787, 112.753098), parse_hex_side("0.002 deg"),
+                    "demo chart, start (21.830 N 112.663 E) -> task point 4 (21.664787 N 112.753098 E)")
+    m, r = res["improved"]  # type: ignore[index]
     print(f"(demo chart: {m.grid.size} hex cells; the paper used the real chart EA200001, so distances differ; "
-          f"time speed-up vs the paper's 6.13 s: {6.13 / r.metrics.computation_s:.0f}x)")
+          f"speed-up vs the paper's 6.13 s: {6.13 / r.metrics.computation_s:.0f}x)")
+    for name in ("US5WA22M.000", "US5AK3MM.000", "GB5X01SW.000", "US5OH10M.000", "US4MD81M.000"):
+        chart = read_chart(cell(name))
+        probe = build_model(chart, VesselProfile(), HexSide(60, "m"))
+        (a, b), = far_pairs(probe.env, 1, seed=5, min_frac=0.6)
+        (alon, alat), (blon, blat) = (probe.frame.to_lonlat(*probe.grid.centre(*c)) for c in (a, b))
+        table_for(chart, (float(alat), float(alon)), (float(blat), float(blon)), HexSide(40, "m"),
+                  f"{name}, ({float(alat):.5f}, {float(alon):.5f}) -> ({float(blat):.5f}, {float(blon):.5f}), 40 m hex")
 
 
 def exact_shortest(water: shapely.Geometry, p: np.ndarray, q: np.ndarray) -> tuple[float, int]:
@@ -115,8 +128,8 @@ def exact_shortest(water: shapely.Geometry, p: np.ndarray, q: np.ndarray) -> tup
     return float(d[1]), n
 
 
-def optimality() -> None:
-    print("\n== smoothed length / exact shortest path at the same clearance (real cells, 20 m hex) ==")
+def optimality(side_m: float = 20.0) -> None:
+    print(f"\n== smoothed length / exact shortest path at the same clearance (real cells, {side_m:g} m hex) ==")
     v = VesselProfile()
     ratios, paper_only = [], []
     rng = np.random.default_rng(1)
@@ -135,7 +148,7 @@ def optimality() -> None:
             box = (min(alon, blon) - pad / math.cos(math.radians(float(alat))), min(alat, blat) - pad,
                    max(alon, blon) + pad / math.cos(math.radians(float(alat))), max(alat, blat) + pad)
             try:
-                m = build_model(chart, v, HexSide(20, "m"), tuple(float(x) for x in box))  # type: ignore[arg-type]
+                m = build_model(chart, v, HexSide(side_m, "m"), tuple(float(x) for x in box))  # type: ignore[arg-type]
                 r = plan_route(m, (float(alat), float(alon)), (float(blat), float(blon)))
                 rp = plan_route(m, (float(alat), float(alon)), (float(blat), float(blon)), smooth_params=SmoothParams(refine=False))
             except Exception:
@@ -243,4 +256,7 @@ def speed() -> None:
 if __name__ == "__main__":
     parts = sys.argv[1:] or ["table2", "optimality", "speed"]
     for part in parts:
+        if part.startswith("optimality="):
+            optimality(float(part.split("=")[1]))
+            continue
         {"table2": table2, "optimality": optimality, "speed": speed}[part]()

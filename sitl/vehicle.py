@@ -119,7 +119,7 @@ class SimVehicle:
         self.track: list[tuple[float, float, float]] = []
         self.reached: list[int] = []
         self.statustexts: list[str] = []
-        self.last_mav2 = True
+        self._v1_peers: set[int] = set()
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
         self._boot = time.monotonic()
@@ -459,8 +459,10 @@ class SimVehicle:
     def _handle(self, msg: Any) -> None:
         kind = msg.get_type()
         mav2 = bool(msg.get_msgbuf()[0] == 0xFD)
-        if kind == "MISSION_COUNT":
-            self._on_count(msg, mav2)
+        if kind == "HEARTBEAT":  # the link's protocol version follows what the GCS speaks
+            self._v1_peers.discard(msg.get_srcSystem()) if mav2 else self._v1_peers.add(msg.get_srcSystem())
+        elif kind == "MISSION_COUNT":
+            self._on_count(msg, mav2 and msg.get_srcSystem() not in self._v1_peers)
         elif kind in ("MISSION_ITEM_INT", "MISSION_ITEM"):
             self._on_item(msg)
         elif kind == "MISSION_REQUEST_LIST":

@@ -84,3 +84,25 @@ def test_demo_model_labels_equal_brute_force(demo_chart, side: float) -> None:  
 
     model = build_model(demo_chart, VesselProfile(), HexSide(side, "deg"))
     assert_labels(model.env.navigable, model.grid, model.area.water)
+
+
+@pytest.mark.shared
+@pytest.mark.parametrize("name", ["US5AK3MM.000", "US5OH10M.000", "US4MD81M.000", "US5WA22M.000", "GB5X01SW.000"])
+def test_real_cell_labels_equal_brute_force(name: str) -> None:
+    """On every real cell (about 4000 cells each), the kernel labels agree with shapely's covers() per hex."""
+    import math
+
+    from usvmission.chart import read_chart
+    from usvmission.model import build_model
+    from usvmission.units import HexSide
+    from usvmission.vessel import VesselProfile
+
+    from .conftest import shared_cell
+
+    chart = read_chart(shared_cell(name))
+    probe = build_model(chart, VesselProfile(), HexSide(400, "m"))
+    x0, y0, x1, y1 = shapely.bounds(probe.area.coverage)
+    side = math.sqrt((x1 - x0) * (y1 - y0) / (2.6 * 4000))
+    model = build_model(chart, VesselProfile(), HexSide(side, "m"))
+    assert 0 < model.env.navigable.sum() < model.grid.size
+    assert_labels(model.env.navigable, model.grid, model.area.water)

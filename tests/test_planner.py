@@ -76,3 +76,26 @@ def test_bad_specs(tmp_path: Path, capsys, text: str, needle: str) -> None:  # t
     assert main(["plan", str(spec), "-o", str(tmp_path / "o")]) == 1
     err = capsys.readouterr().err
     assert needle in err and err.count("\n") == 1
+
+
+def test_task_in_a_closed_basin_is_named() -> None:
+    """A task point in a lake with no way out: the cost network raises NoPathError naming it."""
+    from shapely.geometry import Point as P
+    from shapely.geometry import box
+
+    from usvmission.chart import Chart
+    from usvmission.errors import NoPathError
+    from usvmission.model import build_model
+    from usvmission.network import Point, build_network
+    from usvmission.units import HexSide
+    from usvmission.vessel import VesselProfile
+
+    sea = box(0.0, 0.0, 0.1, 0.1)
+    ring = P(0.05, 0.05).buffer(0.03).difference(P(0.05, 0.05).buffer(0.02))
+    chart = Chart.from_geometries({
+        "M_COVR": [(sea, {"CATCOV": 1})], "DEPARE": [(sea, {"DRVAL1": 10.0, "DRVAL2": 20.0})], "LNDARE": [(ring, {})],
+    })
+    model = build_model(chart, VesselProfile(), HexSide(100, "m"))
+    pts = [Point("start", 0.01, 0.01), Point("lake", 0.05, 0.05), Point("goal", 0.09, 0.09)]
+    with pytest.raises(NoPathError, match="lake"):
+        build_network(model, pts)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import time
+
 import pytest
 
 from usvmission.mavenums import MavCmd, MavFrame, MissionResult, MissionType
@@ -79,17 +81,15 @@ def test_clear_all_for_type_all_is_unsupported(boat) -> None:  # type: ignore[no
 
 
 def test_fence_needs_mavlink2(boat) -> None:  # type: ignore[no-untyped-def]
-    """A fence upload over MAVLink 1 is refused with UNSUPPORTED and "Need mavlink2 for item transfer"."""
-    vehicle, port = boat
-    gcs = raw_gcs(port, mavlink1=True)
-    gcs.mav.mission_count_send(1, 1, 3)  # MAVLink 1 has no mission_type: it is a mission upload
-    assert wait(gcs, "MISSION_REQUEST") is not None
-    gcs2 = raw_gcs(port, mavlink1=True)
-    raw = bytearray(gcs2.mav.mission_count_encode(1, 1, 3).pack(gcs2.mav))
-    del raw
-    vehicle._on_count(type("M", (), {"mission_type": 1, "count": 3, "get_srcSystem": lambda s: 255,  # a v1 frame carrying type 1
-                                     "get_srcComponent": lambda s: 190})(), mav2=False)
-    msgs = [wait(gcs, ["STATUSTEXT", "MISSION_ACK"]) for _ in range(3)]
+    """On a MAVLink 1 link a fence upload is refused: UNSUPPORTED and "Need mavlink2 for item transfer"."""
+    _, port = boat
+    gcs = raw_gcs(port, mavlink1=True)  # heartbeats in MAVLink 1: the link is MAVLink 1
+    time.sleep(0.3)
+    v2 = raw_gcs(port)  # same GCS ids (255/190); its MISSION_COUNT is v2-framed so it can carry mission_type
+    gcs.mav.heartbeat_send(6, 8, 0, 0, 0)
+    time.sleep(0.3)
+    v2.mav.mission_count_send(1, 1, 3, int(MissionType.FENCE))
+    msgs = [wait(v2, ["STATUSTEXT", "MISSION_ACK"]) for _ in range(3)]
     texts = [m.text for m in msgs if m is not None and m.get_type() == "STATUSTEXT"]
     acks = [m.type for m in msgs if m is not None and m.get_type() == "MISSION_ACK"]
     assert "Need mavlink2 for item transfer" in texts and MissionResult.UNSUPPORTED in acks
