@@ -128,7 +128,7 @@ def exact_shortest(water: shapely.Geometry, p: np.ndarray, q: np.ndarray) -> tup
     return float(d[1]), n
 
 
-def optimality(side_m: float = 20.0) -> None:
+def optimality(side_m: float = 10.0) -> None:
     print(f"\n== smoothed length / exact shortest path at the same clearance (real cells, {side_m:g} m hex) ==")
     v = VesselProfile()
     ratios, paper_only = [], []

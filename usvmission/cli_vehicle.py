@@ -44,7 +44,14 @@ def do_upload(link: Any, mission: Any, fence: bool, rally: bool, transfer: Any, 
         close()
     out: dict[str, Any] = {"uploaded": report.counts, "verified": report.verified, "time_s": time.perf_counter() - t0}
     if set_params:
-        out["params"] = {name: link.set_param(name, value) for name, value in mission.vehicle_params.items()}
+        out["params"] = {}
+        for name, value in mission.vehicle_params.items():
+            got = link.set_param(name, value)
+            if abs(got - value) > 1e-4 * max(1.0, abs(value)):
+                from .errors import MissionVerifyError
+
+                raise MissionVerifyError(f"parameter {name}: set {value:g}, vehicle reads back {got:g}")
+            out["params"][name] = got
     return out
 
 
