@@ -115,13 +115,9 @@ def _hits(kind: int, s: float, cx: float, cy: float, x1: float, y1: float, x2: f
     mx /= norm
     my /= norm
     d = (cx - x1) * mx + (cy - y1) * my
-    if kind == 0:
-        sup = 0.0
-        for k in range(6):
-            ang = math.pi / 6 + k * math.pi / 3
-            v = abs(s * math.cos(ang) * mx + s * math.sin(ang) * my)
-            if v > sup:
-                sup = v
+    if kind == 0:  # vertices at (+-sqrt3/2, +-1/2) s and (0, +-1) s
+        a = SQRT3 / 2 * mx
+        sup = s * max(abs(a + 0.5 * my), abs(a - 0.5 * my), abs(my))
     else:
         sup = 0.5 * s * (abs(mx) + abs(my))
     return abs(d) <= sup + eps
