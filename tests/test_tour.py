@@ -113,3 +113,16 @@ def test_bad_matrix(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-
     bad.write_text(",a,b,c\na,,1,x\nb,1,,2\nc,1,2,\n")
     assert main(["tour", "--matrix", str(bad)]) == 1
     assert "'x' is not a number" in capsys.readouterr().err
+
+
+def test_evaporation_follows_eq25() -> None:
+    """rho starts at 0.5, decays by 0.98 only after N stalled cycles, and never drops below rho_min."""
+    names, d = read_matrix_csv(TABLE3)
+    params = AcoParams(stall_cycles=10, rho_min=0.2)
+    tour = solve_tour(d, 0, len(names) - 1, TourParams(solver="aco", aco=params), seed=1)
+    rho = np.array(tour.rho)
+    assert rho[0] == pytest.approx(0.5) and rho.min() == pytest.approx(0.2)
+    steps = rho[1:] / rho[:-1]
+    assert np.all((np.isclose(steps, 1.0)) | (np.isclose(steps, 0.98)) | (np.isclose(rho[1:], 0.2)))
+    first_decay = int(np.argmax(~np.isclose(rho, 0.5)))
+    assert first_decay >= params.stall_cycles - 1

@@ -103,6 +103,7 @@ def route_picture(
     labels: Sequence[tuple[str, float, float]] = (),
     title: str = "",
     fences: Sequence[tuple[npt.NDArray[np.float64], bool]] = (),
+    items_xy: npt.NDArray[np.float64] | None = None,
 ) -> None:
     """Chart, unnavigable cells, raw cell paths dotted, smoothed paths solid, numbered points, fences."""
     plt = _plt()
@@ -117,19 +118,27 @@ def route_picture(
         closed = np.vstack([ring, ring[:1]])
         ax.plot(closed[:, 0], closed[:, 1], "-" if inclusion else "--",
                 color=(0.1, 0.6, 0.1) if inclusion else (0.9, 0.45, 0.0), linewidth=0.9)
+    if items_xy is not None and len(items_xy):
+        ax.plot(items_xy[:, 0], items_xy[:, 1], "x", color=(0.1, 0.1, 0.6), markersize=3, label="mission items")
     for text, x, y in labels:
         ax.plot([x], [y], "o", color="black", markersize=5)
         ax.annotate(text, (x, y), xytext=(4, 4), textcoords="offset points", fontsize=8, weight="bold")
     _finish(fig, ax, model, path, title)
 
 
-def convergence_picture(path: str | Path, history: Sequence[float], title: str = "ACO convergence") -> None:
-    """Best tour length per iteration (paper Fig. 15)."""
+def convergence_picture(path: str | Path, history: Sequence[float], title: str = "ACO convergence",
+                        rho: Sequence[float] = ()) -> None:
+    """Best tour length per iteration (paper Fig. 15), with the evaporation rate of eq. (25)."""
     plt = _plt()
     fig, ax = plt.subplots(figsize=(6, 4))
-    ax.plot(np.arange(1, len(history) + 1), history, "-", color=(0.1, 0.3, 0.7))
+    ax.plot(np.arange(1, len(history) + 1), history, "-", color=(0.1, 0.3, 0.7), label="best length")
     ax.set_xlabel("iteration")
     ax.set_ylabel("best tour length")
+    if rho:
+        ax2 = ax.twinx()
+        ax2.plot(np.arange(1, len(rho) + 1), rho, "--", color=(0.8, 0.4, 0.1), label="rho (eq. 25)")
+        ax2.set_ylabel("evaporation rate rho")
+        ax2.set_ylim(0, 0.55)
     ax.set_title(title, fontsize=9)
     ax.grid(alpha=0.3)
     with atomic_path(path) as tmp:

@@ -78,6 +78,11 @@ def write_plan_outputs(result: PlanResult, out_dir: str | Path, extra_features: 
         x, y = model.frame.to_xy(p.lon_deg, p.lat_deg)
         labels.append((f"{visit}:{p.name}", float(x), float(y)))
     fences = []
+    items = [f["geometry"]["coordinates"] for f in extra_features or [] if f["properties"].get("kind") == "mission_item"]
+    items_xy = None
+    if items:
+        ll = np.asarray(items, dtype=float)
+        items_xy = np.column_stack(model.frame.to_xy(ll[:, 0], ll[:, 1]))
     for f in extra_features or []:
         if f["properties"].get("kind") == "fence":
             ring = np.asarray(f["geometry"]["coordinates"][0], dtype=float)
@@ -85,10 +90,10 @@ def write_plan_outputs(result: PlanResult, out_dir: str | Path, extra_features: 
             fences.append((np.column_stack([fx, fy]), bool(f["properties"]["inclusion"])))
     route_picture(model, files["png"], [result.route.xy], [leg.raw_xy for leg in result.route.legs], labels,
                   f"{name}: {' > '.join(result.order_names)}  ({result.route.distance_nmi:.2f} nmi, {result.tour.solver})",
-                  fences)
+                  fences, items_xy)
     if result.aco and result.aco.history:
         convergence_picture(files["aco_png"], result.aco.history,
-                            f"improved ACO (paper eq. 20-25), best {result.aco.length:.2f}")
+                            f"improved ACO (paper eq. 20-25), best {result.aco.length:.2f}", result.aco.rho)
     else:
         files.pop("aco_png")
     return files

@@ -70,6 +70,7 @@ class Tour:
     solver: str
     time_s: float
     history: tuple[float, ...] = ()
+    rho: tuple[float, ...] = ()
 
     def names(self, labels: list[str]) -> list[str]:
         """The order as point names."""
@@ -114,13 +115,15 @@ def solve_tour(d: FloatArray, start: int, goal: int, params: TourParams = TourPa
     n = m.shape[0]
     t0 = time.perf_counter()
     history: tuple[float, ...] = ()
+    rho: tuple[float, ...] = ()
     tasks = n - 2
     if params.solver == "exact" or (params.solver == "auto" and tasks <= params.exact_max_tasks):
         order, length = held_karp(m, start, goal)
         solver = "exact"
     elif params.solver == "aco":
-        order, length, hist, _ = run_aco(m, start, goal, params.aco, seed)
+        order, length, hist, rhos = run_aco(m, start, goal, params.aco, seed)
         history = tuple(float(v) for v in hist)
+        rho = tuple(float(v) for v in rhos)
         solver = "aco"
     else:
         # fewer cycles on large instances: each cycle's best is polished by 2-opt/Or-opt, then ILS refines
@@ -137,7 +140,7 @@ def solve_tour(d: FloatArray, start: int, goal: int, params: TourParams = TourPa
         solver = "aco+ls"
     if len(order) != n or not math.isfinite(length):
         raise TourError("no order visits every point: some points have no arcs joining them")
-    return Tour(tuple(int(v) for v in order), float(length), solver, time.perf_counter() - t0, history)
+    return Tour(tuple(int(v) for v in order), float(length), solver, time.perf_counter() - t0, history, rho)
 
 
 def polish(d: FloatArray, order: npt.ArrayLike) -> tuple[int, ...]:
