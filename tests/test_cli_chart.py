@@ -64,3 +64,22 @@ def test_bad_input_is_one_line(capsys, args: list[str], needle: str) -> None:  #
     code, _, err = run(capsys, *args)
     assert code == 1
     assert needle in err and err.count("\n") == 1 and "Traceback" not in err
+
+
+def test_bad_output_name_writes_nothing(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    """A bad second -o is refused before the first output is written."""
+    png = tmp_path / "g.png"
+    code = main(["grid", str(DEMO_CHART), "--hex-side", "0.01 deg", "-o", str(png), "-o", str(tmp_path / "g.txt")])
+    assert code == 1 and not png.exists() and "use a .geojson or .png" in capsys.readouterr().err
+
+
+def test_written_files_have_normal_permissions(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    """Atomic writes do not leave mkstemp's 0600 mode."""
+    import os
+    import stat
+
+    png = tmp_path / "g.png"
+    assert main(["grid", str(DEMO_CHART), "--hex-side", "0.01 deg", "-o", str(png)]) == 0
+    mask = os.umask(0)
+    os.umask(mask)
+    assert stat.S_IMODE(png.stat().st_mode) == 0o666 & ~mask

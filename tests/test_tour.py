@@ -126,3 +126,10 @@ def test_evaporation_follows_eq25() -> None:
     assert np.all((np.isclose(steps, 1.0)) | (np.isclose(steps, 0.98)) | (np.isclose(rho[1:], 0.2)))
     first_decay = int(np.argmax(~np.isclose(rho, 0.5)))
     assert first_decay >= params.stall_cycles - 1
+
+
+def test_unknown_start_name(capsys) -> None:  # type: ignore[no-untyped-def]
+    """--start naming no point: one line, exit 1."""
+    assert main(["tour", "--matrix", str(TABLE3), "--start", "nope"]) == 1
+    err = capsys.readouterr().err
+    assert "start 'nope' is not a point" in err and err.count("\n") == 1

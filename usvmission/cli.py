@@ -121,16 +121,16 @@ def cmd_grid(args: argparse.Namespace) -> int:
     from .gridjson import write_grid_geojson
     from .plot import grid_picture
 
+    for out in args.output or []:  # check every output name before writing any
+        if Path(out).suffix.lower() not in (".png", ".geojson", ".json"):
+            raise UsvMissionError(f"output {out}: use a .geojson or .png file name")
     model, timings = _model_from_args(args)
     t0 = time.perf_counter()
     for out in args.output or []:
-        suffix = Path(out).suffix.lower()
-        if suffix == ".png":
+        if Path(out).suffix.lower() == ".png":
             grid_picture(model, out)
-        elif suffix in (".geojson", ".json"):
-            write_grid_geojson(model, out)
         else:
-            raise UsvMissionError(f"output {out}: use a .geojson or .png file name")
+            write_grid_geojson(model, out)
     timings["write"] = time.perf_counter() - t0
     summary = {
         "cells": model.grid.size,

@@ -170,11 +170,11 @@ def cmd_tour(args: argparse.Namespace) -> int:
     from .tour import TourParams, read_matrix_csv, solve_tour
 
     names, d = read_matrix_csv(args.matrix)
-    start = names.index(args.start) if args.start else 0
-    goal = names.index(args.goal) if args.goal else len(names) - 1
     for label, value in (("start", args.start), ("goal", args.goal)):
         if value and value not in names:
             raise UsvMissionError(f"{label} {value!r} is not a point of the matrix ({', '.join(names)})")
+    start = names.index(args.start) if args.start else 0
+    goal = names.index(args.goal) if args.goal else len(names) - 1
     tour = solve_tour(d, start, goal, TourParams(solver=args.solver), args.seed)
     data: dict[str, Any] = {"order": tour.names(names), "length": tour.length, "solver": tour.solver, "time_s": tour.time_s}
     if args.json:
