@@ -460,7 +460,10 @@ class SimVehicle:
         kind = msg.get_type()
         mav2 = bool(msg.get_msgbuf()[0] == 0xFD)
         if kind == "HEARTBEAT":  # the link's protocol version follows what the GCS speaks
-            self._v1_peers.discard(msg.get_srcSystem()) if mav2 else self._v1_peers.add(msg.get_srcSystem())
+            if mav2:
+                self._v1_peers.discard(msg.get_srcSystem())
+            else:
+                self._v1_peers.add(msg.get_srcSystem())
         elif kind == "MISSION_COUNT":
             self._on_count(msg, mav2 and msg.get_srcSystem() not in self._v1_peers)
         elif kind in ("MISSION_ITEM_INT", "MISSION_ITEM"):

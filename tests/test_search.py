@@ -49,16 +49,39 @@ def test_improved_astar_is_as_cheap_as_dijkstra(map_seed: int, pair_seed: int) -
         assert got.traversed >= got.extended > 0
 
 
-@settings(max_examples=15, deadline=None)
+def square_dijkstra(env, conn: int, a, b) -> float:  # type: ignore[no-untyped-def]
+    """Independent reference: scipy's Dijkstra on the explicit square graph (step * w of the cell entered)."""
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import dijkstra
+
+    from usvmission.costs import SQUARE4, SQUARE8
+
+    nrows, ncols = env.grid.shape
+    us, vs, ws = [], [], []
+    for r, c in np.argwhere(env.navigable):
+        for dr, dc in (SQUARE8 if conn == 8 else SQUARE4):
+            r2, c2 = r + dr, c + dc
+            if 0 <= r2 < nrows and 0 <= c2 < ncols and env.navigable[r2, c2]:
+                us.append(r * ncols + c)
+                vs.append(r2 * ncols + c2)
+                ws.append(np.hypot(dr, dc) * WEIGHT_TABLE[env.blocked_neighbours[r2, c2]])
+    g = csr_matrix((ws, (us, vs)), shape=(nrows * ncols, nrows * ncols))
+    return float(dijkstra(g, indices=a[0] * ncols + a[1])[b[0] * ncols + b[1]])
+
+
+@settings(max_examples=10, deadline=None)
 @given(st.integers(0, 10_000), st.sampled_from([4, 8]))
 def test_square_grid_astar_is_optimal(seed: int, conn: int) -> None:
-    """The square-grid baselines find Dijkstra-cost paths with eq. (9) diagonals."""
-    _, env = random_env(seed, side=3.0, square=conn)
+    """The square-grid baselines (eq. 9 diagonals) find the cost scipy's Dijkstra finds on the same graph."""
+    _, env = random_env(seed, side=4.0, square=conn)
     a, b = random_navigable_cells(env, seed + 1)
+    ref = square_dijkstra(env, conn, a, b)
     try:
         got = astar(env, a, b, f"square{conn}")  # type: ignore[arg-type]
     except NoPathError:
+        assert ref == np.inf
         return
+    assert got.cost == pytest.approx(ref)
     assert env.navigable[got.rows, got.cols].all()
     assert path_cost(env, got, diagonal=conn == 8) == pytest.approx(got.cost)
 

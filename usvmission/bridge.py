@@ -86,12 +86,6 @@ def upload_and_verify(
 def mission_from_download(mission: tuple[MissionItem, ...], fence: tuple[MissionItem, ...],
                           rally: tuple[MissionItem, ...]) -> Mission:
     """A Mission from downloaded items (ArduPilot: item 0 is home)."""
-    home = mission[0] if mission else MissionItem(0, *_home_defaults())
+    lat, lon = (mission[0].lat_deg, mission[0].lon_deg) if mission else (0.0, 0.0)
     items = tuple(replace(it, seq=k) for k, it in enumerate(mission))
-    return Mission(home.lat_deg, home.lon_deg, items, fence, rally)
-
-
-def _home_defaults() -> tuple:  # type: ignore[type-arg]
-    from .mavenums import MavCmd, MavFrame
-
-    return (MavFrame.GLOBAL, MavCmd.NAV_WAYPOINT)
+    return Mission(lat, lon, items, fence, rally)

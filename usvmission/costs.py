@@ -65,8 +65,7 @@ class EnvironmentModel:
 
 def label_cells(grid: Grid, water: shapely.Geometry) -> npt.NDArray[np.bool_]:
     """Cells lying wholly inside ``water``: centre inside and not crossed by its boundary."""
-    bounds = grid.bounds() if isinstance(grid, HexGrid) else (grid.x0, grid.y0 - grid.side * grid.nrows, grid.x0 + grid.side * grid.ncols, grid.y0)
-    clipped = shapely.clip_by_rect(water, *_pad(bounds, grid.side * 2))
+    clipped = shapely.clip_by_rect(water, *_pad(grid.bounds(), grid.side * 2))
     inside = fill_centres(grid, clipped)
     touched = mark_segments(grid, ring_segments(clipped))
     return inside & ~touched

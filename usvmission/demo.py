@@ -6,8 +6,6 @@ import socket
 import time
 from typing import Any
 
-import numpy as np
-
 from .geo import geodesic_distance_m
 from .mavlink_link import MavlinkLink
 from .mission import Mission
@@ -63,5 +61,5 @@ def fly(result: PlanResult, mission: Mission, speedup: float = 100.0, lossy: boo
         "visited_order": visited, "reached": list(vehicle.reached), "groundings": len(vehicle.groundings),
         "goal_error_m": geodesic_distance_m(lon, lat, goal.lon_deg, goal.lat_deg),
         "track": [(t, la, lo) for t, la, lo in vehicle.track], "statustexts": list(vehicle.statustexts),
-        "relay": relay.stats if relay else None, "track_points": np.asarray(vehicle.track),
+        "relay": relay.stats if relay else None,
     }

@@ -13,7 +13,6 @@ The MAVLink link over pymavlink: the only module of the package that imports it.
 
 from __future__ import annotations
 
-import math
 import threading
 import time
 from dataclasses import dataclass
@@ -313,8 +312,3 @@ class MavlinkPort:
             out = message_from_wire(msg)
             if out is not None:
                 return out
-
-
-def finite(v: float) -> float:
-    """NaN to 0 for fields a vehicle will not take NaN in."""
-    return 0.0 if math.isnan(v) else v

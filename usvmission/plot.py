@@ -73,7 +73,7 @@ def _chart_layers(ax: Any, model: Model) -> None:
 
 
 def _finish(fig: Any, ax: Any, model: Model, path: str | Path, title: str) -> None:
-    b = model.grid.bounds() if hasattr(model.grid, "bounds") else shapely.bounds(model.area.coverage)
+    b = model.grid.bounds()
     ax.set_xlim(b[0], b[2])
     ax.set_ylim(b[1], b[3])
     ax.set_aspect("equal")

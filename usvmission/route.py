@@ -242,11 +242,6 @@ def route_from_path(
     return Route(names[0], names[1], method, path, pts, xy, lonlat, turns, metrics, timings)
 
 
-def route_distance_nmi(route: Route) -> float:
-    """The route's geodesic length in nautical miles."""
-    return route.length_m / METRES_PER_NMI if math.isfinite(route.length_m) else math.inf
-
-
 def reversed_route(model: Model, route: Route, path: GridPath) -> Route:
     """The same smoothed path sailed the other way (segment checks are symmetric), with its own turns."""
     xy = route.xy[::-1].copy()

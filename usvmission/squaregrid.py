@@ -78,6 +78,10 @@ class SquareGrid(GridExtent):
         row = np.floor((self.y0 - np.asarray(y, dtype=np.float64)) / self.side).astype(np.int64)
         return row, col
 
+    def bounds(self) -> tuple[float, float, float, float]:
+        """Plane bounds of the whole grid (xmin, ymin, xmax, ymax)."""
+        return self.x0, self.y0 - self.side * self.nrows, self.x0 + self.side * self.ncols, self.y0
+
     def vertex_offsets(self) -> FloatArray:
         """Corners relative to the centre, counter-clockwise."""
         h = self.side / 2

@@ -22,7 +22,6 @@ whatever the unit of the costs.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numba
@@ -266,5 +265,3 @@ def run_aco(d: FloatArray, s: int, t: int, params: AcoParams, seed: int) -> tupl
         float(params.virtual_factor), bool(params.polish), int(seed) % (2**32),
     )
 
-
-__all__ = ["AcoParams", "run_aco", "math"]
