@@ -22,11 +22,11 @@ def one(n_cells: float) -> dict:  # type: ignore[type-arg]
     import numpy as np
     import shapely
 
-    from usvmission.chart import read_chart
-    from usvmission.costs import build_environment
-    from usvmission.hexgrid import HexGrid
-    from usvmission.model import frame_for
-    from usvmission.navigable import navigable_area
+    from usvmission.charts.navigable import navigable_area
+    from usvmission.charts.reader import read_chart
+    from usvmission.grid.costs import build_environment
+    from usvmission.grid.hexgrid import HexGrid
+    from usvmission.grid.model import frame_for
     from usvmission.units import HexSide
     from usvmission.vessel import VesselProfile
 

@@ -18,14 +18,13 @@ import time
 
 import numpy as np
 import shapely
-
 from common import ROOT, cell, cpu_note, far_pairs, side_for_cells, timed
 
-from usvmission.chart import read_chart
-from usvmission.model import build_model
-from usvmission.route import plan_route
-from usvmission.search import astar
-from usvmission.smooth import SmoothParams
+from usvmission.charts.reader import read_chart
+from usvmission.grid.model import build_model
+from usvmission.routing.route import plan_route
+from usvmission.routing.search import astar
+from usvmission.routing.smooth import SmoothParams
 from usvmission.units import HexSide, parse_hex_side
 from usvmission.vessel import VesselProfile
 
@@ -178,8 +177,8 @@ def optimality(side_m: float = 10.0) -> None:
 
 def graph_of(env):  # type: ignore[no-untyped-def]
     """The same hex graph as an explicit list of directed arcs (u, v, D*w(v))."""
-    from usvmission.costs import WEIGHT_TABLE
-    from usvmission.hexgrid import EVEN_ROW_NEIGHBOURS, ODD_ROW_NEIGHBOURS
+    from usvmission.grid.costs import WEIGHT_TABLE
+    from usvmission.grid.hexgrid import EVEN_ROW_NEIGHBOURS, ODD_ROW_NEIGHBOURS
 
     nrows, ncols = env.grid.shape
     idx = np.arange(nrows * ncols).reshape(nrows, ncols)
@@ -240,7 +239,7 @@ def speed() -> None:
             G = nx.DiGraph()
             G.add_weighted_edges_from(zip(u.tolist(), vv.tolist(), w.tolist()))
             ncols = m.grid.ncols
-            from usvmission.hexgrid import offset_distance
+            from usvmission.grid.hexgrid import offset_distance
 
             def h(x: int, y: int) -> float:
                 return float(offset_distance(x // ncols, x % ncols, y // ncols, y % ncols))

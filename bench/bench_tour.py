@@ -14,11 +14,10 @@ import sys
 import time
 
 import numpy as np
-
 from common import ROOT, cpu_note
 
-from usvmission.tour import TourParams, path_length, solve_tour
-from usvmission.tour_aco import AcoParams
+from usvmission.tour.aco import AcoParams
+from usvmission.tour.solve import TourParams, path_length, solve_tour
 
 
 def instance(kind: str, n: int, seed: int) -> np.ndarray:
@@ -87,9 +86,9 @@ def main() -> None:
 def network() -> None:
     from common import side_for_cells
 
-    from usvmission.chart import read_chart
-    from usvmission.model import build_model
-    from usvmission.network import Point, build_network
+    from usvmission.charts.reader import read_chart
+    from usvmission.grid.model import build_model
+    from usvmission.routing.network import Point, build_network
     from usvmission.units import HexSide
     from usvmission.vessel import VesselProfile
 

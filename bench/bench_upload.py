@@ -6,19 +6,18 @@ reordering), with our protocol and with MAVSDK's MissionRaw upload of the same i
 
 from __future__ import annotations
 
-import time
-
 import subprocess
 import sys
+import time
 
 from common import ROOT, cpu_note
 
-from sitl.relay import Loss, LossyRelay
-from usvmission.demo import free_udp_port
-from usvmission.mavenums import MavCmd, MavFrame, MissionType
-from usvmission.mavlink_link import MavlinkLink
-from usvmission.mission import Mission, MissionItem, renumber
-from usvmission.mission_protocol import TransferParams, download, upload
+from usvmission.mission.items import Mission, MissionItem, renumber
+from usvmission.mission.mavenums import MavCmd, MavFrame, MissionType
+from usvmission.sim.demo import free_udp_port
+from usvmission.sim.relay import Loss, LossyRelay
+from usvmission.vehicle.link import MavlinkLink
+from usvmission.vehicle.protocol import TransferParams, download, upload
 
 
 def mission(n: int) -> Mission:
@@ -31,7 +30,7 @@ def mission(n: int) -> Mission:
 def start_vehicle() -> tuple[subprocess.Popen, int]:  # type: ignore[type-arg]
     """The simulated boat in its own process, as a real vehicle would be."""
     port = free_udp_port()
-    proc = subprocess.Popen([sys.executable, "-m", "usvmission.cli", "sim", "--home", "21.83,112.663",
+    proc = subprocess.Popen([sys.executable, "-m", "usvmission.cli.main", "sim", "--home", "21.83,112.663",
                              "--connect", f"udpin:127.0.0.1:{port}"], stdout=subprocess.DEVNULL, cwd=ROOT)
     time.sleep(1.5)
     return proc, port
@@ -66,7 +65,7 @@ def run_ours(m: Mission, lossy: bool) -> tuple[float, float, str]:
 
 def run_mavsdk(m: Mission, lossy: bool) -> tuple[float, str]:
     from usvmission.errors import UsvMissionError
-    from usvmission.mavsdk_backend import MavsdkUploader
+    from usvmission.vehicle.mavsdk_backend import MavsdkUploader
 
     v, port = start_vehicle()
     relay = LossyRelay(port, Loss(0.2, 0.05, 0.05), seed=11, max_seconds=900) if lossy else None

@@ -38,11 +38,11 @@ def rss_mb() -> float:
 
 def reachable(env, start: tuple[int, int]) -> np.ndarray:  # type: ignore[no-untyped-def]
     """Cells reachable from ``start`` (bool array), by one full Dijkstra sweep."""
-    from usvmission.search import Workspace, _run
+    from usvmission.routing.search import Workspace, run_search
 
     ws = Workspace(env.grid.size)
     src = start[0] * env.grid.ncols + start[1]
-    _run(env, src, np.empty(0, dtype=np.int64), "dijkstra", ws)
+    run_search(env, src, np.empty(0, dtype=np.int64), "dijkstra", ws)
     return (ws.stamp == 2 * ws.qid + 1).reshape(env.grid.shape)
 
 

@@ -25,14 +25,14 @@ def shared_cell(name: str) -> Path:
 
 @pytest.fixture(scope="session")
 def demo_chart():  # type: ignore[no-untyped-def]
-    from usvmission.chart import read_chart
+    from usvmission.charts.reader import read_chart
 
     return read_chart(DEMO_CHART)
 
 
 @pytest.fixture(scope="session")
 def demo_model_deg(demo_chart):  # type: ignore[no-untyped-def]
-    from usvmission.model import build_model
+    from usvmission.grid.model import build_model
     from usvmission.units import parse_hex_side
     from usvmission.vessel import VesselProfile
 
@@ -41,7 +41,7 @@ def demo_model_deg(demo_chart):  # type: ignore[no-untyped-def]
 
 @pytest.fixture(scope="session")
 def demo_model_m(demo_chart):  # type: ignore[no-untyped-def]
-    from usvmission.model import build_model
+    from usvmission.grid.model import build_model
     from usvmission.units import parse_hex_side
     from usvmission.vessel import VesselProfile
 

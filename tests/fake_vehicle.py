@@ -5,8 +5,8 @@ from __future__ import annotations
 from collections import deque
 from collections.abc import Callable
 
-from usvmission.mavenums import MissionResult, MissionType
-from usvmission.mission_protocol import (
+from usvmission.mission.mavenums import MissionResult, MissionType
+from usvmission.vehicle.protocol import (
     Message,
     MissionAck,
     MissionCount,

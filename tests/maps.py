@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import shapely
 
-from usvmission.costs import build_environment
+from usvmission.charts.navigable import NavigableArea
 from usvmission.geo import LocalFrame
-from usvmission.hexgrid import HexGrid
-from usvmission.navigable import NavigableArea
-from usvmission.squaregrid import SquareGrid
+from usvmission.grid.costs import build_environment
+from usvmission.grid.hexgrid import HexGrid
+from usvmission.grid.squaregrid import SquareGrid
 
 FRAME = LocalFrame(0, 0, "lonlat")
 

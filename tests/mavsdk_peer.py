@@ -6,7 +6,7 @@ import threading
 import time
 from typing import Any
 
-from usvmission.demo import free_udp_port
+from usvmission.sim.demo import free_udp_port
 
 
 class MavsdkPeers:

@@ -5,8 +5,8 @@ from __future__ import annotations
 import time
 from typing import Any
 
-from sitl.vehicle import SimConfig, SimVehicle
-from usvmission.demo import free_udp_port
+from usvmission.sim.demo import free_udp_port
+from usvmission.sim.vehicle import SimConfig, SimVehicle
 
 
 def start_boat(**kw: Any) -> tuple[SimVehicle, int]:

@@ -8,9 +8,8 @@ from pathlib import Path
 import pytest
 import shapely
 
-from usvmission.cli import main
-
-from .conftest import ROOT
+from tests.conftest import ROOT
+from usvmission.cli.main import main
 
 PAPER = ROOT / "missions" / "paper.toml"
 
@@ -41,8 +40,8 @@ def test_plan_json(paper_plan) -> None:  # type: ignore[no-untyped-def]
 
 def test_plan_files_and_route_safety(paper_plan) -> None:  # type: ignore[no-untyped-def]
     """The route is inside navigable water; pictures of Fig. 14 and Fig. 15 are written."""
-    from usvmission.chart import read_chart
-    from usvmission.model import build_model
+    from usvmission.charts.reader import read_chart
+    from usvmission.grid.model import build_model
     from usvmission.spec import load_spec
 
     out, data = paper_plan
@@ -83,10 +82,10 @@ def test_task_in_a_closed_basin_is_named() -> None:
     from shapely.geometry import Point as P
     from shapely.geometry import box
 
-    from usvmission.chart import Chart
+    from usvmission.charts.reader import Chart
     from usvmission.errors import NoPathError
-    from usvmission.model import build_model
-    from usvmission.network import Point, build_network
+    from usvmission.grid.model import build_model
+    from usvmission.routing.network import Point, build_network
     from usvmission.units import HexSide
     from usvmission.vessel import VesselProfile
 

@@ -8,7 +8,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
-from .errors import UsvMissionError
+from usvmission.errors import UsvMissionError
 
 
 class OutputError(UsvMissionError, OSError):

@@ -13,15 +13,15 @@ from dataclasses import dataclass, field
 import numpy as np
 import numpy.typing as npt
 
-from .chart import read_chart
-from .geo import METRES_PER_NMI, geodesic_length_m
-from .model import Model, build_model
-from .network import CostNetwork, Point, build_network
-from .route import Route, RouteTurn, potential_hazards, route_turns
-from .smooth import Checker
-from .spec import MissionSpec
-from .tour import Tour, TourParams, solve_tour
-from .tour_aco import AcoParams
+from usvmission.charts.reader import read_chart
+from usvmission.geo import METRES_PER_NMI, geodesic_length_m
+from usvmission.grid.model import Model, build_model
+from usvmission.routing.network import CostNetwork, Point, build_network
+from usvmission.routing.route import Route, RouteTurn, potential_hazards, route_turns
+from usvmission.routing.smooth import Checker
+from usvmission.spec import MissionSpec
+from usvmission.tour.aco import AcoParams
+from usvmission.tour.solve import Tour, TourParams, solve_tour
 
 FloatArray = npt.NDArray[np.float64]
 

@@ -37,10 +37,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .errors import SpecError
-from .network import Point
-from .units import HexSide, parse_hex_side
-from .vessel import VesselProfile
+from usvmission.errors import SpecError
+from usvmission.routing.network import Point
+from usvmission.units import HexSide, parse_hex_side
+from usvmission.vessel import VesselProfile
 
 _TOP_KEYS = {"name", "charts", "vessel", "grid", "start", "goal", "task", "tour", "mission", "sim"}
 

@@ -1,0 +1,151 @@
+"""Command-line handlers for planning: route, tour, plan, export."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from usvmission.cli.common import add_vessel_args, latlon, model_from_args, print_json
+from usvmission.errors import UsvMissionError
+from usvmission.mission.files import (
+    build_mission,
+    mission_summary,
+    read_mission_file,
+    write_mission_files,
+)
+
+
+def cmd_route(args: argparse.Namespace) -> int:
+    """``usvmission route CHART... --from LAT,LON --to LAT,LON``."""
+    from usvmission.output.plot import route_picture
+    from usvmission.output.route_geojson import write_route_geojson
+    from usvmission.routing.route import plan_route
+
+    square = {"square4": 4, "square8": 8}.get(args.method, 0)
+    model, timings = model_from_args(args, square=square)
+    route = plan_route(model, args.from_, args.to, args.method, smooth=not args.no_smooth)
+    timings.update(route.timings_s)
+    if args.output:
+        out = Path(args.output)
+        stem = out.with_suffix("") if out.suffix.lower() in (".geojson", ".png", ".json") else out
+        write_route_geojson(model, route, stem.with_suffix(".geojson"))
+        m = route.metrics
+        route_picture(
+            model, stem.with_suffix(".png"), [route.xy], [route.raw_xy],
+            [("start", *route.xy[0]), ("goal", *route.xy[-1])],
+            f"{args.method} A*: {m.distance_nmi:.2f} nmi, {m.waypoint_count} waypoints, {m.turning_times} turns",
+        )
+    data: dict[str, Any] = {
+        **route.metrics.as_dict(),
+        "cells": model.grid.size,
+        "method": args.method,
+        "waypoints": [[round(lat, 8), round(lon, 8)] for lat, lon in route.waypoints_latlon],
+        "turns": [t.as_dict() for t in route.turns],
+        "timings_s": timings,
+    }
+    if args.json:
+        print_json(data)
+    else:
+        print(f"{data['distance_nmi']:.3f} nmi, {data['waypoint_count']} waypoints, "
+              f"{data['turning_times']} turns, {data['potential_hazards']} potential hazards")
+        for lat, lon in route.waypoints_latlon:
+            print(f"  {lat:.7f}, {lon:.7f}")
+    return 0
+
+
+def cmd_plan(args: argparse.Namespace) -> int:
+    """``usvmission plan SPEC.toml [-o DIR] [--json]``."""
+    from usvmission.cli.progress import bar_callback
+    from usvmission.mission.formats.geojson import mission_features
+    from usvmission.output.report import plan_report, write_plan_outputs
+    from usvmission.planner import plan
+    from usvmission.spec import load_spec
+
+    spec = load_spec(args.spec)
+    update, close = bar_callback()
+    try:
+        result = plan(spec, progress=update)
+    finally:
+        close()
+    out_dir = Path(args.output) if args.output else Path(args.spec).parent / spec.name
+    mission, fences = build_mission(result)
+    files = write_plan_outputs(result, out_dir, mission_features(mission))
+    files.update(write_mission_files(mission, out_dir / spec.name, ("plan", "waypoints")))
+    report = plan_report(result)
+    report["mission"] = mission_summary(mission, fences)
+    report["files"] = {k: str(v) for k, v in files.items()}
+    if args.json:
+        print_json(report)
+    else:
+        print(f"order: {' > '.join(report['order'])}")
+        print(f"distance {report['distance_nmi']:.2f} nmi, {report['waypoint_count']} waypoints, solver {report['solver']}"
+              + (f" (paper's ACO alone: {report['aco_length']:.2f})" if report["aco_length"] is not None else ""))
+        for path in report["files"].values():
+            print(f"wrote {path}")
+    return 0
+
+
+def cmd_export(args: argparse.Namespace) -> int:
+    """``usvmission export SPEC.toml|NAME.plan|NAME.waypoints --format F -o OUT``."""
+    mission = read_mission_file(args.source)
+    out = Path(args.output)
+    target = out.with_suffix(f".{args.format}")
+    write_mission_files(mission, target.with_suffix(""), (args.format,))
+    print(f"wrote {target} ({len(mission.items)} items, {len(mission.fence)} fence, {len(mission.rally)} rally)")
+    return 0
+
+
+def cmd_tour(args: argparse.Namespace) -> int:
+    """``usvmission tour --matrix FILE.csv``."""
+    from usvmission.tour.solve import TourParams, read_matrix_csv, solve_tour
+
+    names, d = read_matrix_csv(args.matrix)
+    for label, value in (("start", args.start), ("goal", args.goal)):
+        if value and value not in names:
+            raise UsvMissionError(f"{label} {value!r} is not a point of the matrix ({', '.join(names)})")
+    start = names.index(args.start) if args.start else 0
+    goal = names.index(args.goal) if args.goal else len(names) - 1
+    tour = solve_tour(d, start, goal, TourParams(solver=args.solver), args.seed)
+    data: dict[str, Any] = {"order": tour.names(names), "length": tour.length, "solver": tour.solver, "time_s": tour.time_s}
+    if args.json:
+        print_json(data)
+    else:
+        print(" > ".join(data["order"]), f"  length {tour.length:.4f} ({tour.solver}, {tour.time_s * 1e3:.1f} ms)")
+    return 0
+
+
+def add_commands(sub: Any) -> None:
+    """Register the planning subcommands."""
+    route = sub.add_parser("route", help="plan a safe, smoothed path between two points")
+    route.add_argument("charts", nargs="+")
+    route.add_argument("--from", dest="from_", type=latlon, required=True, metavar="LAT,LON")
+    route.add_argument("--to", type=latlon, required=True, metavar="LAT,LON")
+    add_vessel_args(route)
+    route.add_argument("--method", choices=["guided", "improved", "hex", "square4", "square8", "dijkstra"], default="guided",
+                       help="guided (default: h = D with the paper's guidance value as tie-breaker), improved (the paper's h = D p), ...")
+    route.add_argument("--no-smooth", action="store_true")
+    route.add_argument("--json", action="store_true")
+    route.add_argument("-o", "--output", help="OUT (writes OUT.geojson and OUT.png)")
+    route.set_defaults(handler=cmd_route)
+
+    plan = sub.add_parser("plan", help="plan a whole mission spec and write its files")
+    plan.add_argument("spec")
+    plan.add_argument("-o", "--output", help="output folder (default: beside the spec, named after it)")
+    plan.add_argument("--json", action="store_true")
+    plan.set_defaults(handler=cmd_plan)
+
+    export = sub.add_parser("export", help="convert a spec or mission file to .plan, .waypoints or .geojson")
+    export.add_argument("source")
+    export.add_argument("--format", choices=["plan", "waypoints", "geojson"], required=True)
+    export.add_argument("-o", "--output", required=True)
+    export.set_defaults(handler=cmd_export)
+
+    tour = sub.add_parser("tour", help="order points given only a cost matrix (CSV)")
+    tour.add_argument("--matrix", required=True)
+    tour.add_argument("--start")
+    tour.add_argument("--goal")
+    tour.add_argument("--solver", choices=["auto", "exact", "aco"], default="auto")
+    tour.add_argument("--seed", type=int, default=0)
+    tour.add_argument("--json", action="store_true")
+    tour.set_defaults(handler=cmd_tour)

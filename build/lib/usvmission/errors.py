@@ -1,0 +1,153 @@
+"""
+Exceptions raised by usvmission.
+
+Every error the library raises on purpose derives from :class:`UsvMissionError`;
+the command line catches only that root and prints one line.
+
+::
+
+    UsvMissionError
+    ├── ChartError
+    │   ├── ChartReadError          a file is missing, unreadable or not a chart
+    │   ├── ChartContentError       the chart lacks the object classes we need
+    │   └── OutsideChartError       a point or box is outside the chart coverage
+    ├── GridError                   a hex side that is zero, negative or absurd
+    ├── PlanningError
+    │   ├── BlockedPointError       start/goal/task is on land, shallow or near a hazard
+    │   └── NoPathError             no navigable path joins two points
+    ├── TourError                   a cost matrix that cannot be toured
+    ├── SpecError                   a malformed mission spec (TOML)
+    ├── MissionError
+    │   ├── MissionLimitError       more items than the vehicle accepts
+    │   └── PlanFormatError         a malformed .plan or .waypoints file
+    └── LinkError
+        ├── LinkTimeout             the vehicle went silent
+        ├── MissionRejected         the vehicle NACKed a transfer
+        ├── MissionVerifyError      the read-back differs from what was sent
+        ├── VehicleRefused          a command (mode, arm, start) was refused
+        └── MonitorError            the mission stopped: timeout, disarm, mode change
+"""
+
+from __future__ import annotations
+
+
+class UsvMissionError(Exception):
+    """Root of every error usvmission raises on purpose."""
+
+
+class ChartError(UsvMissionError):
+    """A chart could not be used."""
+
+
+class ChartReadError(ChartError, OSError):
+    """A chart file is missing, unreadable, truncated or not a vector source."""
+
+    def __init__(self, path: str, reason: str) -> None:
+        self.path = path
+        self.reason = reason
+        super().__init__(f"cannot read chart {path}: {reason}")
+
+
+class ChartContentError(ChartError, ValueError):
+    """A chart has none of the object classes the environment model needs."""
+
+
+class OutsideChartError(ChartError, ValueError):
+    """A point or a box lies outside the chart's coverage."""
+
+
+class GridError(UsvMissionError, ValueError):
+    """A hex grid that cannot be built (bad side length, too many cells)."""
+
+
+class PlanningError(UsvMissionError):
+    """A path could not be planned."""
+
+
+class BlockedPointError(PlanningError, ValueError):
+    """A point of the mission lies in unnavigable water."""
+
+    def __init__(self, name: str, lat: float, lon: float, reason: str) -> None:
+        self.name = name
+        self.lat = lat
+        self.lon = lon
+        self.reason = reason
+        super().__init__(f"{name} ({lat:.6f}, {lon:.6f}) is not navigable: {reason}")
+
+
+class NoPathError(PlanningError):
+    """No navigable path joins two points."""
+
+    def __init__(self, start: str, goal: str, reason: str = "no navigable path") -> None:
+        self.start = start
+        self.goal = goal
+        super().__init__(f"{goal} is unreachable from {start}: {reason}")
+
+
+class TourError(UsvMissionError, ValueError):
+    """A cost matrix that cannot be toured."""
+
+
+class SpecError(UsvMissionError, ValueError):
+    """A malformed mission spec."""
+
+
+class MissionError(UsvMissionError):
+    """A mission that cannot be built or read."""
+
+
+class MissionLimitError(MissionError, ValueError):
+    """The mission has more items than the vehicle accepts."""
+
+
+class PlanFormatError(MissionError, ValueError):
+    """A malformed .plan or .waypoints file."""
+
+    def __init__(self, path: str, key: str, found: object, supported: str) -> None:
+        self.path = path
+        self.key = key
+        self.found = found
+        self.supported = supported
+        super().__init__(f"{path}: {key} is {found!r}, supported: {supported}")
+
+
+class LinkError(UsvMissionError, OSError):
+    """Talking to the vehicle failed."""
+
+
+class LinkTimeout(LinkError, TimeoutError):
+    """The vehicle did not answer in time."""
+
+    def __init__(self, stage: str, retries: int) -> None:
+        self.stage = stage
+        self.retries = retries
+        super().__init__(f"no answer from the vehicle at {stage} after {retries} retries")
+
+
+class MissionRejected(LinkError):
+    """The vehicle NACKed a mission transfer."""
+
+    def __init__(self, result: str, stage: str, detail: str = "") -> None:
+        self.result = result
+        self.stage = stage
+        extra = f" ({detail})" if detail else ""
+        super().__init__(f"vehicle rejected {stage}: {result}{extra}")
+
+
+class MissionVerifyError(LinkError):
+    """The mission read back from the vehicle differs from the one uploaded."""
+
+
+class VehicleRefused(LinkError):
+    """The vehicle refused a command; carries its COMMAND_ACK result and STATUSTEXT."""
+
+    def __init__(self, command: str, result: str, texts: list[str]) -> None:
+        self.command = command
+        self.result = result
+        self.texts = texts
+        said = f": {texts[-1]}" if texts else ""
+        super().__init__(f"vehicle refused {command} ({result}){said}")
+
+
+class MonitorError(LinkError):
+    """The mission did not complete: timeout, disarm, or a mode change away from AUTO."""

@@ -1,0 +1,136 @@
+"""
+Building the environment model from charts in one call.
+
+``build_model(chart, vessel, hex_side)`` -> :class:`Model`: the frame, the
+navigable area, the grid and the labelled, weighted cells.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import shapely
+
+from usvmission.charts.navigable import NavigableArea, navigable_area
+from usvmission.charts.reader import Chart
+from usvmission.errors import BlockedPointError, GridError, OutsideChartError
+from usvmission.geo import LocalFrame
+from usvmission.grid.costs import EnvironmentModel, Grid, build_environment
+from usvmission.grid.hexgrid import HexGrid
+from usvmission.grid.squaregrid import EQUAL_AREA_FACTOR, SquareGrid
+from usvmission.units import HexSide
+from usvmission.vessel import VesselProfile
+
+
+@dataclass(frozen=True)
+class Model:
+    """Everything the planner needs about the water: frame, area, grid, labels and weights."""
+
+    chart: Chart
+    vessel: VesselProfile
+    area: NavigableArea
+    env: EnvironmentModel
+    timings_s: dict[str, float] = field(default_factory=dict, compare=False)
+
+    @property
+    def grid(self) -> Grid:
+        """The grid of the environment model."""
+        return self.env.grid
+
+    @property
+    def frame(self) -> LocalFrame:
+        """The plane of the grid."""
+        return self.area.frame
+
+    def cell_of_lonlat(self, lon: float, lat: float) -> tuple[int, int]:
+        """The cell holding a lon/lat point."""
+        x, y = self.frame.to_xy(lon, lat)
+        r, c = self.grid.cell_of(x, y)
+        return int(r), int(c)
+
+    def check_point(self, name: str, lat: float, lon: float) -> tuple[int, int]:
+        """
+        The cell of a mission point, checked to be navigable.
+
+        Raises
+        ------
+        OutsideChartError
+            The point is outside the grid or the chart's coverage.
+        BlockedPointError
+            The point is on land, in too shallow water or too near a hazard.
+        """
+        if not (math.isfinite(lat) and math.isfinite(lon)):
+            raise OutsideChartError(f"{name} has a non-finite coordinate ({lat}, {lon})")
+        row, col = self.cell_of_lonlat(lon, lat)
+        if not self.grid.contains(row, col):
+            raise OutsideChartError(f"{name} ({lat:.6f}, {lon:.6f}) is outside the chart area")
+        if not self.env.navigable[row, col]:
+            raise BlockedPointError(name, lat, lon, self.why_blocked(lon, lat))
+        return row, col
+
+    def why_blocked(self, lon: float, lat: float) -> str:
+        """Why a point is unnavigable: land, shallow, hazard clearance, coverage or cell edge."""
+        x, y = self.frame.to_xy(lon, lat)
+        p = shapely.Point(float(x), float(y))
+        if not shapely.covers(self.area.coverage, p):
+            return "outside the chart coverage"
+        if shapely.covers(self.area.land, p):
+            return "on land"
+        if shapely.covers(self.area.hazards, p):
+            return f"within the {self.vessel.hazard_clearance_m:g} m clearance of a charted hazard"
+        if not shapely.covers(self.area.water, p):
+            return f"charted depth is less than {self.vessel.required_depth_m:g} m (draft + under-keel clearance)"
+        return "its grid cell touches unnavigable area (use a smaller hex side)"
+
+
+def frame_for(bbox_lonlat: tuple[float, float, float, float], hex_side: HexSide) -> LocalFrame:
+    """The plane for a box: transverse Mercator in metres, or lon/lat for a degree side."""
+    w, s, e, n = bbox_lonlat
+    return LocalFrame((w + e) / 2, (s + n) / 2, "tmerc" if hex_side.unit == "m" else "lonlat")
+
+
+def build_model(
+    chart: Chart,
+    vessel: VesselProfile,
+    hex_side: HexSide,
+    bbox_lonlat: tuple[float, float, float, float] | None = None,
+    square: int = 0,
+) -> Model:
+    """
+    Navigable area, grid and environment model for a chart.
+
+    Parameters
+    ----------
+    bbox_lonlat
+        Area to grid (west, south, east, north); the chart coverage by default.
+    square
+        0 for the paper's hex grid; 4 or 8 for a square grid of equal cell area
+        (weights counted over 4 or 8 neighbours).
+
+    Raises
+    ------
+    OutsideChartError, GridError
+    """
+    t0 = time.perf_counter()
+    if bbox_lonlat is not None:
+        w, s, e, n = bbox_lonlat
+        if not all(math.isfinite(v) for v in bbox_lonlat) or not (w < e and s < n):
+            raise GridError(f"bbox {bbox_lonlat} must be W,S,E,N with W < E and S < N")
+    box = bbox_lonlat or tuple(float(v) for v in shapely.bounds(chart.coverage()))
+    frame = frame_for(box, hex_side)  # type: ignore[arg-type]
+    area = navigable_area(chart, vessel, frame, bbox_lonlat)
+    t1 = time.perf_counter()
+    bounds = tuple(float(v) for v in shapely.bounds(area.coverage))
+    if not np.all(np.isfinite(bounds)):
+        raise OutsideChartError("the chart coverage is empty in this box")
+    grid: Grid
+    if square:
+        grid = SquareGrid.covering(bounds, hex_side.value * EQUAL_AREA_FACTOR, frame)  # type: ignore[arg-type]
+    else:
+        grid = HexGrid.covering(bounds, hex_side.value, frame)  # type: ignore[arg-type]
+    env = build_environment(area, grid, square or 8)
+    timings = {"area": t1 - t0, **env.timings_s}
+    return Model(chart, vessel, area, env, timings)

@@ -1,0 +1,78 @@
+"""A mission from a plan result or a file, and the mission files written for it (``.plan``, ``.waypoints``, GeoJSON)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+from usvmission.errors import UsvMissionError
+
+
+def mission_params(spec: Any) -> Any:
+    """MissionParams from a spec's [mission] table."""
+    from usvmission.mission.items import MissionParams
+
+    try:
+        return MissionParams(**spec.mission)
+    except (TypeError, ValueError) as exc:
+        raise UsvMissionError(f"[mission] in {spec.source}: {exc}") from None
+
+
+def build_mission(result: Any) -> Any:
+    """The mission (and fences) of a plan result."""
+    from usvmission.mission.export import mission_from_plan
+
+    return mission_from_plan(result, mission_params(result.spec))
+
+
+def mission_summary(mission: Any, fences: Any) -> dict[str, Any]:
+    """What the exporter made: counts, task items and the vehicle parameters to set."""
+    return {
+        "items": len(mission.items), "waypoints": len(mission.waypoints()), "fence_items": len(mission.fence),
+        "fence_polygons": (len(fences.inclusion) + len(fences.exclusion)) if fences else 0,
+        "fence_polygons_dropped": fences.dropped if fences else 0,
+        "rally_items": len(mission.rally), "task_items": mission.task_items, "vehicle_params": mission.vehicle_params,
+    }
+
+
+def write_mission_files(mission: Any, stem: Path, formats: tuple[str, ...]) -> dict[str, Path]:
+    """Write NAME.plan / NAME.waypoints / NAME.geojson as asked."""
+    from usvmission.atomic import write_text
+    from usvmission.mission.formats.geojson import mission_features
+    from usvmission.mission.formats.qgc_plan import write_plan
+    from usvmission.mission.formats.wpl import write_waypoints
+
+    out: dict[str, Path] = {}
+    for fmt in formats:
+        if fmt == "plan":
+            out["plan"] = stem.with_suffix(".plan")
+            write_plan(mission, out["plan"])
+        elif fmt == "waypoints":
+            out["waypoints"] = stem.with_suffix(".waypoints")
+            write_waypoints(mission, out["waypoints"])
+        elif fmt == "geojson":
+            out["geojson"] = stem.with_suffix(".geojson")
+            write_text(out["geojson"], json.dumps({"type": "FeatureCollection", "features": mission_features(mission)}, indent=1))
+    return out
+
+
+def read_mission_file(path: str) -> Any:
+    """A mission from SPEC.toml (planned), NAME.plan or NAME.waypoints."""
+    suffix = Path(path).suffix.lower()
+    if suffix == ".plan":
+        from usvmission.mission.formats.qgc_plan import read_plan
+
+        return read_plan(path)
+    if suffix in (".waypoints", ".txt"):
+        from usvmission.mission.formats.wpl import read_waypoints
+
+        return read_waypoints(path)
+    if suffix == ".toml":
+        from usvmission.planner import plan
+        from usvmission.spec import load_spec
+
+        return build_mission(plan(load_spec(path)))[0]
+    raise UsvMissionError(f"{path}: expected a .toml spec, a .plan or a .waypoints file")
+
+

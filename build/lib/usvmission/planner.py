@@ -1,0 +1,117 @@
+"""
+The whole planning job: spec -> model -> cost network -> order -> joined route.
+
+``plan(spec)`` returns a :class:`PlanResult` bundling every stage's value.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+import numpy.typing as npt
+
+from usvmission.charts.reader import read_chart
+from usvmission.geo import METRES_PER_NMI, geodesic_length_m
+from usvmission.grid.model import Model, build_model
+from usvmission.routing.network import CostNetwork, Point, build_network
+from usvmission.routing.route import Route, RouteTurn, potential_hazards, route_turns
+from usvmission.routing.smooth import Checker
+from usvmission.spec import MissionSpec
+from usvmission.tour.aco import AcoParams
+from usvmission.tour.solve import Tour, TourParams, solve_tour
+
+FloatArray = npt.NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class JoinedRoute:
+    """The legs in visiting order joined into one route."""
+
+    lonlat: FloatArray
+    xy: FloatArray
+    stops: dict[int, Point]
+    turns: tuple[RouteTurn, ...]
+    legs: tuple[Route, ...]
+
+    @property
+    def distance_nmi(self) -> float:
+        """Geodesic length in nautical miles."""
+        return geodesic_length_m(self.lonlat[:, 0], self.lonlat[:, 1]) / METRES_PER_NMI
+
+    @property
+    def waypoints_latlon(self) -> list[tuple[float, float]]:
+        """(lat, lon) of every waypoint."""
+        return [(float(lat), float(lon)) for lon, lat in self.lonlat]
+
+
+@dataclass(frozen=True)
+class PlanResult:
+    """Everything a plan produced."""
+
+    spec: MissionSpec
+    model: Model
+    network: CostNetwork
+    tour: Tour
+    route: JoinedRoute
+    aco: Tour | None
+    timings_s: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def order_names(self) -> list[str]:
+        """Visiting order by point name."""
+        return self.tour.names(self.network.names)
+
+
+def join_legs(model: Model, network: CostNetwork, order: tuple[int, ...]) -> JoinedRoute:
+    """Join the legs of a visiting order, with turns at the joins too."""
+    legs = [network.routes[(a, b)] for a, b in zip(order[:-1], order[1:])]
+    xy_parts = [legs[0].xy[:1]]
+    ll_parts = [legs[0].lonlat[:1]]
+    stops = {0: network.points[order[0]]}
+    count = 1
+    for leg, b in zip(legs, order[1:]):
+        xy_parts.append(leg.xy[1:])
+        ll_parts.append(leg.lonlat[1:])
+        count += len(leg.xy) - 1
+        stops[count - 1] = network.points[b]
+    xy = np.concatenate(xy_parts)
+    lonlat = np.concatenate(ll_parts)
+    turns = route_turns(model, Checker(model.env), xy, lonlat)
+    return JoinedRoute(lonlat, xy, stops, turns, tuple(legs))
+
+
+def plan(spec: MissionSpec, progress: Callable[[str, int, int], None] | None = None) -> PlanResult:
+    """
+    Plan a mission spec end to end.
+
+    Raises
+    ------
+    ChartError, BlockedPointError, NoPathError, TourError
+    """
+    t0 = time.perf_counter()
+    chart = read_chart(spec.charts)
+    t1 = time.perf_counter()
+    model = build_model(chart, spec.vessel, spec.hex_side, spec.bbox)
+    t2 = time.perf_counter()
+    net_progress = (lambda k, n: progress("network", k, n)) if progress else None
+    network = build_network(model, spec.points, progress=net_progress)
+    t3 = time.perf_counter()
+    matrix = network.distance_nmi if spec.cost == "distance" else network.sailing_cost
+    goal = len(spec.points) - 1
+    tour = solve_tour(matrix, 0, goal, TourParams(solver=spec.solver), spec.seed)  # type: ignore[arg-type]
+    aco = tour if tour.solver == "aco" else None
+    if aco is None and len(spec.points) <= 60:  # the paper's colony too, for comparison and Figure 15
+        aco = solve_tour(matrix, 0, goal, TourParams(solver="aco", aco=AcoParams()), spec.seed)
+    t4 = time.perf_counter()
+    route = join_legs(model, network, tour.order)
+    t5 = time.perf_counter()
+    timings = {"chart": t1 - t0, "grid": t2 - t1, "network": t3 - t2, "tour": t4 - t3, "join": t5 - t4}
+    return PlanResult(spec, model, network, tour, route, aco, timings)
+
+
+def hazards_near(result: PlanResult) -> int:
+    """Unnavigable cells within one cell of the joined route."""
+    return potential_hazards(result.model.env, result.route.xy)

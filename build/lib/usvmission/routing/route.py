@@ -1,0 +1,259 @@
+"""
+Two-point planning: search, smoothing and turns joined into a :class:`Route`,
+with the metrics of the paper's Table 2.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+import numpy.typing as npt
+
+from usvmission.geo import METRES_PER_NMI, LocalFrame, geodesic_length_m, metric_frame
+from usvmission.grid.costs import SQUARE8, WEIGHT_TABLE, EnvironmentModel
+from usvmission.grid.hexgrid import EVEN_ROW_NEIGHBOURS, ODD_ROW_NEIGHBOURS, HexGrid
+from usvmission.grid.model import Model
+from usvmission.grid.raster import segment_cells
+from usvmission.routing.search import GridPath, Method, astar
+from usvmission.routing.smooth import (
+    Checker,
+    SmoothParams,
+    raw_points,
+    refine,
+    smooth_paper,
+)
+from usvmission.routing.turns import Turn, turns_along
+
+FloatArray = npt.NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class RouteTurn:
+    """A turn with its positions in lon/lat and whether its arc stays in navigable water."""
+
+    turn: Turn
+    waypoint_index: int
+    lat_deg: float
+    lon_deg: float
+    centre_lat_deg: float
+    centre_lon_deg: float
+    entry_lat_deg: float
+    entry_lon_deg: float
+    exit_lat_deg: float
+    exit_lon_deg: float
+    arc_safe: bool
+    frame: LocalFrame = field(repr=False, compare=False, default=None)  # type: ignore[assignment]
+
+    def arc_lonlat(self, tolerance_m: float) -> FloatArray:
+        """Points along the turn arc (entry to exit) as lon/lat, chords within ``tolerance_m``."""
+        arc = self.turn.arc(tolerance_m)
+        lon, lat = self.frame.to_lonlat(arc[:, 0], arc[:, 1])
+        return np.column_stack([lon, lat])
+
+    def as_dict(self) -> dict[str, object]:
+        """JSON-ready summary."""
+        t = self.turn
+        return {
+            "waypoint": self.waypoint_index, "lat": self.lat_deg, "lon": self.lon_deg, "case": t.case,
+            "direction": t.direction, "heading_change_deg": round(t.heading_change_deg, 3),
+            "leg_angle_deg": round(t.leg_angle_deg, 3), "critical_angle_deg": round(t.critical_angle_deg, 3),
+            "arrived_radius_m": t.arrived_radius_m, "turn_radius_m": round(t.turn_radius_m, 3),
+            "tangent_length_m": round(t.tangent_length_m, 3),
+            "centre": [self.centre_lat_deg, self.centre_lon_deg],
+            "entry": [self.entry_lat_deg, self.entry_lon_deg], "exit": [self.exit_lat_deg, self.exit_lon_deg],
+            "feasible": t.feasible, "arc_safe": self.arc_safe,
+        }
+
+
+@dataclass(frozen=True)
+class RouteMetrics:
+    """The rows of the paper's Table 2."""
+
+    distance_nmi: float
+    waypoint_count: int
+    traversed: int
+    extended: int
+    average: float
+    computation_s: float
+    potential_hazards: int
+    turning_times: int
+
+    def as_dict(self) -> dict[str, float | int]:
+        """JSON-ready metrics."""
+        return {
+            "distance_nmi": round(self.distance_nmi, 4), "waypoint_count": self.waypoint_count,
+            "traversed": self.traversed, "extended": self.extended, "average": round(self.average, 3),
+            "computation_s": self.computation_s, "potential_hazards": self.potential_hazards,
+            "turning_times": self.turning_times,
+        }
+
+
+@dataclass(frozen=True)
+class Route:
+    """A planned path between two points."""
+
+    start_name: str
+    goal_name: str
+    method: str
+    search: GridPath
+    raw_xy: FloatArray
+    xy: FloatArray
+    lonlat: FloatArray
+    turns: tuple[RouteTurn, ...]
+    metrics: RouteMetrics
+    timings_s: dict[str, float] = field(default_factory=dict, compare=False)
+
+    @property
+    def waypoints_latlon(self) -> list[tuple[float, float]]:
+        """Waypoints as (lat, lon)."""
+        return [(float(lat), float(lon)) for lon, lat in self.lonlat]
+
+    @property
+    def length_m(self) -> float:
+        """Geodesic length of the smoothed path."""
+        return geodesic_length_m(self.lonlat[:, 0], self.lonlat[:, 1])
+
+
+def heading_changes(xy: FloatArray, tol_rad: float = 1e-6) -> int:
+    """Number of interior points where the heading changes."""
+    if len(xy) < 3:
+        return 0
+    d = np.diff(xy, axis=0)
+    ang = np.arctan2(d[:, 1], d[:, 0])
+    change = np.abs((np.diff(ang) + np.pi) % (2 * np.pi) - np.pi)
+    return int((change > tol_rad).sum())
+
+
+def potential_hazards(env: EnvironmentModel, xy: FloatArray) -> int:
+    """Unnavigable cells within one cell of the path (the cells it crosses and their neighbours)."""
+    grid = env.grid
+    nrows, ncols = grid.shape
+    near = np.zeros((nrows + 2, ncols + 2), dtype=bool)  # padded: off-grid neighbours count as unnavigable
+    for p, q in zip(xy[:-1], xy[1:]):
+        rows, cols = segment_cells(grid, p[0], p[1], q[0], q[1])
+        keep = (rows >= -1) & (rows <= nrows) & (cols >= -1) & (cols <= ncols)
+        rows, cols = rows[keep], cols[keep]
+        near[rows + 1, cols + 1] = True
+        for parity in (0, 1):
+            sel = (rows & 1) == parity
+            if isinstance(grid, HexGrid):
+                offs = ODD_ROW_NEIGHBOURS if parity else EVEN_ROW_NEIGHBOURS
+            else:
+                offs = SQUARE8
+            for dr, dc in offs:
+                r2 = np.clip(rows[sel] + dr + 1, 0, nrows + 1)
+                c2 = np.clip(cols[sel] + dc + 1, 0, ncols + 1)
+                near[r2, c2] = True
+    blocked = np.ones((nrows + 2, ncols + 2), dtype=bool)
+    blocked[1:-1, 1:-1] = ~env.navigable
+    return int((near & blocked).sum())
+
+
+def _turn_frame(model: Model, lonlat: FloatArray) -> LocalFrame:
+    if model.frame.kind == "tmerc":
+        return model.frame
+    mid = lonlat.mean(axis=0)
+    return metric_frame(float(mid[0]), float(mid[1]))
+
+
+def route_turns(model: Model, checker: Checker, xy: FloatArray, lonlat: FloatArray) -> tuple[RouteTurn, ...]:
+    """Turn geometry at every interior waypoint, each arc checked against the environment model."""
+    frame = _turn_frame(model, lonlat)
+    pts_m = np.column_stack(frame.to_xy(lonlat[:, 0], lonlat[:, 1]))
+    out = []
+    for turn in turns_along(pts_m, model.vessel):
+        k = turn.index
+        limit = max(checker.max_weight(xy[k - 1], xy[k]), checker.max_weight(xy[k], xy[k + 1]))
+        arc_m = turn.arc(tolerance_m=0.5)
+        alon, alat = frame.to_lonlat(arc_m[:, 0], arc_m[:, 1])
+        ax, ay = model.frame.to_xy(alon, alat)
+        arc = np.column_stack([ax, ay])
+        safe = all(checker.ok(arc[i], arc[i + 1], limit) for i in range(len(arc) - 1))
+        clon, clat = frame.to_lonlat([turn.centre_xy[0], turn.entry_xy[0], turn.exit_xy[0]],
+                                     [turn.centre_xy[1], turn.entry_xy[1], turn.exit_xy[1]])
+        out.append(RouteTurn(
+            turn, k, float(lonlat[k, 1]), float(lonlat[k, 0]), float(clat[0]), float(clon[0]),
+            float(clat[1]), float(clon[1]), float(clat[2]), float(clon[2]), safe, frame,
+        ))
+    return tuple(out)
+
+
+def plan_route(
+    model: Model,
+    start_latlon: tuple[float, float],
+    goal_latlon: tuple[float, float],
+    method: Method = "guided",
+    smooth: bool = True,
+    smooth_params: SmoothParams = SmoothParams(),
+    names: tuple[str, str] = ("start", "goal"),
+) -> Route:
+    """
+    Plan between two lat/lon points on a model.
+
+    Raises
+    ------
+    OutsideChartError, BlockedPointError
+        A point is off the chart or not navigable.
+    NoPathError
+        No navigable path joins them.
+    """
+    t0 = time.perf_counter()
+    s_cell = model.check_point(names[0], *start_latlon)
+    g_cell = model.check_point(names[1], *goal_latlon)
+    path = astar(model.env, s_cell, g_cell, method, names)
+    t1 = time.perf_counter()
+    return route_from_path(model, path, start_latlon, goal_latlon, method, smooth, smooth_params, names, t1 - t0)
+
+
+def route_from_path(
+    model: Model, path: GridPath, start_latlon: tuple[float, float], goal_latlon: tuple[float, float],
+    method: str, smooth: bool = True, smooth_params: SmoothParams = SmoothParams(),
+    names: tuple[str, str] = ("start", "goal"), search_s: float | None = None,
+) -> Route:
+    """Smooth a searched cell path and add its turns and metrics."""
+    t1 = time.perf_counter()
+    env = model.env
+    sx, sy = model.frame.to_xy(start_latlon[1], start_latlon[0])
+    gx, gy = model.frame.to_xy(goal_latlon[1], goal_latlon[0])
+    pts = raw_points(env, path.rows, path.cols, np.array([sx, sy]), np.array([gx, gy]))
+    weights = WEIGHT_TABLE[env.blocked_neighbours[path.rows, path.cols]]
+    checker = Checker(env)
+    if smooth and len(pts) > 2:
+        idx = smooth_paper(checker, pts, weights)
+        xy = pts[idx]
+        if smooth_params.refine:
+            idx, xy = refine(checker, pts, weights, idx, smooth_params)
+    else:
+        xy = pts
+    t2 = time.perf_counter()
+    lon, lat = model.frame.to_lonlat(xy[:, 0], xy[:, 1])
+    lonlat = np.column_stack([lon, lat])
+    turns = route_turns(model, checker, xy, lonlat) if smooth else ()
+    t3 = time.perf_counter()
+    search_time = path.time_s if search_s is None else search_s
+    metrics = RouteMetrics(
+        distance_nmi=geodesic_length_m(lon, lat) / METRES_PER_NMI,
+        waypoint_count=len(xy),
+        traversed=path.traversed,
+        extended=path.extended,
+        average=path.average,
+        computation_s=search_time + (t2 - t1),
+        potential_hazards=potential_hazards(env, xy),
+        turning_times=heading_changes(xy),
+    )
+    timings = {"search": search_time, "smooth": t2 - t1, "turns": t3 - t2}
+    return Route(names[0], names[1], method, path, pts, xy, lonlat, turns, metrics, timings)
+
+
+def reversed_route(model: Model, route: Route, path: GridPath) -> Route:
+    """The same smoothed path sailed the other way (segment checks are symmetric), with its own turns."""
+    xy = route.xy[::-1].copy()
+    lonlat = route.lonlat[::-1].copy()
+    t0 = time.perf_counter()
+    turns = route_turns(model, Checker(model.env), xy, lonlat)
+    metrics = replace(route.metrics, traversed=path.traversed, extended=path.extended, average=path.average)
+    timings = {**route.timings_s, "turns": time.perf_counter() - t0}
+    return Route(route.goal_name, route.start_name, route.method, path, route.raw_xy[::-1].copy(), xy, lonlat,
+                 turns, metrics, timings)

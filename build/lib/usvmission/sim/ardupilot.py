@@ -1,0 +1,97 @@
+"""
+Start a real ArduPilot Rover SITL as a motorboat where the user has it.
+
+Never builds, downloads or vendors ArduPilot: it looks for an ``ardurover``
+binary named by ``$ARDUROVER`` or on PATH, and the default parameter files
+``rover.parm`` and ``motorboat.parm`` in ``$ARDUPILOT_PARAMS`` (or beside the
+binary's checkout, ``Tools/autotest/default_params``).
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import socket
+import subprocess
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from usvmission.errors import UsvMissionError
+
+
+class ArduPilotNotFound(UsvMissionError):
+    """No ardurover binary or parameter files."""
+
+
+def find_binary() -> Path | None:
+    """``$ARDUROVER`` or ``ardurover`` on PATH."""
+    named = os.environ.get("ARDUROVER")
+    if named:
+        return Path(named) if Path(named).exists() else None
+    found = shutil.which("ardurover")
+    return Path(found) if found else None
+
+
+def find_params(binary: Path) -> list[Path]:
+    """rover.parm and motorboat.parm."""
+    dirs = [Path(d) for d in (os.environ.get("ARDUPILOT_PARAMS"),) if d]
+    for parent in binary.resolve().parents:
+        dirs.append(parent / "Tools" / "autotest" / "default_params")
+    for d in dirs:
+        files = [d / "rover.parm", d / "motorboat.parm"]
+        if all(f.exists() for f in files):
+            return files
+    raise ArduPilotNotFound("rover.parm and motorboat.parm not found: set ARDUPILOT_PARAMS to "
+                            "ArduPilot's Tools/autotest/default_params")
+
+
+@dataclass
+class ArduPilotSitl:
+    """A running ardurover process."""
+
+    process: subprocess.Popen  # type: ignore[type-arg]
+    url: str
+    workdir: Path
+
+    def stop(self) -> None:
+        """Terminate cleanly, kill if it lingers."""
+        self.process.terminate()
+        try:
+            self.process.wait(timeout=5)
+        except subprocess.TimeoutExpired:
+            self.process.kill()
+            self.process.wait(timeout=5)
+
+
+def start(home_lat: float, home_lon: float, speedup: float = 1.0, instance: int = 0,
+          workdir: Path | None = None, timeout_s: float = 30.0) -> ArduPilotSitl:
+    """
+    Start ``ardurover --model motorboat`` at a home position; wait until it listens on TCP 5760+10*instance.
+
+    Raises
+    ------
+    ArduPilotNotFound
+        No binary or parameter files.
+    """
+    binary = find_binary()
+    if binary is None:
+        raise ArduPilotNotFound("no ardurover binary: put it on PATH or set ARDUROVER (usvmission never downloads ArduPilot)")
+    params = find_params(binary)
+    wd = workdir or Path.cwd() / "sitl-run"
+    wd.mkdir(parents=True, exist_ok=True)
+    port = 5760 + 10 * instance
+    cmd = [str(binary), "-w", "--model", "motorboat", "--home", f"{home_lat},{home_lon},0,0",
+           "--defaults", ",".join(str(p) for p in params), f"-I{instance}", "--speedup", str(speedup)]
+    proc = subprocess.Popen(cmd, cwd=wd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end:
+        if proc.poll() is not None:
+            raise ArduPilotNotFound(f"ardurover exited with status {proc.returncode}")
+        with socket.socket() as s:
+            s.settimeout(0.5)
+            if s.connect_ex(("127.0.0.1", port)) == 0:
+                return ArduPilotSitl(proc, f"tcp:127.0.0.1:{port}", wd)
+        time.sleep(0.3)
+    proc.kill()
+    raise ArduPilotNotFound(f"ardurover did not listen on TCP {port} within {timeout_s:g} s")

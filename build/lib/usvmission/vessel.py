@@ -1,0 +1,48 @@
+"""The vessel profile: what water the boat can use and how it turns."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class VesselProfile:
+    """
+    Dimensions and margins of the boat.
+
+    Parameters
+    ----------
+    draft_m
+        Draft; a depth area is unnavigable where DRVAL1 < draft_m + under_keel_m.
+    under_keel_m
+        Under-keel clearance kept above the charted depth.
+    hazard_clearance_m
+        Radius kept clear around rocks, wrecks and obstructions (and point/line land).
+    arrived_radius_m
+        Distance at which a waypoint counts as reached (the paper's arrived radius).
+    min_turn_radius_m
+        Smallest turning radius the boat can hold.
+    cruise_speed_mps
+        Speed through the water on the legs.
+    """
+
+    draft_m: float = 1.2
+    under_keel_m: float = 0.5
+    hazard_clearance_m: float = 30.0
+    arrived_radius_m: float = 10.0
+    min_turn_radius_m: float = 20.0
+    cruise_speed_mps: float = 2.5
+
+    def __post_init__(self) -> None:
+        for name in ("draft_m", "under_keel_m", "hazard_clearance_m", "arrived_radius_m", "min_turn_radius_m"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0):
+                raise ValueError(f"{name} must be a finite length >= 0, got {value}")
+        if not (math.isfinite(self.cruise_speed_mps) and self.cruise_speed_mps > 0):
+            raise ValueError(f"cruise_speed_mps must be > 0, got {self.cruise_speed_mps}")
+
+    @property
+    def required_depth_m(self) -> float:
+        """Least charted depth the boat may enter."""
+        return self.draft_m + self.under_keel_m

@@ -1,1 +1,0 @@
-"""Simulation for usvmission: a simulated ArduPilot-like boat, a lossy UDP relay, an ArduPilot SITL launcher."""

@@ -1,0 +1,124 @@
+"""The simulated boat fails the way ArduPilot Rover does (mavlink-facts.md section 7)."""
+
+from __future__ import annotations
+
+import time
+
+import pytest
+
+from tests.simboat import raw_gcs, start_boat, wait
+from usvmission.mission.mavenums import MavCmd, MavFrame, MissionResult, MissionType
+
+
+@pytest.fixture()
+def boat():  # type: ignore[no-untyped-def]
+    vehicle, port = start_boat()
+    yield vehicle, port
+    vehicle.stop()
+
+
+def send_item(conn, seq: int, cmd: int = 16, frame: int = 6, mtype: int = 0, p1: float = 0, count: int = 0) -> None:  # type: ignore[no-untyped-def]
+    conn.mav.mission_item_int_send(1, 1, seq, frame, cmd, 0, 1, p1 or float(count), 10, 0,
+                                   float("nan") if cmd == 16 else 0.0,
+                                   218300000 + seq, 1126630000 + seq, 0, mtype)
+
+
+def test_upload_asks_with_mission_request_40_and_reads_back_normalised(boat) -> None:  # type: ignore[no-untyped-def]
+    """Items are requested with MISSION_REQUEST (40); read-back: real home at 0, non-INT frames, param2-4 zeroed."""
+    _, port = boat
+    gcs = raw_gcs(port)
+    gcs.mav.mission_count_send(1, 1, 3, 0)
+    for seq in range(3):
+        req = wait(gcs, ["MISSION_REQUEST", "MISSION_REQUEST_INT"])
+        assert req.get_type() == "MISSION_REQUEST" and req.seq == seq
+        send_item(gcs, seq)
+    ack = wait(gcs, "MISSION_ACK")
+    assert ack.type == MissionResult.ACCEPTED
+    gcs.mav.mission_request_int_send(1, 1, 0, 0)
+    home = wait(gcs, "MISSION_ITEM_INT")
+    assert home.frame == MavFrame.GLOBAL and (home.x, home.y) == (218300000, 1126630000)
+    gcs.mav.mission_request_int_send(1, 1, 2, 0)
+    item = wait(gcs, "MISSION_ITEM_INT")
+    assert item.frame == MavFrame.GLOBAL_RELATIVE_ALT and item.param2 == 0 and item.param4 == 0
+    assert (item.x, item.y) == (218300002, 1126630002)
+
+
+def test_wrong_seq_gets_invalid_sequence_and_goes_on(boat) -> None:  # type: ignore[no-untyped-def]
+    """A wrong-seq item is NACKed INVALID_SEQUENCE and the same seq is requested again."""
+    _, port = boat
+    gcs = raw_gcs(port)
+    gcs.mav.mission_count_send(1, 1, 2, 0)
+    assert wait(gcs, "MISSION_REQUEST").seq == 0
+    send_item(gcs, 1)
+    assert wait(gcs, "MISSION_ACK").type == MissionResult.INVALID_SEQUENCE
+    assert wait(gcs, "MISSION_REQUEST").seq == 0
+    send_item(gcs, 0)
+    assert wait(gcs, "MISSION_REQUEST").seq == 1
+    send_item(gcs, 1)
+    assert wait(gcs, "MISSION_ACK").type == MissionResult.ACCEPTED
+
+
+def test_too_many_items(boat) -> None:  # type: ignore[no-untyped-def]
+    """A count over 655 gets NO_SPACE and "Only 655 items are supported"."""
+    _, port = boat
+    gcs = raw_gcs(port)
+    gcs.mav.mission_count_send(1, 1, 60000, 0)
+    msgs = [wait(gcs, ["STATUSTEXT", "MISSION_ACK"]) for _ in range(2)]
+    kinds = {m.get_type(): m for m in msgs if m is not None}
+    assert kinds["MISSION_ACK"].type == MissionResult.NO_SPACE
+    assert "Only 655 items are supported" in kinds["STATUSTEXT"].text
+
+
+def test_clear_all_for_type_all_is_unsupported(boat) -> None:  # type: ignore[no-untyped-def]
+    """MISSION_CLEAR_ALL with ALL: UNSUPPORTED; one type at a time works."""
+    _, port = boat
+    gcs = raw_gcs(port)
+    gcs.mav.mission_clear_all_send(1, 1, int(MissionType.ALL))
+    assert wait(gcs, "MISSION_ACK").type == MissionResult.UNSUPPORTED
+    gcs.mav.mission_clear_all_send(1, 1, int(MissionType.FENCE))
+    assert wait(gcs, "MISSION_ACK").type == MissionResult.ACCEPTED
+
+
+def test_fence_needs_mavlink2(boat) -> None:  # type: ignore[no-untyped-def]
+    """On a MAVLink 1 link a fence upload is refused: UNSUPPORTED and "Need mavlink2 for item transfer"."""
+    _, port = boat
+    gcs = raw_gcs(port, mavlink1=True)  # heartbeats in MAVLink 1: the link is MAVLink 1
+    time.sleep(0.3)
+    v2 = raw_gcs(port)  # same GCS ids (255/190); its MISSION_COUNT is v2-framed so it can carry mission_type
+    gcs.mav.heartbeat_send(6, 8, 0, 0, 0)
+    time.sleep(0.3)
+    v2.mav.mission_count_send(1, 1, 3, int(MissionType.FENCE))
+    msgs = [wait(v2, ["STATUSTEXT", "MISSION_ACK"]) for _ in range(3)]
+    texts = [m.text for m in msgs if m is not None and m.get_type() == "STATUSTEXT"]
+    acks = [m.type for m in msgs if m is not None and m.get_type() == "MISSION_ACK"]
+    assert "Need mavlink2 for item transfer" in texts and MissionResult.UNSUPPORTED in acks
+
+
+def test_fence_with_wrong_vertex_count_fails_at_the_end(boat) -> None:  # type: ignore[no-untyped-def]
+    """Vertex counts are checked after the last item: every item is requested, then MAV_MISSION_ERROR."""
+    _, port = boat
+    gcs = raw_gcs(port)
+    gcs.mav.mission_count_send(1, 1, 3, 1)
+    for seq in range(3):
+        req = wait(gcs, "MISSION_REQUEST")
+        assert req.seq == seq
+        send_item(gcs, seq, cmd=int(MavCmd.NAV_FENCE_POLYGON_VERTEX_INCLUSION), frame=0, mtype=1, count=4)
+    assert wait(gcs, "MISSION_ACK").type == MissionResult.ERROR
+
+
+def test_auto_without_mission_is_refused(boat) -> None:  # type: ignore[no-untyped-def]
+    """DO_SET_MODE AUTO with no mission: FAILED and "No Mission. Can't set AUTO."."""
+    _, port = boat
+    gcs = raw_gcs(port)
+    gcs.mav.command_long_send(1, 1, int(MavCmd.DO_SET_MODE), 0, 1, 10, 0, 0, 0, 0, 0)
+    msgs = [wait(gcs, ["STATUSTEXT", "COMMAND_ACK"]) for _ in range(2)]
+    assert any(m.get_type() == "STATUSTEXT" and "No Mission" in m.text for m in msgs if m)
+    assert any(m.get_type() == "COMMAND_ACK" and m.result == 4 for m in msgs if m)
+
+
+def test_heartbeat_is_an_ardupilot_boat(boat) -> None:  # type: ignore[no-untyped-def]
+    """HEARTBEAT: SURFACE_BOAT, ARDUPILOTMEGA, HOLD at boot."""
+    _, port = boat
+    gcs = raw_gcs(port)
+    hb = wait(gcs, "HEARTBEAT")
+    assert (hb.type, hb.autopilot, hb.custom_mode) == (11, 3, 4)

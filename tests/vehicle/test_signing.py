@@ -1,0 +1,41 @@
+"""MAVLink 2 signing: a vehicle that requires signed packets ignores an unsigned GCS and serves a signed one."""
+
+from __future__ import annotations
+
+import pytest
+
+from tests.simboat import start_boat
+from usvmission.errors import LinkError, LinkTimeout
+from usvmission.mission.items import MissionItem
+from usvmission.mission.mavenums import MavCmd, MavFrame, MissionType
+from usvmission.vehicle.link import MavlinkLink, parse_signing_key
+from usvmission.vehicle.protocol import TransferParams, upload
+
+KEY = bytes(range(32))
+ITEMS = (MissionItem(0, MavFrame.GLOBAL_INT, MavCmd.NAV_WAYPOINT, x=218300000, y=1126630000),
+         MissionItem(1, MavFrame.GLOBAL_RELATIVE_ALT_INT, MavCmd.NAV_WAYPOINT, x=218310000, y=1126640000))
+
+
+def test_unsigned_rejected_signed_accepted() -> None:
+    vehicle, port = start_boat(signing_key=KEY)
+    try:
+        with MavlinkLink(f"udpout:127.0.0.1:{port}") as link:
+            link.connect(timeout_s=5)  # the vehicle's heartbeats are signed; we accept those
+            with pytest.raises(LinkTimeout):
+                upload(link.port(), ITEMS, MissionType.MISSION, TransferParams(timeout_s=0.3, retries=2))
+        assert len(vehicle.stored[MissionType.MISSION]) == 1
+        with MavlinkLink(f"udpout:127.0.0.1:{port}", signing_key=KEY) as link:
+            link.connect(timeout_s=5)
+            assert upload(link.port(), ITEMS, MissionType.MISSION, TransferParams(timeout_s=0.3, retries=5))
+        assert len(vehicle.stored[MissionType.MISSION]) == 2
+    finally:
+        vehicle.stop()
+
+
+def test_signing_key_parsing(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    assert parse_signing_key(KEY.hex()) == KEY
+    f = tmp_path / "k"
+    f.write_bytes(KEY)
+    assert parse_signing_key(str(f)) == KEY
+    with pytest.raises(LinkError, match="32 bytes"):
+        parse_signing_key("abcd")

@@ -1,0 +1,77 @@
+"""Uploads to MAVSDK's MissionRawServer (an independent vehicle side) over UDP loopback, clean and lossy."""
+
+from __future__ import annotations
+
+import pytest
+
+from tests.conftest import ROOT
+from usvmission.mission.export import mission_from_plan
+from usvmission.mission.items import MissionParams
+from usvmission.planner import plan
+from usvmission.spec import load_spec
+from usvmission.vehicle.link import MavlinkLink
+from usvmission.vehicle.protocol import TransferParams
+from usvmission.vehicle.transfer import upload_and_verify
+
+
+@pytest.fixture(scope="module")
+def mission():  # type: ignore[no-untyped-def]
+    return mission_from_plan(plan(load_spec(ROOT / "missions" / "paper.toml")), MissionParams())[0]
+
+
+def received_equal(peers, mission) -> None:  # type: ignore[no-untyped-def]
+    got = peers.wait_missions(3, timeout_s=10)
+    by_type = {}
+    for result, plan_items in got:  # the last successful plan of each type is what the vehicle holds
+        if result.name == "SUCCESS" and plan_items:
+            by_type[int(plan_items[0].mission_type)] = plan_items
+    assert set(by_type) == {0, 1, 2}
+    for mtype, ours in ((0, mission.items), (1, mission.fence), (2, mission.rally)):
+        theirs = by_type[mtype]
+        assert len(theirs) == len(ours)
+        for a, b in zip(ours, theirs):
+            assert (int(a.command), int(a.frame), a.x, a.y, a.seq) == (b.command, b.frame, b.x, b.y, b.seq)
+            for k in (1, 2, 3):
+                assert getattr(a, f"param{k}") == pytest.approx(getattr(b, f"param{k}"))
+
+
+def test_upload_to_mavsdk_server(mission) -> None:  # type: ignore[no-untyped-def]
+    """MAVSDK's vehicle side receives exactly the exported mission, fence and rally items; read-back verifies."""
+    from tests.mavsdk_peer import MavsdkPeers
+
+    peers = MavsdkPeers(with_gcs=False)
+    try:
+        with MavlinkLink(f"udpout:127.0.0.1:{peers.port}") as link:
+            link.connect(timeout_s=10)
+            report = upload_and_verify(link.port(), mission)
+        assert report.verified and report.counts == {"mission": len(mission.items), "fence": len(mission.fence), "rally": 1}
+        received_equal(peers, mission)
+    finally:
+        peers.close()
+
+
+@pytest.fixture(scope="module")
+def small_mission():  # type: ignore[no-untyped-def]
+    """The paper's mission with a small fence budget (MAVSDK's vehicle side paces re-requests at ~2 s under loss)."""
+    params = MissionParams(fence_total_vertices=24, fence_max_vertices=12)
+    return mission_from_plan(plan(load_spec(ROOT / "missions" / "paper.toml")), params)[0]
+
+
+def test_upload_to_mavsdk_server_through_lossy_relay(small_mission) -> None:  # type: ignore[no-untyped-def]
+    """The same through a relay that drops 20 % of datagrams and duplicates and reorders some."""
+    mission = small_mission
+    from tests.mavsdk_peer import MavsdkPeers
+    from usvmission.sim.relay import Loss, LossyRelay
+
+    peers = MavsdkPeers(with_gcs=False)
+    relay = LossyRelay(peers.port, Loss(drop=0.2, duplicate=0.05, reorder=0.05), seed=7, max_seconds=120)
+    try:
+        with MavlinkLink(f"udpout:127.0.0.1:{relay.port}") as link:
+            link.connect(timeout_s=20)
+            report = upload_and_verify(link.port(), mission, params=TransferParams(timeout_s=0.25, retries=20, restarts=8))
+        assert report.verified
+        assert relay.stats["dropped"] > 0 and relay.stats["duplicated"] > 0 and relay.stats["reordered"] > 0
+        received_equal(peers, mission)
+    finally:
+        relay.close()
+        peers.close()

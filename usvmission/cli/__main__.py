@@ -1,0 +1,7 @@
+"""``python -m usvmission.cli``."""
+
+import sys
+
+from usvmission.cli.main import main
+
+sys.exit(main())

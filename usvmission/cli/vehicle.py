@@ -1,0 +1,224 @@
+"""Command-line handlers that talk to a vehicle: upload, download, start, monitor, sim, sitl, demo."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from typing import Any
+
+from usvmission.cli.common import latlon
+from usvmission.errors import UsvMissionError
+from usvmission.mission.files import read_mission_file
+
+
+def _link(args: argparse.Namespace) -> Any:
+    from usvmission.vehicle.link import MavlinkLink, parse_signing_key
+
+    key = parse_signing_key(args.signing_key) if getattr(args, "signing_key", None) else None
+    link = MavlinkLink(args.connect, signing_key=key)
+    try:
+        link.connect(timeout_s=getattr(args, "timeout_s", None) or 10.0)
+    except UsvMissionError:
+        link.close()
+        raise
+    return link
+
+
+def _transfer(args: argparse.Namespace) -> Any:
+    from usvmission.vehicle.protocol import TransferParams
+
+    return TransferParams(timeout_s=args.message_timeout_s, retries=args.retries, deadline_s=args.timeout_s or 0.0)
+
+
+def do_upload(link: Any, mission: Any, fence: bool, rally: bool, transfer: Any, set_params: bool) -> dict[str, Any]:
+    """Upload, verify and optionally set parameters; a JSON-ready summary."""
+    from usvmission.cli.progress import bar_callback
+    from usvmission.vehicle.transfer import upload_and_verify
+
+    update, close = bar_callback()
+    t0 = time.perf_counter()
+    try:
+        report = upload_and_verify(link.port(), mission, fence=fence, rally=rally, params=transfer, progress=update)
+    finally:
+        close()
+    out: dict[str, Any] = {"uploaded": report.counts, "verified": report.verified, "time_s": time.perf_counter() - t0}
+    if set_params:
+        out["params"] = {}
+        for name, value in mission.vehicle_params.items():
+            got = link.set_param(name, value)
+            if abs(got - value) > 1e-4 * max(1.0, abs(value)):
+                from usvmission.errors import MissionVerifyError
+
+                raise MissionVerifyError(f"parameter {name}: set {value:g}, vehicle reads back {got:g}")
+            out["params"][name] = got
+    return out
+
+
+def cmd_upload(args: argparse.Namespace) -> int:
+    """``usvmission upload --connect URL FILE``."""
+    mission = read_mission_file(args.source)
+    if args.backend == "mavsdk":
+        from usvmission.vehicle.mavsdk_backend import MavsdkUploader
+
+        up = MavsdkUploader(args.connect)
+        try:
+            t0 = time.perf_counter()
+            up.upload(mission, fence=not args.no_fence, rally=not args.no_rally)
+            print(f"uploaded {len(mission.items)} items through MAVSDK in {time.perf_counter() - t0:.2f} s (not verified)")
+        finally:
+            up.close()
+        return 0
+    with _link(args) as link:
+        summary = do_upload(link, mission, not args.no_fence, not args.no_rally, _transfer(args), args.set_params)
+    if args.json:
+        json.dump(summary, sys.stdout, indent=2)
+        print()
+    else:
+        counts = ", ".join(f"{v} {k}" for k, v in summary["uploaded"].items())
+        print(f"uploaded and verified {counts} items in {summary['time_s']:.2f} s")
+        for name, value in summary.get("params", {}).items():
+            print(f"  {name} = {value:g}")
+    return 0
+
+
+def cmd_download(args: argparse.Namespace) -> int:
+    """``usvmission download --connect URL -o FILE.plan``."""
+    from usvmission.mission.formats.qgc_plan import write_plan
+    from usvmission.mission.mavenums import MissionType
+    from usvmission.vehicle.protocol import download
+    from usvmission.vehicle.transfer import mission_from_download
+
+    with _link(args) as link:
+        port = link.port()
+        params = _transfer(args)
+        parts = [download(port, t, params) for t in (MissionType.MISSION, MissionType.FENCE, MissionType.RALLY)]
+    mission = mission_from_download(*parts)
+    write_plan(mission, args.output)
+    print(f"wrote {args.output}: {len(parts[0])} mission, {len(parts[1])} fence, {len(parts[2])} rally items")
+    return 0
+
+
+def cmd_start(args: argparse.Namespace) -> int:
+    """``usvmission start --connect URL``."""
+    from usvmission.vehicle.operations import start_mission
+
+    with _link(args) as link:
+        start_mission(link, ready_timeout_s=args.ready_timeout_s)
+    print("mission started (AUTO, armed)")
+    return 0
+
+
+def cmd_monitor(args: argparse.Namespace) -> int:
+    """``usvmission monitor --connect URL [--track FILE] [--until-complete] [--timeout-s S]``."""
+    from usvmission.atomic import write_text
+    from usvmission.cli.progress import bar_callback
+    from usvmission.output.track_geojson import track_geojson
+    from usvmission.vehicle.operations import monitor_mission
+
+    update, close = bar_callback()
+    try:
+        with _link(args) as link:
+            result = monitor_mission(link, timeout_s=args.timeout_s or 600.0, until_complete=args.until_complete,
+                                     progress=lambda k, n: update("mission", k, n))
+    finally:
+        close()
+    if args.track:
+        write_text(args.track, json.dumps(track_geojson(result.track)))
+    state = "complete" if result.completed else "not complete"
+    print(f"mission {state}: {len(result.reached)} items reached in {result.wall_s:.1f} s wall")
+    return 0
+
+
+def _sim_config(args: argparse.Namespace) -> Any:
+    from usvmission.sim.vehicle import SimConfig
+
+    water, frame = None, None
+    if args.chart:
+        from usvmission.sim.grounding import grounding_area
+
+        water, frame = grounding_area(args.chart, args.draft_m)
+    return SimConfig(args.home[0], args.home[1], connect=args.connect, speedup=args.speedup, water=water, frame=frame)
+
+
+def cmd_sim(args: argparse.Namespace) -> int:
+    """``usvmission sim --home LAT,LON --connect URL [--chart ...] [--speedup N]``."""
+    from usvmission.sim.vehicle import SimVehicle
+
+    vehicle = SimVehicle(_sim_config(args))
+    print(f"simulated boat on {args.connect} (home {args.home[0]}, {args.home[1]}, speed-up {args.speedup:g}); Ctrl-C stops",
+          flush=True)
+    try:
+        vehicle.run()
+    except KeyboardInterrupt:
+        pass
+    finally:
+        vehicle.stop()
+        print(f"stopped: {len(vehicle.reached)} items reached, {len(vehicle.groundings)} grounding samples")
+    return 0
+
+
+def cmd_sitl_ardupilot(args: argparse.Namespace) -> int:
+    """``usvmission sitl ardupilot --home LAT,LON [--speedup N]``."""
+    from usvmission.sim import ardupilot
+
+    sitl = ardupilot.start(args.home[0], args.home[1], args.speedup)
+    print(f"ArduPilot Rover SITL (motorboat) listening: connect with --connect {sitl.url}", flush=True)
+    try:
+        sitl.process.wait()
+    except KeyboardInterrupt:
+        pass
+    finally:
+        sitl.stop()
+    return 0
+
+
+def add_commands(sub: Any) -> None:
+    """Register the vehicle subcommands."""
+    def link_args(p: argparse.ArgumentParser) -> None:
+        p.add_argument("--connect", required=True, help="udpin:HOST:PORT, udpout:HOST:PORT, tcp:HOST:PORT or /dev/ttyUSB0,57600")
+        p.add_argument("--signing-key", help="MAVLink 2 signing key: 64 hex digits or a file")
+        p.add_argument("--timeout-s", type=float, default=None, help="overall deadline")
+        p.add_argument("--message-timeout-s", type=float, default=1.5)
+        p.add_argument("--retries", type=int, default=5)
+
+    up = sub.add_parser("upload", help="upload a mission (with fence and rally), read it back and verify")
+    up.add_argument("source", help="FILE.plan, FILE.waypoints or SPEC.toml")
+    link_args(up)
+    up.add_argument("--no-fence", action="store_true")
+    up.add_argument("--no-rally", action="store_true")
+    up.add_argument("--set-params", action="store_true", help="also set WP_RADIUS and the other vehicle parameters")
+    up.add_argument("--backend", choices=["pymavlink", "mavsdk"], default="pymavlink")
+    up.add_argument("--json", action="store_true")
+    up.set_defaults(handler=cmd_upload)
+
+    down = sub.add_parser("download", help="download mission, fence and rally into a .plan")
+    link_args(down)
+    down.add_argument("-o", "--output", required=True)
+    down.set_defaults(handler=cmd_download)
+
+    start = sub.add_parser("start", help="set AUTO, arm and start the mission")
+    link_args(start)
+    start.add_argument("--ready-timeout-s", type=float, default=30.0)
+    start.set_defaults(handler=cmd_start)
+
+    mon = sub.add_parser("monitor", help="follow the mission; exit 0 when it completes")
+    link_args(mon)
+    mon.add_argument("--track", help="write the track as GeoJSON")
+    mon.add_argument("--until-complete", action="store_true")
+    mon.set_defaults(handler=cmd_monitor)
+
+    sim = sub.add_parser("sim", help="run the simulated boat (answers as ArduPilot Rover)")
+    sim.add_argument("--home", type=latlon, required=True, metavar="LAT,LON")
+    sim.add_argument("--connect", default="udpin:127.0.0.1:14550", help="where the boat listens (loopback by default)")
+    sim.add_argument("--chart", nargs="*", help="chart(s) for grounding detection")
+    sim.add_argument("--draft-m", type=float, default=1.2)
+    sim.add_argument("--speedup", type=float, default=1.0)
+    sim.set_defaults(handler=cmd_sim)
+
+    sitl = sub.add_parser("sitl", help="ArduPilot SITL").add_subparsers(dest="sitl_command", required=True)
+    ap = sitl.add_parser("ardupilot", help="start ArduPilot Rover SITL as a motorboat (ardurover on PATH or $ARDUROVER)")
+    ap.add_argument("--home", type=latlon, required=True, metavar="LAT,LON")
+    ap.add_argument("--speedup", type=float, default=1.0)
+    ap.set_defaults(handler=cmd_sitl_ardupilot)

@@ -1,0 +1,277 @@
+"""
+Compiled kernels that lay geometry onto a grid (hex or square).
+
+Two exact operations, both without a Python object per cell:
+
+* :func:`fill_centres` - which cell centres lie inside a set of polygon rings
+  (even-odd scanline over the rings' edges);
+* :func:`segment_cells` / :func:`mark_segments` - which cells a line segment
+  touches, by the separating-axis test between the segment and each candidate
+  cell polygon (touching counts).
+
+A grid is passed as ``(kind, x0, y0, side, nrows, ncols)`` with kind 0 for the
+even-r hex grid and 1 for the square grid.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Protocol
+
+import numba
+import numpy as np
+import numpy.typing as npt
+import shapely
+
+SQRT3 = math.sqrt(3.0)
+FloatArray = npt.NDArray[np.float64]
+
+
+class GridLike(Protocol):
+    """What the kernels need of a grid (read-only attributes)."""
+
+    @property
+    def kind(self) -> int: ...
+    @property
+    def x0(self) -> float: ...
+    @property
+    def y0(self) -> float: ...
+    @property
+    def side(self) -> float: ...
+    @property
+    def nrows(self) -> int: ...
+    @property
+    def ncols(self) -> int: ...
+
+
+def grid_params(grid: GridLike) -> tuple[int, float, float, float, int, int]:
+    """The flat tuple the kernels take."""
+    return int(grid.kind), float(grid.x0), float(grid.y0), float(grid.side), int(grid.nrows), int(grid.ncols)
+
+
+@numba.njit(cache=True, inline="always")
+def row_y(kind: int, y0: float, s: float, i: int) -> float:
+    if kind == 0:
+        return y0 - s - 1.5 * s * i
+    return y0 - s * (i + 0.5)
+
+
+@numba.njit(cache=True, inline="always")
+def col_x0(kind: int, x0: float, s: float, i: int) -> float:
+    if kind == 0:
+        return x0 + SQRT3 / 2 * s * (1 + (i + 1) % 2)
+    return x0 + 0.5 * s
+
+
+@numba.njit(cache=True, inline="always")
+def col_step(kind: int, s: float) -> float:
+    return SQRT3 * s if kind == 0 else s
+
+
+@numba.njit(cache=True, inline="always")
+def _row_pitch(kind: int, s: float) -> float:
+    return 1.5 * s if kind == 0 else s
+
+
+@numba.njit(cache=True, inline="always")
+def _row_top(kind: int, s: float) -> float:
+    """Distance from the top of the grid box to row 0's centre."""
+    return s if kind == 0 else 0.5 * s
+
+
+@numba.njit(cache=True, inline="always")
+def _hits(kind: int, s: float, cx: float, cy: float, x1: float, y1: float, x2: float, y2: float, tol: float) -> bool:
+    """
+    Separating-axis test: does segment (x1,y1)-(x2,y2) meet the cell centred at (cx, cy)?
+
+    ``tol`` > 0 counts touching (and near-touching) as meeting; ``tol`` < 0 needs a true overlap.
+    """
+    eps = tol * s
+    if kind == 0:
+        a = SQRT3 / 2 * s
+        for k in range(3):
+            if k == 0:
+                nx, ny = 1.0, 0.0
+            elif k == 1:
+                nx, ny = 0.5, SQRT3 / 2
+            else:
+                nx, ny = -0.5, SQRT3 / 2
+            p1 = x1 * nx + y1 * ny
+            p2 = x2 * nx + y2 * ny
+            c = cx * nx + cy * ny
+            if max(p1, p2) < c - a - eps or min(p1, p2) > c + a + eps:
+                return False
+    else:
+        h = 0.5 * s
+        if max(x1, x2) < cx - h - eps or min(x1, x2) > cx + h + eps:
+            return False
+        if max(y1, y2) < cy - h - eps or min(y1, y2) > cy + h + eps:
+            return False
+    mx = -(y2 - y1)
+    my = x2 - x1
+    norm = math.sqrt(mx * mx + my * my)
+    if norm == 0.0:
+        return True
+    mx /= norm
+    my /= norm
+    d = (cx - x1) * mx + (cy - y1) * my
+    if kind == 0:  # vertices at (+-sqrt3/2, +-1/2) s and (0, +-1) s
+        a = SQRT3 / 2 * mx
+        sup = s * max(abs(a + 0.5 * my), abs(a - 0.5 * my), abs(my))
+    else:
+        sup = 0.5 * s * (abs(mx) + abs(my))
+    return abs(d) <= sup + eps
+
+
+@numba.njit(cache=True)
+def segment_cells_kernel(
+    kind: int, x0: float, y0: float, s: float, x1: float, y1: float, x2: float, y2: float, tol: float
+) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]:
+    """All cells (rows, cols; possibly off the grid) that a segment touches."""
+    half_h = s if kind == 0 else 0.5 * s
+    half_w = SQRT3 / 2 * s if kind == 0 else 0.5 * s
+    pitch = _row_pitch(kind, s)
+    top = _row_top(kind, s)
+    dx = col_step(kind, s)
+    ylo = min(y1, y2)
+    yhi = max(y1, y2)
+    i_lo = int(math.floor((y0 - top - yhi - half_h) / pitch)) - 1
+    i_hi = int(math.ceil((y0 - top - ylo + half_h) / pitch)) + 1
+    cap = 16
+    rows = np.empty(cap, dtype=np.int64)
+    cols = np.empty(cap, dtype=np.int64)
+    n = 0
+    for i in range(i_lo, i_hi + 1):
+        cy = row_y(kind, y0, s, i)
+        blo = cy - half_h
+        bhi = cy + half_h
+        if yhi < blo or ylo > bhi:
+            continue
+        # x-extent of the segment inside this row's band
+        if y1 == y2:
+            xa, xb = min(x1, x2), max(x1, x2)
+        else:
+            t_a = (blo - y1) / (y2 - y1)
+            t_b = (bhi - y1) / (y2 - y1)
+            ta = max(0.0, min(t_a, t_b))
+            tb = min(1.0, max(t_a, t_b))
+            xa = x1 + ta * (x2 - x1)
+            xb = x1 + tb * (x2 - x1)
+            if xa > xb:
+                xa, xb = xb, xa
+        cx0 = col_x0(kind, x0, s, i)
+        j_lo = int(math.floor((xa - half_w - cx0) / dx))
+        j_hi = int(math.ceil((xb + half_w - cx0) / dx))
+        for j in range(j_lo, j_hi + 1):
+            cx = cx0 + dx * j
+            if _hits(kind, s, cx, cy, x1, y1, x2, y2, tol):
+                if n == cap:
+                    cap *= 2
+                    nr = np.empty(cap, dtype=np.int64)
+                    nc = np.empty(cap, dtype=np.int64)
+                    nr[:n] = rows[:n]
+                    nc[:n] = cols[:n]
+                    rows, cols = nr, nc
+                rows[n] = i
+                cols[n] = j
+                n += 1
+    return rows[:n], cols[:n]
+
+
+@numba.njit(cache=True)
+def mark_segments_kernel(
+    mask: npt.NDArray[np.bool_], kind: int, x0: float, y0: float, s: float, segs: FloatArray, tol: float
+) -> None:
+    """Set ``mask`` on every grid cell any of ``segs`` (m x 4) touches."""
+    nrows, ncols = mask.shape
+    for k in range(segs.shape[0]):
+        rows, cols = segment_cells_kernel(kind, x0, y0, s, segs[k, 0], segs[k, 1], segs[k, 2], segs[k, 3], tol)
+        for t in range(rows.size):
+            r = rows[t]
+            c = cols[t]
+            if 0 <= r < nrows and 0 <= c < ncols:
+                mask[r, c] = True
+
+
+@numba.njit(cache=True)
+def fill_centres_kernel(
+    mask: npt.NDArray[np.bool_], kind: int, x0: float, y0: float, s: float, segs: FloatArray
+) -> None:
+    """Even-odd fill: set ``mask`` where the cell centre is inside the rings given as edges ``segs``."""
+    nrows, ncols = mask.shape
+    pitch = _row_pitch(kind, s)
+    top = _row_top(kind, s)
+    dx = col_step(kind, s)
+    counts = np.zeros(nrows + 1, dtype=np.int64)
+    for k in range(segs.shape[0]):
+        ya, yb = segs[k, 1], segs[k, 3]
+        lo, hi = min(ya, yb), max(ya, yb)
+        i_a = max(0, int(math.ceil((y0 - top - hi) / pitch)) - 1)
+        i_b = min(nrows - 1, int(math.floor((y0 - top - lo) / pitch)) + 1)
+        for i in range(i_a, i_b + 1):
+            cy = row_y(kind, y0, s, i)
+            if (ya <= cy < yb) or (yb <= cy < ya):
+                counts[i + 1] += 1
+    for i in range(nrows):
+        counts[i + 1] += counts[i]
+    xs = np.empty(counts[nrows], dtype=np.float64)
+    fill = counts[:-1].copy()
+    for k in range(segs.shape[0]):
+        xa, ya, xb, yb = segs[k, 0], segs[k, 1], segs[k, 2], segs[k, 3]
+        lo, hi = min(ya, yb), max(ya, yb)
+        i_a = max(0, int(math.ceil((y0 - top - hi) / pitch)) - 1)
+        i_b = min(nrows - 1, int(math.floor((y0 - top - lo) / pitch)) + 1)
+        for i in range(i_a, i_b + 1):
+            cy = row_y(kind, y0, s, i)
+            if (ya <= cy < yb) or (yb <= cy < ya):
+                xs[fill[i]] = xa + (cy - ya) * (xb - xa) / (yb - ya)
+                fill[i] += 1
+    for i in range(nrows):
+        row = np.sort(xs[counts[i] : counts[i + 1]])
+        cx0 = col_x0(kind, x0, s, i)
+        for p in range(0, row.size - 1, 2):
+            j_a = max(0, int(math.ceil((row[p] - cx0) / dx)))
+            j_b = min(ncols - 1, int(math.ceil((row[p + 1] - cx0) / dx)) - 1)
+            for j in range(j_a, j_b + 1):
+                mask[i, j] = True
+
+
+def ring_segments(geometry: shapely.Geometry) -> FloatArray:
+    """Every edge of every ring of a (multi)polygon as an ``(m, 4)`` array of x1, y1, x2, y2."""
+    parts = shapely.get_parts(np.asarray([geometry], dtype=object))
+    parts = parts[shapely.get_type_id(parts) == 3]
+    if parts.size == 0:
+        return np.empty((0, 4), dtype=np.float64)
+    rings = shapely.get_rings(parts)
+    coords, index = shapely.get_coordinates(rings, return_index=True)
+    same = index[:-1] == index[1:]
+    return np.ascontiguousarray(np.column_stack([coords[:-1][same], coords[1:][same]]), dtype=np.float64)
+
+
+def fill_centres(grid: GridLike, geometry: shapely.Geometry) -> npt.NDArray[np.bool_]:
+    """Cells whose centre lies inside a (multi)polygon."""
+    kind, x0, y0, s, nrows, ncols = grid_params(grid)
+    mask = np.zeros((nrows, ncols), dtype=np.bool_)
+    segs = ring_segments(geometry)
+    if segs.size:
+        fill_centres_kernel(mask, kind, x0, y0, s, segs)
+    return mask
+
+
+def mark_segments(
+    grid: GridLike, segs: FloatArray, mask: npt.NDArray[np.bool_] | None = None, tol: float = -1e-9
+) -> npt.NDArray[np.bool_]:
+    """Cells whose interior any of the segments (``(m, 4)`` array) crosses (``tol`` > 0: touches)."""
+    kind, x0, y0, s, nrows, ncols = grid_params(grid)
+    out = np.zeros((nrows, ncols), dtype=np.bool_) if mask is None else mask
+    if len(segs):
+        mark_segments_kernel(out, kind, x0, y0, s, np.ascontiguousarray(segs, dtype=np.float64), tol)
+    return out
+
+
+def segment_cells(
+    grid: GridLike, x1: float, y1: float, x2: float, y2: float, tol: float = 1e-6
+) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]:
+    """``(rows, cols)`` of every cell a segment touches (conservatively), off-grid cells included."""
+    kind, x0, y0, s, _, _ = grid_params(grid)
+    return segment_cells_kernel(kind, x0, y0, s, float(x1), float(y1), float(x2), float(y2), tol)

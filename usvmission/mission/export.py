@@ -1,0 +1,81 @@
+"""From a plan to a :class:`~usvmission.mission.Mission`: waypoints, turns, fences, rally."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from usvmission.mission.fence import Fences, build_fences
+from usvmission.mission.items import (
+    Mission,
+    MissionItem,
+    MissionParams,
+    densified_waypoints,
+    mission_items,
+    renumber,
+    to_e7,
+    vehicle_parameters,
+)
+from usvmission.mission.mavenums import MavCmd, MavFrame, MissionType
+from usvmission.planner import PlanResult
+
+
+def fence_items(fences: Fences) -> tuple[MissionItem, ...]:
+    """FENCE_POLYGON_VERTEX_INCLUSION/EXCLUSION items, param1 = vertex count on every vertex."""
+    items: list[MissionItem] = []
+    for cmd, rings in ((MavCmd.NAV_FENCE_POLYGON_VERTEX_INCLUSION, fences.inclusion),
+                       (MavCmd.NAV_FENCE_POLYGON_VERTEX_EXCLUSION, fences.exclusion)):
+        for ring in rings:
+            for lon, lat in ring:
+                items.append(MissionItem(0, MavFrame.GLOBAL, cmd, autocontinue=0, param1=float(len(ring)),
+                                         x=to_e7(float(lat)), y=to_e7(float(lon))))
+    return renumber(items, MissionType.FENCE)
+
+
+def rally_items(points: list[tuple[float, float]]) -> tuple[MissionItem, ...]:
+    """NAV_RALLY_POINT items (frame GLOBAL_RELATIVE_ALT, alt 0)."""
+    items = [MissionItem(0, MavFrame.GLOBAL_RELATIVE_ALT, MavCmd.NAV_RALLY_POINT, autocontinue=0,
+                         x=to_e7(lat), y=to_e7(lon)) for lat, lon in points]
+    return renumber(items, MissionType.RALLY)
+
+
+def mission_from_plan(result: PlanResult, params: MissionParams = MissionParams()) -> tuple[Mission, Fences | None]:
+    """
+    Build the mission of a plan.
+
+    Raises
+    ------
+    MissionLimitError
+        More items than ``params.item_limit``.
+    """
+    route = result.route
+    vessel = result.spec.vessel
+    stops = {k: (p.name, p.dwell_s) for k, p in route.stops.items() if k > 0}
+    turns = []
+    if params.densify_turns:
+        turns = [(t.waypoint_index, t.arc_lonlat(params.arc_tolerance_m)) for t in route.turns
+                 if t.arc_safe and t.turn.feasible and t.waypoint_index not in stops]
+    points = densified_waypoints(route.lonlat, stops, turns)
+    home = (result.spec.start.lat_deg, result.spec.start.lon_deg)
+    items, tasks = mission_items(home, points, vessel, params)
+    fences = None
+    fence: tuple[MissionItem, ...] = ()
+    if params.fence:
+        pts = np.array([[lon, lat] for lat, lon, _, _ in points], dtype=float)
+        full = np.vstack([[home[1], home[0]], pts])
+        fences = build_fences(result.model, full, params.fence_margin_m, params.fence_max_vertices,
+                              params.fence_total_vertices)
+        fence = fence_items(fences)
+    rally = rally_items([(result.spec.goal.lat_deg, result.spec.goal.lon_deg)]) if params.rally else ()
+    mission = Mission(home[0], home[1], items, fence, rally, tasks, vehicle_parameters(vessel),
+                      vessel.cruise_speed_mps, params.dialect)
+    return mission, fences
+
+
+def with_home(mission: Mission, lat: float, lon: float) -> Mission:
+    """The same mission with another home position (item 0 for ArduPilot)."""
+    items = list(mission.items)
+    if mission.dialect == "ardupilot" and items:
+        items[0] = replace(items[0], x=to_e7(lat), y=to_e7(lon))
+    return replace(mission, home_lat_deg=lat, home_lon_deg=lon, items=tuple(items))

@@ -1,0 +1,99 @@
+"""The plan's report (JSON) and its GeoJSON and pictures."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from usvmission.atomic import write_text
+from usvmission.output.route_geojson import route_features
+from usvmission.planner import PlanResult, hazards_near
+
+
+def plan_report(result: PlanResult) -> dict[str, Any]:
+    """JSON-ready summary: order, distance, legs, matrix, solver, timings."""
+    net = result.network
+    names = net.names
+    legs = []
+    for leg in result.route.legs:
+        legs.append({"from": leg.start_name, "to": leg.goal_name, **leg.metrics.as_dict(),
+                     "waypoints": [[round(a, 8), round(b, 8)] for a, b in leg.waypoints_latlon]})
+    return {
+        "name": result.spec.name,
+        "order": result.order_names,
+        "distance_nmi": round(result.route.distance_nmi, 4),
+        "tour_length": result.tour.length,
+        "solver": result.tour.solver,
+        "aco_length": result.aco.length if result.aco else None,
+        "cost": result.spec.cost,
+        "strategy": net.strategy,
+        "cells": result.model.grid.size,
+        "waypoint_count": len(result.route.lonlat),
+        "potential_hazards": hazards_near(result),
+        "turns": [t.as_dict() for t in result.route.turns],
+        "legs": legs,
+        "matrix": {"names": names, "distance_nmi": _matrix(net.distance_nmi), "sailing_cost": _matrix(net.sailing_cost)},
+        "timings_s": {**result.timings_s, **{f"network.{k}": v for k, v in net.timings_s.items()}},
+    }
+
+
+def _matrix(m: np.ndarray) -> list[list[float | None]]:
+    return [[None if not np.isfinite(v) else round(float(v), 4) for v in row] for row in m]
+
+
+def plan_features(result: PlanResult) -> list[dict[str, Any]]:
+    """GeoJSON features: the joined route, the legs' waypoints and turns, the points in visiting order."""
+    feats: list[dict[str, Any]] = [{
+        "type": "Feature", "properties": {"kind": "mission_route", "distance_nmi": result.route.distance_nmi},
+        "geometry": {"type": "LineString", "coordinates": np.round(result.route.lonlat, 8).tolist()},
+    }]
+    for k, leg in enumerate(result.route.legs):
+        feats.extend(f for f in route_features(result.model, leg, k) if f["properties"]["kind"] != "raw_path")
+    for visit, idx in enumerate(result.tour.order):
+        p = result.network.points[idx]
+        feats.append({"type": "Feature",
+                      "properties": {"kind": "point", "name": p.name, "visit": visit, "dwell_s": p.dwell_s},
+                      "geometry": {"type": "Point", "coordinates": [p.lon_deg, p.lat_deg]}})
+    return feats
+
+
+def write_plan_outputs(result: PlanResult, out_dir: str | Path, extra_features: list[dict[str, Any]] | None = None) -> dict[str, Path]:
+    """Write NAME.json, NAME.geojson, NAME.png (Fig. 14) and NAME_aco.png (Fig. 15) into ``out_dir``."""
+    from usvmission.output.plot import convergence_picture, route_picture
+
+    out = Path(out_dir)
+    name = result.spec.name
+    files = {k: out / f"{name}{suffix}" for k, suffix in
+             (("report", ".json"), ("geojson", ".geojson"), ("png", ".png"), ("aco_png", "_aco.png"))}
+    write_text(files["report"], json.dumps(plan_report(result), indent=1))
+    feats = plan_features(result) + list(extra_features or [])
+    write_text(files["geojson"], json.dumps({"type": "FeatureCollection", "features": feats}, indent=1))
+    model = result.model
+    labels = []
+    for visit, idx in enumerate(result.tour.order):
+        p = result.network.points[idx]
+        x, y = model.frame.to_xy(p.lon_deg, p.lat_deg)
+        labels.append((f"{visit}:{p.name}", float(x), float(y)))
+    fences = []
+    items = [f["geometry"]["coordinates"] for f in extra_features or [] if f["properties"].get("kind") == "mission_item"]
+    items_xy = None
+    if items:
+        ll = np.asarray(items, dtype=float)
+        items_xy = np.column_stack(model.frame.to_xy(ll[:, 0], ll[:, 1]))
+    for f in extra_features or []:
+        if f["properties"].get("kind") == "fence":
+            ring = np.asarray(f["geometry"]["coordinates"][0], dtype=float)
+            fx, fy = model.frame.to_xy(ring[:, 0], ring[:, 1])
+            fences.append((np.column_stack([fx, fy]), bool(f["properties"]["inclusion"])))
+    route_picture(model, files["png"], [result.route.xy], [leg.raw_xy for leg in result.route.legs], labels,
+                  f"{name}: {' > '.join(result.order_names)}  ({result.route.distance_nmi:.2f} nmi, {result.tour.solver})",
+                  fences, items_xy)
+    if result.aco and result.aco.history:
+        convergence_picture(files["aco_png"], result.aco.history,
+                            f"improved ACO (paper eq. 20-25), best {result.aco.length:.2f}", result.aco.rho)
+    else:
+        files.pop("aco_png")
+    return files

@@ -1,0 +1,143 @@
+"""
+The sailing-cost network between mission points (paper section 3.2.1, Table 3).
+
+For every pair of points: the planned, smoothed path, its length in nautical
+miles and its sailing cost. Two ways to get all pairs, chosen by count:
+
+* pairwise A* (improved) for few points;
+* one multi-target Dijkstra from each point once there are more than
+  ``crossover`` points (``k^2/2`` A* runs cost more than ``k`` Dijkstra runs).
+
+The searches run on all cores (the kernels release the GIL). The sailing cost
+``G(u,v) = D w(v)`` of the reverse direction differs from the forward one only
+by ``w(start) - w(goal)``, so each pair is searched once and the reverse path
+is the same cells backwards.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+import numpy.typing as npt
+
+from usvmission.errors import NoPathError
+from usvmission.grid.costs import WEIGHT_TABLE
+from usvmission.grid.model import Model
+from usvmission.routing.route import Route, reversed_route, route_from_path
+from usvmission.routing.search import GridPath, astar, one_to_many
+
+FloatArray = npt.NDArray[np.float64]
+DEFAULT_CROSSOVER = 100
+
+
+@dataclass(frozen=True)
+class Point:
+    """A named mission point."""
+
+    name: str
+    lat_deg: float
+    lon_deg: float
+    dwell_s: float = 0.0
+
+
+@dataclass(frozen=True)
+class CostNetwork:
+    """Routes and costs between every pair of points (directed: ``routes[(i, j)]``)."""
+
+    points: tuple[Point, ...]
+    distance_nmi: FloatArray
+    sailing_cost: FloatArray
+    routes: dict[tuple[int, int], Route]
+    strategy: str
+    timings_s: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def names(self) -> list[str]:
+        """Point names in matrix order."""
+        return [p.name for p in self.points]
+
+
+def _reverse(path: GridPath, w_start: float, w_goal: float) -> GridPath:
+    return GridPath(path.rows[::-1].copy(), path.cols[::-1].copy(), path.cost - w_goal + w_start,
+                    path.traversed, path.extended, path.time_s)
+
+
+def build_network(
+    model: Model,
+    points: Sequence[Point],
+    strategy: Literal["auto", "pairwise", "one_to_all"] = "auto",
+    crossover: int = DEFAULT_CROSSOVER,
+    workers: int | None = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> CostNetwork:
+    """
+    Plan every pair of points.
+
+    Raises
+    ------
+    BlockedPointError, OutsideChartError
+        A point is not navigable.
+    NoPathError
+        A point cannot be reached from the others (a closed basin); names it.
+    """
+    t0 = time.perf_counter()
+    cells = [model.check_point(p.name, p.lat_deg, p.lon_deg) for p in points]
+    n = len(points)
+    chosen = strategy if strategy != "auto" else ("pairwise" if n <= crossover else "one_to_all")
+    pairs = [(i, j) for i in range(n) for j in range(i + 1, n)]
+    workers = workers or os.cpu_count() or 1
+    found: dict[tuple[int, int], GridPath | None] = {}
+    if chosen == "pairwise":
+        def run(pair: tuple[int, int]) -> tuple[tuple[int, int], GridPath | None]:
+            i, j = pair
+            try:
+                return pair, astar(model.env, cells[i], cells[j], "guided", (points[i].name, points[j].name))
+            except NoPathError:
+                return pair, None
+        with ThreadPoolExecutor(workers) as pool:
+            for k, (pair, path) in enumerate(pool.map(run, pairs)):
+                found[pair] = path
+                if progress:
+                    progress(k + 1, len(pairs))
+    else:
+        def run_src(i: int) -> list[tuple[tuple[int, int], GridPath | None]]:
+            targets = list(range(i + 1, n))
+            got = one_to_many(model.env, cells[i], [cells[j] for j in targets])
+            return [((i, j), p) for j, p in zip(targets, got)]
+        with ThreadPoolExecutor(workers) as pool:
+            for k, results in enumerate(pool.map(run_src, range(n - 1))):
+                found.update(results)
+                if progress:
+                    progress(k + 1, n - 1)
+    t1 = time.perf_counter()
+    reach = np.eye(n, dtype=bool)
+    for (i, j), path in found.items():
+        reach[i, j] = reach[j, i] = path is not None
+    for i in range(n):
+        if reach[i].sum() == 1 and n > 1:
+            raise NoPathError(points[0].name if i else points[1].name, points[i].name,
+                              "it cannot be reached from any other point (a closed basin?)")
+    dist = np.full((n, n), np.inf)
+    cost = np.full((n, n), np.inf)
+    np.fill_diagonal(dist, 0.0)
+    np.fill_diagonal(cost, 0.0)
+    routes: dict[tuple[int, int], Route] = {}
+    w = [float(WEIGHT_TABLE[model.env.blocked_neighbours[c]]) for c in cells]
+    for (i, j), path in found.items():
+        if path is None:
+            continue
+        fwd = route_from_path(model, path, (points[i].lat_deg, points[i].lon_deg),
+                              (points[j].lat_deg, points[j].lon_deg), "guided", names=(points[i].name, points[j].name))
+        back = reversed_route(model, fwd, _reverse(path, w[i], w[j]))
+        for a, b, r in ((i, j, fwd), (j, i, back)):
+            routes[(a, b)] = r
+            dist[a, b] = r.metrics.distance_nmi
+            cost[a, b] = r.search.cost
+    t2 = time.perf_counter()
+    return CostNetwork(tuple(points), dist, cost, routes, chosen, {"search": t1 - t0, "smooth": t2 - t1})

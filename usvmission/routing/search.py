@@ -1,0 +1,376 @@
+"""
+Grid search: the paper's improved A* (section 3.1.2) and its baselines.
+
+Sailing cost, eq. (13)/(16): ``G(u, v) = D(u, v) * w(v)``, one cell step times
+the weight of the cell entered (``sqrt(2) * w`` for a square diagonal, eq. 9).
+
+Heuristics (``method``):
+
+* ``"improved"`` - eq. (14)/(17): ``h(i) = D(i, G0) * p(i)`` with the guidance
+  value ``p(i) = 3 / (4 - sin(theta))``, theta the angle between the line from
+  cell i to the goal and the line from start to goal. ``p`` is in [3/4, 1], so
+  ``h <= D <= h*`` and the search stays admissible (eq. 18);
+* ``"guided"`` (beyond the paper, the planner's default) - ``h = D``, and among
+  open cells of equal ``f`` and equal ``D`` the one with the smaller guidance
+  deviation ``sin(theta)`` first: the paper's aim (fewer ties, paths near the
+  start-goal line) with a tight heuristic, so far fewer cells are expanded
+  than with ``h = D p`` (``p <= 1`` weakens it);
+* ``"hex"`` - traditional A* on the hex grid, ``h = D``;
+* ``"dijkstra"`` - ``h = 0``;
+* ``"square4"`` / ``"square8"`` - A* on a square grid (Manhattan / octile).
+
+Counters follow the paper's Table 2: *traversed* is the number of evaluation
+values ``f`` computed, *extended* the number of nodes expanded.
+
+The kernel is compiled with numba; neighbours are computed on the fly from the
+dense label and weight arrays, so no explicit graph is ever built. Its state
+lives in a reusable :class:`Workspace` (stamped arrays, nothing to clear
+between queries).
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+from dataclasses import dataclass
+from typing import Literal
+
+import numba
+import numpy as np
+import numpy.typing as npt
+
+from usvmission.errors import NoPathError
+from usvmission.grid.costs import SQUARE4, SQUARE8, WEIGHT_TABLE, EnvironmentModel
+from usvmission.grid.hexgrid import EVEN_ROW_NEIGHBOURS, ODD_ROW_NEIGHBOURS, HexGrid
+from usvmission.grid.raster import col_step, col_x0, grid_params, row_y
+
+Method = Literal["guided", "improved", "hex", "dijkstra", "square4", "square8"]
+_MODES = {"dijkstra": 0, "hex": 1, "improved": 2, "square4": 3, "square8": 4, "guided": 5}
+IntArray = npt.NDArray[np.int64]
+
+
+@dataclass(frozen=True)
+class GridPath:
+    """A path of cells with its sailing cost and the search's counters."""
+
+    rows: IntArray
+    cols: IntArray
+    cost: float
+    traversed: int
+    extended: int
+    time_s: float
+
+    @property
+    def average(self) -> float:
+        """Table 2's average times: traversed / extended."""
+        return self.traversed / max(self.extended, 1)
+
+    def __len__(self) -> int:
+        return int(self.rows.size)
+
+
+@numba.njit(cache=True, inline="always")
+def _cube_d(r1: int, c1: int, r2: int, c2: int) -> float:
+    x1 = c1 - (r1 + (r1 & 1)) // 2
+    x2 = c2 - (r2 + (r2 & 1)) // 2
+    dx = abs(x1 - x2)
+    dz = abs(r1 - r2)
+    dy = abs((-x1 - r1) - (-x2 - r2))
+    return (dx + dy + dz) / 2.0
+
+
+@numba.njit(cache=True, inline="always")
+def _heuristic(mode: int, r: int, c: int, gr: int, gc: int, sin_ax: float, sin_ay: float,
+               cx: float, cy: float, gx: float, gy: float) -> float:
+    if mode == 0:
+        return 0.0
+    if mode == 1 or mode == 2 or mode == 5:
+        d = _cube_d(r, c, gr, gc)
+        if mode == 1 or mode == 5 or d == 0.0:
+            return d
+        lx = gx - cx
+        ly = gy - cy
+        norm = math.sqrt(lx * lx + ly * ly)
+        sin_t = abs(lx * sin_ay - ly * sin_ax) / norm if norm > 0 else 0.0
+        if sin_t > 1.0:
+            sin_t = 1.0
+        return d * 3.0 / (4.0 - sin_t)
+    dr = abs(r - gr)
+    dc = abs(c - gc)
+    if mode == 3:
+        return float(dr + dc)
+    lo = min(dr, dc)
+    hi = max(dr, dc)
+    return hi + (math.sqrt(2.0) - 1.0) * lo
+
+
+@numba.njit(cache=True, inline="always")
+def _tie(mode: int, h: float, sin_ax: float, sin_ay: float, cx: float, cy: float, gx: float, gy: float) -> float:
+    """Secondary heap key: h, and for "guided" h + 1e-3 sin(theta) (D is a whole number of cells)."""
+    if mode != 5 or h == 0.0:
+        return h
+    lx = gx - cx
+    ly = gy - cy
+    norm = math.sqrt(lx * lx + ly * ly)
+    return h + 1e-3 * (abs(lx * sin_ay - ly * sin_ax) / norm if norm > 0 else 0.0)
+
+
+@numba.njit(cache=True, inline="always")
+def _push(hf: npt.NDArray[np.float64], hh: npt.NDArray[np.float64], hn: npt.NDArray[np.int64], n: int,
+          f: float, h: float, node: int) -> int:
+    i = n
+    hf[i] = f
+    hh[i] = h
+    hn[i] = node
+    while i > 0:
+        p = (i - 1) >> 1
+        if hf[p] < hf[i] or (hf[p] == hf[i] and hh[p] <= hh[i]):
+            break
+        hf[p], hf[i] = hf[i], hf[p]
+        hh[p], hh[i] = hh[i], hh[p]
+        hn[p], hn[i] = hn[i], hn[p]
+        i = p
+    return n + 1
+
+
+@numba.njit(cache=True, inline="always")
+def _pop(hf: npt.NDArray[np.float64], hh: npt.NDArray[np.float64], hn: npt.NDArray[np.int64], n: int) -> int:
+    n -= 1
+    hf[0] = hf[n]
+    hh[0] = hh[n]
+    hn[0] = hn[n]
+    i = 0
+    while True:
+        a = 2 * i + 1
+        if a >= n:
+            break
+        b = a + 1
+        m = a
+        if b < n and (hf[b] < hf[a] or (hf[b] == hf[a] and hh[b] < hh[a])):
+            m = b
+        if hf[i] < hf[m] or (hf[i] == hf[m] and hh[i] <= hh[m]):
+            break
+        hf[m], hf[i] = hf[i], hf[m]
+        hh[m], hh[i] = hh[i], hh[m]
+        hn[m], hn[i] = hn[i], hn[m]
+        i = m
+    return n
+
+
+@numba.njit(cache=True, nogil=True)
+def search_kernel(
+    nav: npt.NDArray[np.bool_], ncls: npt.NDArray[np.uint8], wtable: npt.NDArray[np.float64],
+    offs: npt.NDArray[np.int64], stepc: npt.NDArray[np.float64], kind: int, x0: float, y0: float, s: float,
+    src: int, targets: npt.NDArray[np.int64], mode: int,
+    g: npt.NDArray[np.float64], parent: npt.NDArray[np.int64], stamp: npt.NDArray[np.int64], qid: int,
+) -> tuple[int, int, int]:
+    """
+    Best-first search from ``src``; stops when every target is closed (all cells if none).
+
+    ``stamp[v] == 2 qid`` marks v seen (g, parent valid), ``2 qid + 1`` closed.
+    Returns (traversed, extended, targets reached).
+    """
+    nrows, ncols = nav.shape
+    ntar = targets.size
+    gr = targets[0] // ncols if ntar == 1 else 0
+    gc = targets[0] % ncols if ntar == 1 else 0
+    h_mode = mode if ntar == 1 else 0
+    sr = src // ncols
+    sc = src % ncols
+    dxk = col_step(kind, s)
+    sx = col_x0(kind, x0, s, sr) + dxk * sc
+    sy = row_y(kind, y0, s, sr)
+    gx = col_x0(kind, x0, s, gr) + dxk * gc
+    gy = row_y(kind, y0, s, gr)
+    ax = gx - sx
+    ay = gy - sy
+    an = math.sqrt(ax * ax + ay * ay)
+    if an > 0:
+        ax /= an
+        ay /= an
+    open_tag = 2 * qid
+    closed_tag = 2 * qid + 1
+    cap = 1024
+    hf = np.empty(cap, dtype=np.float64)
+    hh = np.empty(cap, dtype=np.float64)
+    hn = np.empty(cap, dtype=np.int64)
+    g[src] = 0.0
+    parent[src] = -1
+    stamp[src] = open_tag
+    h0 = _heuristic(h_mode, sr, sc, gr, gc, ax, ay, sx, sy, gx, gy)
+    n = _push(hf, hh, hn, 0, h0, _tie(h_mode, h0, ax, ay, sx, sy, gx, gy), src)
+    traversed = 1
+    extended = 0
+    reached = 0
+    k_count = offs.shape[1]
+    while n > 0:
+        u = hn[0]
+        n = _pop(hf, hh, hn, n)
+        if stamp[u] == closed_tag:
+            continue
+        stamp[u] = closed_tag
+        extended += 1
+        if ntar > 0:
+            for t in range(ntar):
+                if targets[t] == u:
+                    reached += 1
+            if reached == ntar:
+                break
+        ur = u // ncols
+        uc = u % ncols
+        par = ur & 1
+        gu = g[u]
+        for k in range(k_count):
+            vr = ur + offs[par, k, 0]
+            vc = uc + offs[par, k, 1]
+            if vr < 0 or vr >= nrows or vc < 0 or vc >= ncols:
+                continue
+            if not nav[vr, vc]:
+                continue
+            v = vr * ncols + vc
+            if stamp[v] == closed_tag:
+                continue
+            gv = gu + stepc[k] * wtable[ncls[vr, vc]]
+            if stamp[v] == open_tag and gv >= g[v]:
+                continue
+            g[v] = gv
+            parent[v] = u
+            stamp[v] = open_tag
+            vx = col_x0(kind, x0, s, vr) + dxk * vc
+            vy = row_y(kind, y0, s, vr)
+            hv = _heuristic(h_mode, vr, vc, gr, gc, ax, ay, vx, vy, gx, gy)
+            traversed += 1
+            if n == hf.size:
+                hf2 = np.empty(2 * n, dtype=np.float64)
+                hh2 = np.empty(2 * n, dtype=np.float64)
+                hn2 = np.empty(2 * n, dtype=np.int64)
+                hf2[:n] = hf[:n]
+                hh2[:n] = hh[:n]
+                hn2[:n] = hn[:n]
+                hf, hh, hn = hf2, hh2, hn2
+            n = _push(hf, hh, hn, n, gv + hv, _tie(h_mode, hv, ax, ay, vx, vy, gx, gy), v)
+    return traversed, extended, reached
+
+
+@numba.njit(cache=True, nogil=True)
+def _trace(parent: npt.NDArray[np.int64], node: int) -> npt.NDArray[np.int64]:
+    n = 0
+    v = node
+    while v >= 0:
+        n += 1
+        v = parent[v]
+    out = np.empty(n, dtype=np.int64)
+    v = node
+    for i in range(n - 1, -1, -1):
+        out[i] = v
+        v = parent[v]
+    return out
+
+
+class Workspace:
+    """Reusable search state for one grid size (one per thread)."""
+
+    def __init__(self, size: int) -> None:
+        self.g = np.empty(size, dtype=np.float64)
+        self.parent = np.empty(size, dtype=np.int64)
+        self.stamp = np.zeros(size, dtype=np.int64)
+        self.qid = 0
+
+    def next_query(self) -> int:
+        """A fresh query id, so that nothing needs clearing between searches."""
+        self.qid += 1
+        return self.qid
+
+
+_LOCAL = threading.local()
+
+
+def _workspace(size: int) -> Workspace:
+    ws: Workspace | None = getattr(_LOCAL, "ws", None)
+    if ws is None or ws.g.size != size:
+        ws = Workspace(size)
+        _LOCAL.ws = ws
+    return ws
+
+
+def _neighbour_tables(env: EnvironmentModel, method: Method) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.float64]]:
+    is_hex = isinstance(env.grid, HexGrid)
+    if method in ("square4", "square8"):
+        if is_hex:
+            raise ValueError(f"method {method!r} needs a square-grid model (build_model(square=4|8))")
+        table = SQUARE4 if method == "square4" else SQUARE8
+        offs = np.stack([table, table])
+        stepc = np.hypot(table[:, 0], table[:, 1]).astype(np.float64)
+        return np.ascontiguousarray(offs), stepc
+    if not is_hex:
+        raise ValueError(f"method {method!r} needs a hex-grid model")
+    offs = np.stack([EVEN_ROW_NEIGHBOURS, ODD_ROW_NEIGHBOURS])
+    return np.ascontiguousarray(offs), np.ones(6, dtype=np.float64)
+
+
+def run_search(env: EnvironmentModel, src: int, targets: IntArray, method: Method, ws: Workspace) -> tuple[int, int, int]:
+    offs, stepc = _neighbour_tables(env, method)
+    kind, x0, y0, s, _, _ = grid_params(env.grid)
+    return search_kernel(
+        env.navigable, env.blocked_neighbours, WEIGHT_TABLE, offs, stepc, kind, x0, y0, s,
+        src, targets, _MODES[method], ws.g, ws.parent, ws.stamp, ws.next_query(),
+    )
+
+
+def astar(
+    env: EnvironmentModel,
+    start: tuple[int, int],
+    goal: tuple[int, int],
+    method: Method = "guided",
+    names: tuple[str, str] = ("start", "goal"),
+) -> GridPath:
+    """
+    Cheapest path of cells from ``start`` to ``goal`` (``(row, col)`` each).
+
+    Raises
+    ------
+    NoPathError
+        If no navigable path joins them (for example a closed basin).
+    """
+    ncols = env.grid.ncols
+    for (r, c), name in zip((start, goal), names):
+        if not env.grid.contains(r, c) or not env.navigable[r, c]:
+            raise NoPathError(names[0], names[1], f"{name} cell ({r}, {c}) is not navigable")
+    ws = _workspace(env.grid.size)
+    src = start[0] * ncols + start[1]
+    dst = goal[0] * ncols + goal[1]
+    t0 = time.perf_counter()
+    traversed, extended, reached = run_search(env, src, np.array([dst], dtype=np.int64), method, ws)
+    elapsed = time.perf_counter() - t0
+    if not reached:
+        raise NoPathError(names[0], names[1], f"no navigable path ({extended} cells explored: a closed basin?)")
+    nodes = _trace(ws.parent, dst)
+    return GridPath(nodes // ncols, nodes % ncols, float(ws.g[dst]), traversed, extended, elapsed)
+
+
+def one_to_many(
+    env: EnvironmentModel, source: tuple[int, int], targets: list[tuple[int, int]]
+) -> list[GridPath | None]:
+    """
+    Dijkstra from one cell until every target is settled; a path per target (None if unreachable).
+
+    Cheaper than one A* per pair once there are many targets.
+    """
+    ncols = env.grid.ncols
+    ws = _workspace(env.grid.size)
+    src = source[0] * ncols + source[1]
+    tar = np.array([r * ncols + c for r, c in targets], dtype=np.int64)
+    t0 = time.perf_counter()
+    qid_before = ws.qid
+    traversed, extended, _ = run_search(env, src, tar, "dijkstra", ws)
+    elapsed = time.perf_counter() - t0
+    closed = 2 * (qid_before + 1) + 1
+    out: list[GridPath | None] = []
+    for t in tar:
+        if ws.stamp[t] != closed:
+            out.append(None)
+            continue
+        nodes = _trace(ws.parent, int(t))
+        out.append(GridPath(nodes // ncols, nodes % ncols, float(ws.g[t]), traversed, extended, elapsed))
+    return out

@@ -1,0 +1,322 @@
+"""
+The MAVLink link over pymavlink: the only module of the package that imports it.
+
+* connection strings as pymavlink and MAVProxy take them: ``udpin:HOST:PORT``,
+  ``udpout:HOST:PORT``, ``tcp:HOST:PORT``, ``/dev/ttyUSB0,57600``;
+* MAVLink 2 chosen in code (the v2.0 dialect object replaces the connection's
+  codec; no ``MAVLINK20`` environment variable);
+* a GCS heartbeat at 1 Hz, waiting for the autopilot's heartbeat (the first
+  autopilot unless a system/component is named);
+* optional MAVLink 2 signing with a 32-byte key;
+* conversion between the protocol's message values and the wire.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from usvmission.errors import LinkError, LinkTimeout
+from usvmission.mission.items import MissionItem, to_e7
+from usvmission.mission.mavenums import (
+    MavAutopilot,
+    MavCmd,
+    MavFrame,
+    MavResult,
+    MavType,
+    MissionResult,
+    MissionType,
+)
+from usvmission.vehicle.protocol import (
+    Message,
+    MissionAck,
+    MissionClearAll,
+    MissionCount,
+    MissionItemMsg,
+    MissionRequest,
+    MissionRequestList,
+    StatusText,
+)
+
+GCS_SYSTEM = 255
+GCS_COMPONENT = 190
+_MISSION_TYPES = {"MISSION_REQUEST", "MISSION_REQUEST_INT", "MISSION_ITEM_INT", "MISSION_ITEM", "MISSION_ACK",
+                  "MISSION_COUNT", "STATUSTEXT", "MISSION_REQUEST_LIST", "MISSION_CLEAR_ALL"}
+
+
+def parse_signing_key(text: str) -> bytes:
+    """A 32-byte key from 64 hex digits or from a file holding the bytes or their hex."""
+    candidate = text.strip()
+    path = Path(candidate)
+    if path.exists():
+        raw = path.read_bytes()
+        if len(raw) == 32:
+            return raw
+        candidate = raw.decode("ascii", "replace").strip()
+    try:
+        key = bytes.fromhex(candidate)
+    except ValueError:
+        raise LinkError(f"signing key must be 64 hex digits or a file of 32 bytes, got {text[:20]!r}") from None
+    if len(key) != 32:
+        raise LinkError(f"signing key must be 32 bytes, got {len(key)}")
+    return key
+
+
+def open_mavfile(url: str, source_system: int, source_component: int) -> Any:
+    """A pymavlink connection speaking MAVLink 2."""
+    from pymavlink import mavutil
+    from pymavlink.dialects.v20 import ardupilotmega as v20
+
+    try:
+        conn = mavutil.mavlink_connection(url, source_system=source_system, source_component=source_component,
+                                          autoreconnect=False)
+    except (OSError, ValueError) as exc:
+        raise LinkError(f"cannot open {url}: {exc}") from None
+    conn.mav = v20.MAVLink(conn, srcSystem=source_system, srcComponent=source_component, use_native=False)
+    conn.mav.robust_parsing = True
+    return conn
+
+
+def enable_signing(conn: Any, key: bytes, accept_unsigned: bool = False) -> None:
+    """Sign outgoing packets and (unless ``accept_unsigned``) drop unsigned incoming ones."""
+    conn.mav.signing.secret_key = key
+    conn.mav.signing.sign_outgoing = True
+    conn.mav.signing.link_id = 0
+    conn.mav.signing.timestamp = int((time.time() - 1420070400) * 100000)
+    conn.mav.signing.allow_unsigned_callback = (lambda mav, msg_id: True) if accept_unsigned else (lambda mav, msg_id: False)
+
+
+def item_from_wire(msg: Any) -> MissionItem:
+    """MISSION_ITEM_INT or MISSION_ITEM to a MissionItem (float positions rounded to degE7)."""
+    is_int = msg.get_type() == "MISSION_ITEM_INT"
+    x = int(msg.x) if is_int else to_e7(float(msg.x))
+    y = int(msg.y) if is_int else to_e7(float(msg.y))
+    try:
+        frame, cmd = MavFrame(msg.frame), MavCmd(msg.command)
+    except ValueError:
+        frame, cmd = MavFrame.GLOBAL, MavCmd.NAV_WAYPOINT
+    return MissionItem(int(msg.seq), frame, cmd, int(msg.current), int(msg.autocontinue), float(msg.param1),
+                       float(msg.param2), float(msg.param3), float(msg.param4), x, y, float(msg.z),
+                       MissionType(getattr(msg, "mission_type", 0)))
+
+
+def message_from_wire(msg: Any) -> Message | None:
+    """A protocol message from a pymavlink message (None for others)."""
+    kind = msg.get_type()
+    mtype = MissionType(getattr(msg, "mission_type", 0)) if kind != "STATUSTEXT" else MissionType.MISSION
+    if kind in ("MISSION_REQUEST", "MISSION_REQUEST_INT"):
+        return MissionRequest(int(msg.seq), mtype, kind == "MISSION_REQUEST_INT")
+    if kind in ("MISSION_ITEM_INT", "MISSION_ITEM"):
+        return MissionItemMsg(item_from_wire(msg))
+    if kind == "MISSION_ACK":
+        try:
+            return MissionAck(MissionResult(msg.type), mtype)
+        except ValueError:
+            return MissionAck(MissionResult.ERROR, mtype)
+    if kind == "MISSION_COUNT":
+        return MissionCount(int(msg.count), mtype)
+    if kind == "MISSION_REQUEST_LIST":
+        return MissionRequestList(mtype)
+    if kind == "MISSION_CLEAR_ALL":
+        return MissionClearAll(mtype)
+    if kind == "STATUSTEXT":
+        text = msg.text if isinstance(msg.text, str) else bytes(msg.text).decode("ascii", "replace")
+        return StatusText(int(msg.severity), text.rstrip("\x00"))
+    return None
+
+
+def send_message(mav: Any, msg: Message, target_system: int, target_component: int) -> None:
+    """Encode and send one protocol message."""
+    ts, tc = target_system, target_component
+    if isinstance(msg, MissionCount):
+        mav.mission_count_send(ts, tc, msg.count, int(msg.mission_type))
+    elif isinstance(msg, MissionRequest):
+        if msg.int_variant:
+            mav.mission_request_int_send(ts, tc, msg.seq, int(msg.mission_type))
+        else:
+            mav.mission_request_send(ts, tc, msg.seq, int(msg.mission_type))
+    elif isinstance(msg, MissionItemMsg):
+        it = msg.item
+        mav.mission_item_int_send(ts, tc, it.seq, int(it.frame), int(it.command), it.current, it.autocontinue,
+                                  it.param1, it.param2, it.param3, it.param4, it.x, it.y, it.z, int(it.mission_type))
+    elif isinstance(msg, MissionAck):
+        mav.mission_ack_send(ts, tc, int(msg.result), int(msg.mission_type))
+    elif isinstance(msg, MissionRequestList):
+        mav.mission_request_list_send(ts, tc, int(msg.mission_type))
+    elif isinstance(msg, MissionClearAll):
+        mav.mission_clear_all_send(ts, tc, int(msg.mission_type))
+    elif isinstance(msg, StatusText):
+        mav.statustext_send(msg.severity, msg.text.encode("ascii", "replace")[:50])
+
+
+@dataclass(frozen=True)
+class Vehicle:
+    """Who answered: system/component ids, MAV_TYPE, autopilot."""
+
+    system: int
+    component: int
+    mav_type: int
+    autopilot: int
+
+
+class MavlinkLink:
+    """
+    A GCS link to one vehicle.
+
+    Use as a context manager; ``connect()`` waits for the autopilot's heartbeat.
+    """
+
+    def __init__(self, url: str, signing_key: bytes | None = None, source_system: int = GCS_SYSTEM,
+                 source_component: int = GCS_COMPONENT) -> None:
+        self.url = url
+        self.conn = open_mavfile(url, source_system, source_component)
+        if signing_key is not None:
+            enable_signing(self.conn, signing_key)
+        self.lock = threading.Lock()
+        self.vehicle: Vehicle | None = None
+        self._stop = threading.Event()
+        self._beat = threading.Thread(target=self._heartbeats, daemon=True)
+        self._beat.start()
+
+    def __enter__(self) -> MavlinkLink:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def close(self) -> None:
+        """Stop the heartbeat and close the connection."""
+        self._stop.set()
+        self._beat.join(timeout=2)
+        try:
+            self.conn.close()
+        except OSError:
+            pass
+
+    def _heartbeats(self) -> None:
+        while not self._stop.is_set():
+            try:
+                with self.lock:
+                    self.conn.mav.heartbeat_send(MavType.GCS, MavAutopilot.INVALID, 0, 0, 0)
+            except OSError:
+                pass  # udpin before the first peer, or a closed socket
+            self._stop.wait(1.0)
+
+    def connect(self, timeout_s: float = 10.0, system: int | None = None, component: int | None = None) -> Vehicle:
+        """
+        Wait for an autopilot heartbeat (the first one unless ids are given).
+
+        Raises
+        ------
+        LinkTimeout
+            No autopilot heartbeat within ``timeout_s``.
+        """
+        end = time.monotonic() + timeout_s
+        while time.monotonic() < end:
+            msg = self.conn.recv_match(type="HEARTBEAT", blocking=True, timeout=max(0.05, end - time.monotonic()))
+            if msg is None:
+                continue
+            sysid, compid = msg.get_srcSystem(), msg.get_srcComponent()
+            if msg.autopilot == MavAutopilot.INVALID or msg.type == MavType.GCS:
+                continue
+            if (system is not None and sysid != system) or (component is not None and compid != component):
+                continue
+            self.vehicle = Vehicle(sysid, compid, int(msg.type), int(msg.autopilot))
+            return self.vehicle
+        raise LinkTimeout(f"autopilot HEARTBEAT on {self.url} (is the vehicle running?)", 0)
+
+    @property
+    def target(self) -> Vehicle:
+        """The connected vehicle."""
+        if self.vehicle is None:
+            raise LinkError("not connected: call connect() first")
+        return self.vehicle
+
+    def port(self) -> MavlinkPort:
+        """The mission-protocol view of this link."""
+        return MavlinkPort(self)
+
+    def recv(self, types: set[str] | None, timeout_s: float) -> Any:
+        """The next message from the vehicle of the given types, or None after ``timeout_s``."""
+        end = time.monotonic() + timeout_s
+        v = self.target
+        while True:
+            left = end - time.monotonic()
+            if left <= 0:
+                return None
+            msg = self.conn.recv_match(type=list(types) if types else None, blocking=True, timeout=left)
+            if msg is None:
+                return None
+            if msg.get_type() == "BAD_DATA":
+                continue
+            if msg.get_srcSystem() != v.system:
+                continue
+            tgt = getattr(msg, "target_system", None)
+            if tgt not in (None, 0, self.conn.source_system):
+                continue
+            return msg
+
+    def send(self, fn_name: str, *args: Any) -> None:
+        """Call a pymavlink ``*_send`` method under the send lock."""
+        with self.lock:
+            getattr(self.conn.mav, fn_name)(*args)
+
+    def command(self, cmd: MavCmd, *params: float, timeout_s: float = 3.0, retries: int = 3) -> tuple[MavResult, list[str]]:
+        """COMMAND_LONG with retries; the COMMAND_ACK result and any STATUSTEXT seen meanwhile."""
+        v = self.target
+        p = list(params) + [0.0] * (7 - len(params))
+        texts: list[str] = []
+        for attempt in range(retries + 1):
+            self.send("command_long_send", v.system, v.component, int(cmd), attempt, *p)
+            end = time.monotonic() + timeout_s
+            while time.monotonic() < end:
+                msg = self.recv({"COMMAND_ACK", "STATUSTEXT"}, end - time.monotonic())
+                if msg is None:
+                    break
+                if msg.get_type() == "STATUSTEXT":
+                    texts.append(str(msg.text).rstrip("\x00"))
+                elif msg.command == int(cmd):
+                    return MavResult(msg.result), texts
+        raise LinkTimeout(f"COMMAND_ACK for {cmd.name}", retries)
+
+    def set_param(self, name: str, value: float, timeout_s: float = 2.0, retries: int = 3) -> float:
+        """PARAM_SET, then the PARAM_VALUE read back; returns the vehicle's value."""
+        v = self.target
+        for _ in range(retries + 1):
+            self.send("param_set_send", v.system, v.component, name.encode("ascii"), float(value), 9)
+            end = time.monotonic() + timeout_s
+            while time.monotonic() < end:
+                msg = self.recv({"PARAM_VALUE"}, end - time.monotonic())
+                if msg is None:
+                    break
+                pid = msg.param_id if isinstance(msg.param_id, str) else msg.param_id.decode()
+                if pid.rstrip("\x00") == name:
+                    return float(msg.param_value)
+        raise LinkTimeout(f"PARAM_VALUE for {name}", retries)
+
+
+class MavlinkPort:
+    """The :class:`~usvmission.mission_protocol.MissionPort` of a link."""
+
+    def __init__(self, link: MavlinkLink) -> None:
+        self.link = link
+
+    def send(self, msg: Message) -> None:
+        """Send one protocol message to the vehicle."""
+        v = self.link.target
+        with self.link.lock:
+            send_message(self.link.conn.mav, msg, v.system, v.component)
+
+    def receive(self, timeout_s: float) -> Message | None:
+        """The next protocol message, or None after ``timeout_s``."""
+        end = time.monotonic() + timeout_s
+        while True:
+            msg = self.link.recv(_MISSION_TYPES, max(0.0, end - time.monotonic()))
+            if msg is None:
+                return None
+            out = message_from_wire(msg)
+            if out is not None:
+                return out
