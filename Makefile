@@ -3,19 +3,26 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test bench clean
+.PHONY: demo test bench examples clean
 
 $(STAMP): pyproject.toml
 	python3 -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
 	$(PY) -m pip install -q -e '.[dev]'
+	@echo "compiling the planning kernels once (numba caches them)..."
+	$(VENV)/bin/usvmission route charts/demo --from 21.83,112.663 --to 21.664787,112.753098 > /dev/null
 	touch $(STAMP)
 
+# plan, write the mission files into out/paper/ (untracked) and fly them on the simulated boat
 demo: $(STAMP)
-	$(VENV)/bin/usvmission demo missions/paper.toml -o missions/paper --speedup 2000
+	$(VENV)/bin/usvmission demo missions/paper.toml -o out/paper --speedup 2000
+
+# regenerate the committed example files in missions/paper/ (deterministic but for the report's timings)
+examples: $(STAMP)
+	$(VENV)/bin/usvmission plan missions/paper.toml -o missions/paper
 
 test: $(STAMP)
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -rs
 
 bench: $(STAMP)
 	for b in bench/bench_*.py; do $(PY) $$b || exit 1; done

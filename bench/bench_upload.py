@@ -1,23 +1,32 @@
 """
-Upload benchmark (issue 6): 50- and 650-item missions (home included) to the simulated ArduPilot-like
-boat, over a clean loopback link and through the lossy relay (20 % drops, some duplicates and
-reordering), with our protocol and with MAVSDK's MissionRaw upload of the same items, in the same run.
+Upload benchmark (issues 6 and 14): 50- and 650-item missions (home included) to the simulated ArduPilot-like
+boat (its own process; boot in CALIBRATING, MISSION_CURRENT and STATUSTEXT streams at ~10 Hz), over a clean
+loopback link and through the lossy relay (20 % of datagrams dropped each way, 5 % duplicated, 5 %
+reordered), with our protocol and with MAVSDK's MissionRaw upload of the same items, both with default
+settings, in the same run. Every upload is read back and compared (ours: upload_and_verify; MAVSDK: our
+read-back after its upload). Lossy runs use ``--seeds`` relay seeds (default 20) and print the median and
+the worst time and how many verified.
+
+    python bench/bench_upload.py [--seeds N] [--sizes 50,650]
 """
 
 from __future__ import annotations
 
+import argparse
+import statistics
 import subprocess
 import sys
 import time
 
 from common import ROOT, cpu_note
 
+from usvmission.errors import UsvMissionError
 from usvmission.mission.items import Mission, MissionItem, renumber
 from usvmission.mission.mavenums import MavCmd, MavFrame, MissionType
 from usvmission.sim.demo import free_udp_port
 from usvmission.sim.relay import Loss, LossyRelay
 from usvmission.vehicle.link import MavlinkLink
-from usvmission.vehicle.protocol import TransferParams, download, upload
+from usvmission.vehicle.transfer import upload_and_verify, verify_stored
 
 
 def mission(n: int) -> Mission:
@@ -27,80 +36,96 @@ def mission(n: int) -> Mission:
     return Mission(21.83, 112.663, renumber(items, MissionType.MISSION))
 
 
-def start_vehicle() -> tuple[subprocess.Popen, int]:  # type: ignore[type-arg]
-    """The simulated boat in its own process, as a real vehicle would be."""
-    port = free_udp_port()
-    proc = subprocess.Popen([sys.executable, "-m", "usvmission.cli.main", "sim", "--home", "21.83,112.663",
-                             "--connect", f"udpin:127.0.0.1:{port}"], stdout=subprocess.DEVNULL, cwd=ROOT)
-    time.sleep(1.5)
-    return proc, port
+class Vehicle:
+    """The simulated boat in its own process, as a real vehicle would be, optionally behind the lossy relay."""
+
+    def __init__(self, lossy: bool, seed: int) -> None:
+        self.port = free_udp_port()
+        self.proc = subprocess.Popen([sys.executable, "-m", "usvmission.cli.main", "sim", "--home", "21.83,112.663",
+                                      "--connect", f"udpin:127.0.0.1:{self.port}"], stdout=subprocess.DEVNULL, cwd=ROOT)
+        time.sleep(1.0)
+        self.relay = LossyRelay(self.port, Loss(0.2, 0.05, 0.05), seed=seed, max_seconds=1800) if lossy else None
+        self.url = f"udpout:127.0.0.1:{self.relay.port if self.relay else self.port}"
+
+    def close(self) -> None:
+        self.proc.terminate()
+        self.proc.wait()
+        if self.relay:
+            self.relay.close()
 
 
-def stored(port: int) -> int:
-    with MavlinkLink(f"udpout:127.0.0.1:{port}") as link:
-        link.connect(10)
-        return len(download(link.port(), MissionType.MISSION))
-
-
-def run_ours(m: Mission, lossy: bool) -> tuple[float, float, str]:
-    v, port = start_vehicle()
-    relay = LossyRelay(port, Loss(0.2, 0.05, 0.05), seed=11, max_seconds=900) if lossy else None
+def run_ours(m: Mission, lossy: bool, seed: int) -> tuple[float, str]:
+    v = Vehicle(lossy, seed)
     try:
-        with MavlinkLink(f"udpout:127.0.0.1:{relay.port if relay else port}") as link:
-            link.connect(10)
-            params = TransferParams(timeout_s=0.1 if lossy else 1.5, retries=30, restarts=3)
+        with MavlinkLink(v.url) as link:
+            link.connect(20)
             t0 = time.perf_counter()
-            upload(link.port(), m.items, MissionType.MISSION, params)
-            t_up = time.perf_counter() - t0
-            got = download(link.port(), MissionType.MISSION, params)
-            t_down = time.perf_counter() - t0 - t_up
-        ok = len(got) == len(m.items) and all(a.x == b.x and a.y == b.y for a, b in zip(m.items[1:], got[1:]))
-        return t_up, t_down, "verified" if ok else "MISMATCH"
+            try:
+                upload_and_verify(link.port(), m, fence=False, rally=False, readiness=link)
+                return time.perf_counter() - t0, "verified"
+            except UsvMissionError as exc:
+                return time.perf_counter() - t0, f"failed: {exc}"[:70]
     finally:
-        v.terminate()
-        v.wait()
-        if relay:
-            relay.close()
+        v.close()
 
 
-def run_mavsdk(m: Mission, lossy: bool) -> tuple[float, str]:
-    from usvmission.errors import UsvMissionError
+def run_mavsdk(m: Mission, lossy: bool, seed: int) -> tuple[float, str]:
     from usvmission.vehicle.mavsdk_backend import MavsdkUploader
 
-    v, port = start_vehicle()
-    relay = LossyRelay(port, Loss(0.2, 0.05, 0.05), seed=11, max_seconds=900) if lossy else None
+    v = Vehicle(lossy, seed)
     up = None
     try:
-        up = MavsdkUploader(f"udpout:127.0.0.1:{relay.port if relay else port}")
+        with MavlinkLink(v.url) as link:  # MAVSDK would upload into the booting vehicle and get NO_SPACE
+            link.connect(20)
+            link.wait_ready()
+        up = MavsdkUploader(v.url)
         t0 = time.perf_counter()
         try:
             up.upload(m, fence=False, rally=False)
             elapsed = time.perf_counter() - t0
-            status = "ok" if stored(port) == len(m.items) else "incomplete"
-            return elapsed, status
         except UsvMissionError as exc:
-            status = f"failed: {exc}"[:60]
-        return time.perf_counter() - t0, status
+            return time.perf_counter() - t0, f"failed: {exc}"[:70]
+        up.close()
+        up = None
+        with MavlinkLink(v.url) as link:
+            link.connect(20)
+            try:
+                verify_stored(link.port(), m, fence=False, rally=False)
+                return elapsed, "verified"
+            except UsvMissionError as exc:
+                return elapsed, f"read-back failed: {exc}"[:70]
     finally:
         if up:
             up.close()
-        v.terminate()
-        v.wait()
-        if relay:
-            relay.close()
+        v.close()
+
+
+def summary(runs: list[tuple[float, str]]) -> str:
+    ok = [t for t, s in runs if s == "verified"]
+    times = [t for t, _ in runs]
+    failed = [s for _, s in runs if s != "verified"]
+    text = f"{len(ok)}/{len(runs)} verified, median {statistics.median(times):7.2f} s, worst {max(times):7.2f} s"
+    return text + (f"  e.g. {failed[0]}" if failed else "")
 
 
 def main() -> None:
-    print(f"bench_upload: simulated ArduPilot-like boat in its own process on loopback, {cpu_note()}")
-    print(f"{'items':>6} {'link':>6} | {'ours up s':>9} {'read-back s':>11} {'':>9} | {'MAVSDK up s':>11} {'ratio':>6}  MAVSDK result")
-    for n in (50, 650):
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--seeds", type=int, default=20, help="relay seeds per lossy case (default 20)")
+    ap.add_argument("--sizes", default="50,650")
+    ap.add_argument("--clean-runs", type=int, default=3)
+    args = ap.parse_args()
+    print(f"bench_upload: simulated ArduPilot-like boat in its own process on loopback, default settings, {cpu_note()}")
+    for n in (int(s) for s in args.sizes.split(",")):
+        m = mission(n)
         for lossy in (False, True):
-            m = mission(n)
-            t_up, t_down, status = run_ours(m, lossy)
-            t_mv, mv_status = run_mavsdk(m, lossy)
-            ratio = f"{t_mv / t_up:.2f}" if mv_status == "ok" else "-"
-            print(f"{n:>6} {'lossy' if lossy else 'clean':>6} | {t_up:>9.2f} {t_down:>11.2f} {status:>9} | {t_mv:>11.2f} {ratio:>6}  {mv_status}")
-    print("(ratio = MAVSDK upload time / ours; lossy = 20 % of datagrams dropped, 5 % duplicated, 5 % reordered)")
+            runs = args.seeds if lossy else args.clean_runs
+            link = "20 % loss" if lossy else "clean"
+            ours = [run_ours(m, lossy, seed) for seed in range(runs)]
+            theirs = [run_mavsdk(m, lossy, seed) for seed in range(runs)]
+            ratio = statistics.median(t for t, _ in theirs) / statistics.median(t for t, _ in ours)
+            print(f"{n:>4} items, {link:>9}: ours (upload+verify) {summary(ours)}", flush=True)
+            print(f"{'':>4}        {'':>9}  MAVSDK (upload only)  {summary(theirs)}  median ratio MAVSDK/ours {ratio:.2f}",
+                  flush=True)
 
 
 if __name__ == "__main__":

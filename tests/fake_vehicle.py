@@ -33,7 +33,8 @@ class FakeVehicle:
     """
 
     def __init__(self, clock: FakeClock, limit: int = 655, silent: bool = False,
-                 drop: Callable[[Message], bool] | None = None, request_int: bool = False) -> None:
+                 drop: Callable[[Message], bool] | None = None, request_int: bool = False,
+                 chatter_s: float = 0.0, chatter: Callable[[], Message] | None = None) -> None:
         self.clock = clock
         self.limit = limit
         self.silent = silent
@@ -46,9 +47,14 @@ class FakeVehicle:
         self.count = 0
         self.mtype = MissionType.MISSION
         self.extra: dict[int, list[Message]] = {}
+        # unsolicited traffic every ``chatter_s`` while idle (ArduPilot's STATUSTEXT / MISSION_CURRENT streams)
+        self.chatter_s = chatter_s
+        self.chatter = chatter or (lambda: StatusText(6, "Field Elevation Set: 0m"))
+        self.send_times: list[tuple[float, Message]] = []
 
     def send(self, msg: Message) -> None:  # GCS -> vehicle
         self.sent.append(msg)
+        self.send_times.append((self.clock.t, msg))
         if self.silent or self.drop(msg):
             return
         if isinstance(msg, MissionCount):
@@ -84,5 +90,8 @@ class FakeVehicle:
         if self.inbox:
             self.clock.t += 0.001
             return self.inbox.popleft()
+        if 0 < self.chatter_s <= timeout_s:
+            self.clock.t += self.chatter_s
+            return self.chatter()
         self.clock.t += timeout_s
         return None

@@ -25,13 +25,23 @@ def raw_gcs(port: int, mavlink1: bool = False) -> Any:
     codec = v10 if mavlink1 else v20
     conn.mav = codec.MAVLink(conn, srcSystem=255, srcComponent=190, use_native=False)
     conn.mav.heartbeat_send(6, 8, 0, 0, 0)
+    end = time.monotonic() + 5.0  # like any GCS: wait until the booting vehicle says it is ACTIVE
+    while time.monotonic() < end:
+        hb = conn.recv_match(type="HEARTBEAT", blocking=True, timeout=0.5)
+        if hb is not None and hb.system_status == 4:
+            break
+        conn.mav.heartbeat_send(6, 8, 0, 0, 0)
     return conn
 
 
+CHATTER = "Field Elevation Set"  # what ArduPilot SITL repeats ~10 times a second
+
+
 def wait(conn: Any, kind: str | list[str], timeout_s: float = 3.0) -> Any:
+    """The next message of ``kind``, passing over the vehicle's repeated chatter text."""
     end = time.monotonic() + timeout_s
     while time.monotonic() < end:
         msg = conn.recv_match(type=kind, blocking=True, timeout=end - time.monotonic())
-        if msg is not None:
+        if msg is not None and not (msg.get_type() == "STATUSTEXT" and CHATTER in str(msg.text)):
             return msg
     return None

@@ -60,7 +60,7 @@ def test_plan_files_and_route_safety(paper_plan) -> None:  # type: ignore[no-unt
     "text, needle",
     [
         ("name = 'x'\n", "charts"),
-        ("charts = ['../charts/demo']\n[start]\nlat = 1\n", "missing 'lon'"),
+        ("charts = ['../charts/demo']\n[start]\nlat = 1\n", "[start] `lon` is missing"),
         ("charts = ['../charts/demo']\nfoo = 1\n", "unknown key"),
         ("charts = ['../charts/demo'\n", "not valid TOML"),
         ("charts = ['../charts/demo']\n[tour]\nsolver = 'magic'\n", "solver"),

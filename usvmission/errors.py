@@ -19,6 +19,7 @@ the command line catches only that root and prints one line.
     ├── SpecError                   a malformed mission spec (TOML)
     ├── MissionError
     │   ├── MissionLimitError       more items than the vehicle accepts
+    │   ├── InvalidItemError        an item out of range or unknown to the dialect
     │   └── PlanFormatError         a malformed .plan or .waypoints file
     └── LinkError
         ├── LinkTimeout             the vehicle went silent
@@ -100,15 +101,49 @@ class MissionLimitError(MissionError, ValueError):
     """The mission has more items than the vehicle accepts."""
 
 
+class InvalidItemError(MissionError, ValueError):
+    """A mission item no vehicle should be sent: a position out of range, a frame or command the dialect lacks."""
+
+    def __init__(self, kind: str, seq: int, reason: str) -> None:
+        self.kind = kind
+        self.seq = seq
+        self.reason = reason
+        super().__init__(f"{kind} item {seq}: {reason}")
+
+
+#: A ``found`` value meaning "the key is not there".
+MISSING = object()
+
+
+def describe_value(found: object) -> str:
+    """A value found in a file, in a reader's words (JSON spelling, short)."""
+    if found is MISSING:
+        return "missing"
+    if found is None:
+        return "null"
+    if isinstance(found, bool):
+        return "true" if found else "false"
+    if isinstance(found, str):
+        return repr(found[:60])
+    if isinstance(found, (int, float)):
+        return f"{found:g}" if isinstance(found, float) else str(found)
+    if isinstance(found, dict):
+        return "an object"
+    if isinstance(found, (list, tuple)):
+        inner = ", ".join(describe_value(v) for v in list(found)[:4])
+        return f"[{inner}{', ...' if len(found) > 4 else ''}]"
+    return str(found)[:60]
+
+
 class PlanFormatError(MissionError, ValueError):
-    """A malformed .plan or .waypoints file."""
+    """A malformed .plan, .waypoints or .param file."""
 
     def __init__(self, path: str, key: str, found: object, supported: str) -> None:
         self.path = path
         self.key = key
         self.found = found
         self.supported = supported
-        super().__init__(f"{path}: {key} is {found!r}, supported: {supported}")
+        super().__init__(f"{path}: {key} is {describe_value(found)}; expected {supported}")
 
 
 class LinkError(UsvMissionError, OSError):
@@ -129,6 +164,7 @@ class MissionRejected(LinkError):
 
     def __init__(self, result: str, stage: str, detail: str = "") -> None:
         self.result = result
+        self.detail = detail
         self.stage = stage
         extra = f" ({detail})" if detail else ""
         super().__init__(f"vehicle rejected {stage}: {result}{extra}")

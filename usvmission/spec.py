@@ -31,9 +31,10 @@ Mission specs (TOML): what to plan.
 
 from __future__ import annotations
 
+import difflib
 import math
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
@@ -42,7 +43,10 @@ from usvmission.routing.network import Point
 from usvmission.units import HexSide, parse_hex_side
 from usvmission.vessel import VesselProfile
 
-_TOP_KEYS = {"name", "charts", "vessel", "grid", "start", "goal", "task", "tour", "mission", "sim"}
+_TOP_KEYS = ("name", "charts", "vessel", "grid", "start", "goal", "task", "tour", "mission")
+_POINT_KEYS = ("name", "lat", "lon", "dwell_s")
+_GRID_KEYS = ("hex_side", "bbox")
+_TOUR_KEYS = ("solver", "seed", "cost")
 
 
 @dataclass(frozen=True)
@@ -69,21 +73,49 @@ class MissionSpec:
         return (self.start, *self.tasks, self.goal)
 
 
-def _point(data: Any, key: str, default_name: str) -> Point:
-    if not isinstance(data, dict):
-        raise SpecError(f"[{key}] must be a table with lat and lon")
-    try:
-        lat, lon = float(data["lat"]), float(data["lon"])
-    except KeyError as exc:
-        raise SpecError(f"[{key}] is missing {exc.args[0]!r}") from None
-    except (TypeError, ValueError):
-        raise SpecError(f"[{key}] lat/lon must be numbers") from None
-    if not (math.isfinite(lat) and math.isfinite(lon) and abs(lat) <= 90 and abs(lon) <= 180):
-        raise SpecError(f"[{key}] has an invalid position ({lat}, {lon})")
-    dwell = float(data.get("dwell_s", 0.0))
-    if not (math.isfinite(dwell) and dwell >= 0):
-        raise SpecError(f"[{key}] dwell_s must be >= 0")
-    return Point(str(data.get("name", default_name)), lat, lon, dwell)
+class _Reader:
+    """Checks one spec file's tables and values; every error names the file, the table and the key."""
+
+    def __init__(self, src: Path) -> None:
+        self.src = src
+
+    def fail(self, where: str, text: str) -> SpecError:
+        return SpecError(f"{self.src}: {where}{text}")
+
+    def table(self, data: Any, name: str, known: tuple[str, ...], required: bool = False) -> dict[str, Any]:
+        """A table, checked to hold only known keys (the nearest known key suggested for a typo)."""
+        if data is None:
+            if required:
+                raise self.fail("", f"[{name}] is missing; it needs {' and '.join(k for k in known if k in ('lat', 'lon'))}")
+            return {}
+        if not isinstance(data, dict):
+            raise self.fail("", f"[{name}] must be a table")
+        for key in data:
+            if key not in known:
+                near = difflib.get_close_matches(key, known, n=1, cutoff=0.6)
+                hint = f" (did you mean `{near[0]}`?)" if near else f"; known keys: {', '.join(known)}"
+                raise self.fail(f"[{name}] ", f"unknown key `{key}`{hint}")
+        return data
+
+    def number(self, table: dict[str, Any], name: str, key: str, default: float | None = None) -> float:
+        value = table.get(key, default)
+        if value is None:
+            raise self.fail(f"[{name}] ", f"`{key}` is missing")
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise self.fail(f"[{name}] ", f"`{key}` must be a number, got {value!r}")
+        if not math.isfinite(value):
+            raise self.fail(f"[{name}] ", f"`{key}` must be finite, got {value!r}")
+        return float(value)
+
+    def point(self, data: Any, name: str, default_name: str) -> Point:
+        table = self.table(data, name, _POINT_KEYS, required=True)
+        lat, lon = self.number(table, name, "lat"), self.number(table, name, "lon")
+        if abs(lat) > 90 or abs(lon) > 180:
+            raise self.fail(f"[{name}] ", f"position ({lat}, {lon}) is not a latitude in -90..90 and a longitude in -180..180")
+        dwell = self.number(table, name, "dwell_s", 0.0)
+        if dwell < 0:
+            raise self.fail(f"[{name}] ", f"`dwell_s` must be >= 0, got {dwell:g}")
+        return Point(str(table.get("name", default_name)), lat, lon, dwell)
 
 
 def load_spec(path: str | Path) -> MissionSpec:
@@ -93,62 +125,80 @@ def load_spec(path: str | Path) -> MissionSpec:
     Raises
     ------
     SpecError
-        The file is missing, not TOML, or a key is missing or malformed.
+        The file is missing or not TOML, a table holds an unknown key (the nearest known one is suggested),
+        or a value is missing or malformed; the message names the file, the table and the key.
     """
+    from usvmission.mission.items import MissionParams
+
     src = Path(path)
     try:
         data = tomllib.loads(src.read_text(encoding="utf-8"))
     except OSError as exc:
         raise SpecError(f"cannot read spec {src}: {exc.strerror}") from None
+    except UnicodeDecodeError:
+        raise SpecError(f"{src} is not a text (UTF-8) file") from None
     except tomllib.TOMLDecodeError as exc:
         raise SpecError(f"{src} is not valid TOML: {exc}") from None
-    unknown = set(data) - _TOP_KEYS
-    if unknown:
-        raise SpecError(f"{src}: unknown key(s) {sorted(unknown)}; supported: {sorted(_TOP_KEYS)}")
+    r = _Reader(src)
+    for key in data:
+        if key not in _TOP_KEYS:
+            near = difflib.get_close_matches(key, _TOP_KEYS, n=1, cutoff=0.6)
+            hint = f" (did you mean `{near[0]}`?)" if near else f"; known keys: {', '.join(_TOP_KEYS)}"
+            raise r.fail("", f"unknown key `{key}`{hint}")
     charts = data.get("charts")
-    if not isinstance(charts, list) or not charts:
-        raise SpecError(f"{src}: 'charts' must be a non-empty list of chart files or folders")
-    base = src.parent
+    if not isinstance(charts, list) or not charts or not all(isinstance(c, str) for c in charts):
+        raise r.fail("", "`charts` must be a non-empty list of chart files or folders")
+    vessel_keys = tuple(f.name for f in fields(VesselProfile))
+    vt = r.table(data.get("vessel"), "vessel", vessel_keys)
     try:
-        vessel = VesselProfile(**data.get("vessel", {}))
-    except TypeError as exc:
-        raise SpecError(f"{src}: [vessel] {exc}") from None
+        vessel = VesselProfile(**{k: r.number(vt, "vessel", k) for k in vt})
     except ValueError as exc:
-        raise SpecError(f"{src}: [vessel] {exc}") from None
-    grid = data.get("grid", {})
+        raise r.fail("[vessel] ", str(exc)) from None
+    grid = r.table(data.get("grid"), "grid", _GRID_KEYS)
     try:
         side = parse_hex_side(grid.get("hex_side", "50 m"))
     except ValueError as exc:
-        raise SpecError(f"{src}: [grid] {exc}") from None
+        raise r.fail("[grid] ", f"`hex_side`: {exc}") from None
     bbox = grid.get("bbox")
-    if bbox is not None and (not isinstance(bbox, list) or len(bbox) != 4):
-        raise SpecError(f"{src}: [grid] bbox must be [W, S, E, N]")
+    if bbox is not None:
+        if not isinstance(bbox, list) or len(bbox) != 4:
+            raise r.fail("[grid] ", "`bbox` must be [W, S, E, N]")
+        box = {"W": bbox[0], "S": bbox[1], "E": bbox[2], "N": bbox[3]}
+        bbox = [r.number(box, "grid", k) for k in "WSEN"]
     tasks_raw = data.get("task", [])
     if not isinstance(tasks_raw, list):
-        raise SpecError(f"{src}: tasks are given as [[task]] tables")
-    tasks = tuple(_point(t, f"task {k + 1}", str(k + 1)) for k, t in enumerate(tasks_raw))
-    tour = data.get("tour", {})
-    solver = str(tour.get("solver", "auto"))
+        raise r.fail("", "tasks are given as [[task]] tables")
+    tasks = tuple(r.point(t, f"task {k + 1}", str(k + 1)) for k, t in enumerate(tasks_raw))
+    tour = r.table(data.get("tour"), "tour", _TOUR_KEYS)
+    solver = tour.get("solver", "auto")
     if solver not in ("auto", "exact", "aco"):
-        raise SpecError(f"{src}: [tour] solver is {solver!r}; supported: auto, exact, aco")
-    cost = str(tour.get("cost", "distance"))
+        raise r.fail("[tour] ", f"`solver` is {solver!r}; supported: auto, exact, aco")
+    cost = tour.get("cost", "distance")
     if cost not in ("distance", "sailing"):
-        raise SpecError(f"{src}: [tour] cost is {cost!r}; supported: distance, sailing")
+        raise r.fail("[tour] ", f"`cost` is {cost!r}; supported: distance, sailing")
+    seed = tour.get("seed", 0)
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise r.fail("[tour] ", f"`seed` must be a whole number >= 0, got {seed!r}")
     names = [t.name for t in tasks]
     if len(set(names)) != len(names):
-        raise SpecError(f"{src}: task names must be unique, got {names}")
+        raise r.fail("", f"task names must be unique, got {names}")
+    mission = r.table(data.get("mission"), "mission", tuple(f.name for f in fields(MissionParams)))
+    try:
+        MissionParams(**mission)
+    except (TypeError, ValueError) as exc:
+        raise r.fail("[mission] ", str(exc)) from None
     return MissionSpec(
         name=str(data.get("name", src.stem)),
-        charts=tuple(base / str(c) for c in charts),
+        charts=tuple(src.parent / str(c) for c in charts),
         vessel=vessel,
         hex_side=side,
-        start=_point(data.get("start"), "start", "start"),
-        goal=_point(data.get("goal"), "goal", "goal"),
+        start=r.point(data.get("start"), "start", "start"),
+        goal=r.point(data.get("goal"), "goal", "goal"),
         tasks=tasks,
         solver=solver,
-        seed=int(tour.get("seed", 0)),
+        seed=seed,
         cost=cost,
-        bbox=tuple(float(v) for v in bbox) if bbox else None,  # type: ignore[arg-type]
-        mission=dict(data.get("mission", {})),
+        bbox=tuple(bbox) if bbox else None,
+        mission=dict(mission),
         source=src,
     )

@@ -37,7 +37,51 @@ def test_upload_plan_with_mavsdk_backend(capsys) -> None:  # type: ignore[no-unt
     try:
         plan = ROOT / "missions" / "paper" / "paper.plan"
         assert main(["upload", "--connect", f"udpout:127.0.0.1:{port}", str(plan), "--backend", "mavsdk"]) == 0
-        assert "through MAVSDK" in capsys.readouterr().out
+        out = capsys.readouterr().out
+        assert "through MAVSDK and verified" in out and "[" not in out  # verified; MAVSDK log lines silenced
         assert len(vehicle.stored[MissionType.MISSION]) == len(read_plan(plan).items)
+    finally:
+        vehicle.stop()
+
+
+def test_export_writes_param_file_and_upload_sets_it(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    """export writes NAME.param beside NAME.plan; `upload NAME.plan --set-params` sets exactly those and reads them back."""
+    plan = tmp_path / "m.plan"
+    assert main(["export", str(ROOT / "missions" / "paper" / "paper.plan"), "--format", "plan", "-o", str(plan)]) == 0
+    assert (tmp_path / "m.param").exists() and "m.param" in capsys.readouterr().out
+    vehicle, port = start_boat()
+    try:
+        assert main(["upload", "--connect", f"udpout:127.0.0.1:{port}", str(plan), "--set-params", "--json"]) == 0
+        data = json.loads(capsys.readouterr().out)
+        assert data["params"] == {"FENCE_ACTION": 2.0, "FENCE_ENABLE": 1.0, "FENCE_TYPE": 4.0, "TURN_RADIUS": 10.0,
+                                  "WP_RADIUS": 10.0, "WP_SPEED": 2.5}
+        assert vehicle.params["WP_RADIUS"] == 10.0 and vehicle.params["FENCE_ENABLE"] == 1.0
+    finally:
+        vehicle.stop()
+
+
+def test_set_params_without_a_param_file_says_so(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    """No NAME.param: one line naming the file it looked for, exit 1, nothing sent."""
+    plan = tmp_path / "m.plan"
+    plan.write_text((ROOT / "missions" / "paper" / "paper.plan").read_text())
+    assert main(["upload", "--connect", "udpout:127.0.0.1:9", str(plan), "--set-params"]) == 1
+    err = capsys.readouterr().err.strip()
+    assert "m.param does not exist" in err and "\n" not in err
+
+
+def test_invalid_item_is_neither_exported_nor_uploaded(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    """A .plan with latitude 123: export and upload both stop with one line naming the item; nothing is written."""
+    src = json.loads((ROOT / "missions" / "paper" / "paper.plan").read_text())
+    src["mission"]["items"][3]["params"][4] = 123.0
+    bad = tmp_path / "bad.plan"
+    bad.write_text(json.dumps(src))
+    assert main(["export", str(bad), "--format", "waypoints", "-o", str(tmp_path / "out")]) == 1
+    err = capsys.readouterr().err
+    assert "mission item 4: latitude 123 is outside -90..90" in err  # seq 4: a .plan keeps home outside its items and not (tmp_path / "out.waypoints").exists()
+    vehicle, port = start_boat()
+    try:
+        before = list(vehicle.stored[MissionType.MISSION])
+        assert main(["upload", "--connect", f"udpout:127.0.0.1:{port}", str(bad)]) == 1
+        assert "latitude 123" in capsys.readouterr().err and vehicle.stored[MissionType.MISSION] == before
     finally:
         vehicle.stop()

@@ -122,3 +122,100 @@ def test_heartbeat_is_an_ardupilot_boat(boat) -> None:  # type: ignore[no-untype
     gcs = raw_gcs(port)
     hb = wait(gcs, "HEARTBEAT")
     assert (hb.type, hb.autopilot, hb.custom_mode) == (11, 3, 4)
+
+
+def upload_raw(gcs, n: int, mtype: int, cmd: int = 16, frame: int = 6, vertices: int = 0) -> int:  # type: ignore[no-untyped-def]
+    """Answer every request of an upload of ``n`` items; the final MISSION_ACK result."""
+    gcs.mav.mission_count_send(1, 1, n, mtype)
+    while True:
+        msg = wait(gcs, ["MISSION_REQUEST", "MISSION_ACK"], timeout_s=5)
+        assert msg is not None, "the boat went silent"
+        if msg.get_type() == "MISSION_ACK":
+            return int(msg.type)
+        send_item(gcs, msg.seq, cmd=cmd, frame=frame, mtype=mtype, count=vertices)
+
+
+def test_boot_calibrating_gives_no_space_then_ready() -> None:
+    """As ArduPilot SITL (7.1): first heartbeats CALIBRATING, an upload then gets NO_SPACE at once; a second later it works."""
+    from pymavlink import mavutil
+
+    vehicle, port = start_boat(calibrating_s=1.5)
+    try:
+        gcs = mavutil.mavlink_connection(f"udpout:127.0.0.1:{port}", source_system=255, source_component=190)
+        gcs.mav.heartbeat_send(6, 8, 0, 0, 0)
+        hb = wait(gcs, "HEARTBEAT")
+        assert hb.system_status == 2  # MAV_STATE_CALIBRATING
+        gcs.mav.mission_count_send(1, 1, 3, 0)
+        ack = wait(gcs, ["MISSION_ACK", "MISSION_REQUEST"])
+        assert ack.get_type() == "MISSION_ACK" and ack.type == MissionResult.NO_SPACE
+        texts = []
+        end = time.monotonic() + 5
+        while time.monotonic() < end and "ArduPilot Ready" not in texts:
+            m = wait(gcs, ["HEARTBEAT", "STATUSTEXT"], timeout_s=1)
+            if m is not None and m.get_type() == "STATUSTEXT":
+                texts.append(m.text)
+        assert "ArduPilot Ready" in texts and wait(gcs, "HEARTBEAT").system_status == 4
+        assert upload_raw(gcs, 3, 0) == MissionResult.ACCEPTED
+    finally:
+        vehicle.stop()
+
+
+def test_streams_run_during_transfers(boat) -> None:  # type: ignore[no-untyped-def]
+    """MISSION_CURRENT and a repeated STATUSTEXT keep coming while an upload is under way (~10 Hz each)."""
+    _, port = boat
+    gcs = raw_gcs(port)
+    gcs.mav.mission_count_send(1, 1, 50, 0)
+    seen = {"MISSION_CURRENT": 0, "STATUSTEXT": 0}
+    end = time.monotonic() + 1.0
+    while time.monotonic() < end:  # the upload stays open: we answer nothing for a second
+        m = gcs.recv_match(type=["MISSION_CURRENT", "STATUSTEXT"], blocking=True, timeout=0.2)
+        if m is not None:
+            seen[m.get_type()] += 1
+    assert seen["MISSION_CURRENT"] >= 5 and seen["STATUSTEXT"] >= 5
+
+
+@pytest.mark.parametrize("n, result", [(83, MissionResult.ACCEPTED), (84, MissionResult.ERROR), (95, MissionResult.NO_SPACE)])
+def test_fence_storage_holds_83_items(boat, n: int, result: MissionResult) -> None:  # type: ignore[no-untyped-def]
+    """83 fence vertices upload, 84 fail at the end, 90+ get NO_SPACE with "Only 84 items are supported" (7.1)."""
+    _, port = boat
+    gcs = raw_gcs(port)
+    if result == MissionResult.NO_SPACE:
+        gcs.mav.mission_count_send(1, 1, n, 1)
+        msgs = [wait(gcs, ["MISSION_ACK", "STATUSTEXT"]) for _ in range(3)]
+        assert "Only 84 items are supported" in [m.text for m in msgs if m.get_type() == "STATUSTEXT"]
+        assert [m.type for m in msgs if m.get_type() == "MISSION_ACK"] == [MissionResult.NO_SPACE]
+    else:
+        got = upload_raw(gcs, n, 1, cmd=int(MavCmd.NAV_FENCE_POLYGON_VERTEX_EXCLUSION), frame=0, vertices=n)
+        assert got == result
+
+
+def test_boat_leaving_the_water_runs_aground_and_stays() -> None:
+    """Given the chart's water, a boat driven onto land stops there, says so, and its mission pauses."""
+    from tests.conftest import DEMO_CHART
+    from usvmission.mission.items import MissionItem
+    from usvmission.mission.mavenums import MissionState
+    from usvmission.sim.grounding import grounding_area
+    from usvmission.vehicle.link import MavlinkLink
+    from usvmission.vehicle.operations import start_mission
+    from usvmission.vehicle.protocol import upload
+
+    water, frame = grounding_area([str(DEMO_CHART)], 1.2)
+    vehicle, port = start_boat(speedup=2000, water=water, frame=frame)
+    try:
+        across = (MissionItem(0, MavFrame.GLOBAL_INT, MavCmd.NAV_WAYPOINT, x=218300000, y=1126630000),
+                  MissionItem(1, MavFrame.GLOBAL_RELATIVE_ALT_INT, MavCmd.NAV_WAYPOINT, x=217144900, y=1125736250))
+        with MavlinkLink(f"udpout:127.0.0.1:{port}") as link:
+            link.connect(timeout_s=5)
+            link.wait_ready()
+            upload(link.port(), across, MissionType.MISSION)
+            start_mission(link)
+            end = time.monotonic() + 30
+            while time.monotonic() < end and not vehicle.aground:
+                time.sleep(0.1)
+        assert vehicle.aground and vehicle.state_mission == MissionState.PAUSED
+        stop = vehicle.position_lonlat()
+        time.sleep(0.5)  # 1000 simulated seconds later it has not moved
+        assert vehicle.position_lonlat() == stop and vehicle.reached == []
+        assert any(t.startswith("Vehicle aground at") for t in vehicle.statustexts)
+    finally:
+        vehicle.stop()

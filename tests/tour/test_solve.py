@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import itertools
 import json
+import re
 from pathlib import Path
 
 import numpy as np
@@ -113,7 +114,7 @@ def test_bad_matrix(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-
     bad = tmp_path / "m.csv"
     bad.write_text(",a,b,c\na,,1,x\nb,1,,2\nc,1,2,\n")
     assert main(["tour", "--matrix", str(bad)]) == 1
-    assert "'x' is not a number" in capsys.readouterr().err
+    assert "'x' is not a non-negative number" in capsys.readouterr().err
 
 
 def test_evaporation_follows_eq25() -> None:
@@ -134,3 +135,38 @@ def test_unknown_start_name(capsys) -> None:  # type: ignore[no-untyped-def]
     assert main(["tour", "--matrix", str(TABLE3), "--start", "nope"]) == 1
     err = capsys.readouterr().err
     assert "start 'nope' is not a point" in err and err.count("\n") == 1
+
+
+MATRIX = [[0, 3, 4, 2], [3, 0, 1, 5], [4, 1, 0, 2], [2, 5, 2, 0]]
+
+
+def write_csv(path: Path, rows: list[list[object]]) -> Path:
+    path.write_text("\n".join(",".join("" if v is None else str(v) for v in row) for row in rows) + "\n")
+    return path
+
+
+@pytest.mark.parametrize("layout", ["plain", "header", "names", "both", "numeric names"])
+def test_matrix_layouts_are_told_by_shape(tmp_path: Path, layout: str) -> None:
+    """Headerless numeric 4x4 is 4 points (not a header and 3); header row and/or name column detected."""
+    names = ["a", "b", "c", "d"] if layout != "numeric names" else ["10", "20", "30", "40"]
+    rows: list[list[object]] = [list(r) for r in MATRIX]
+    if layout in ("names", "both", "numeric names"):
+        rows = [[n, *r] for n, r in zip(names, rows)]
+    if layout in ("header", "both", "numeric names"):
+        rows = [([""] if layout != "header" else []) + names, *rows]
+    got_names, d = read_matrix_csv(write_csv(tmp_path / "m.csv", rows))
+    assert got_names == (["0", "1", "2", "3"] if layout == "plain" else names)
+    assert d.tolist() == [[float(v) for v in r] for r in MATRIX]
+
+
+@pytest.mark.parametrize("rows, needle", [
+    ([[0, 1, 2], [1, 0], [2, 1, 0]], "every row must have the same number (line 2 has 2)"),
+    ([[0, 1, 2, 3], [1, 0, 3, 4]], "2 rows of 4 cells is not a square matrix"),
+    ([[0, 1], [-1, 0]], "'-1' is not a non-negative number"),
+    ([[0, "x"], [1, 0]], "row '0', column '1': 'x' is not a non-negative number"),
+    ([["a", "a"], [0, 1], [1, 0]], "names must be non-empty and unique"),
+    ([[0]], "need at least two points"),
+])
+def test_bad_matrices_are_one_clear_error(tmp_path: Path, rows: list[list[object]], needle: str) -> None:
+    with pytest.raises(TourError, match=re.escape(needle)):
+        read_matrix_csv(write_csv(tmp_path / "m.csv", rows))

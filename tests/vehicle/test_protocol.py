@@ -13,6 +13,8 @@ from usvmission.vehicle.protocol import (
     MissionCount,
     MissionItemMsg,
     MissionRequest,
+    MissionRequestList,
+    RoundTrip,
     TransferParams,
     download,
     upload,
@@ -22,6 +24,19 @@ from usvmission.vehicle.protocol import (
 def items(n: int) -> tuple[MissionItem, ...]:
     return tuple(MissionItem(k, MavFrame.GLOBAL_RELATIVE_ALT_INT, MavCmd.NAV_WAYPOINT, x=210000000 + k, y=1120000000 + k)
                  for k in range(n))
+
+
+def drop_item_once(seq: int):  # type: ignore[no-untyped-def]
+    """A ``drop`` that loses the first MISSION_ITEM_INT of ``seq`` sent to the vehicle, and nothing else."""
+    lost = {"done": False}
+
+    def drop(m) -> bool:  # type: ignore[no-untyped-def]
+        if isinstance(m, MissionItemMsg) and m.item.seq == seq and not lost["done"]:
+            lost["done"] = True
+            return True
+        return False
+
+    return drop
 
 
 def item_msgs(v: FakeVehicle) -> list[int]:
@@ -52,14 +67,7 @@ def test_requests_out_of_order_and_repeated() -> None:
 def test_dropped_request_then_retry() -> None:
     """A lost item is re-sent after the per-message timeout."""
     clock = FakeClock()
-    lost = {"done": False}
-
-    def drop(m):  # type: ignore[no-untyped-def]
-        if isinstance(m, MissionItemMsg) and m.item.seq == 2 and not lost["done"]:
-            lost["done"] = True
-            return True
-        return False
-
+    drop = drop_item_once(2)
     v = FakeVehicle(clock, drop=drop)
     assert upload(v, items(4), MissionType.MISSION, TransferParams(timeout_s=1.0), clock=clock)
     assert [it.seq for it in v.stored] == [0, 1, 2, 3] and item_msgs(v).count(2) == 2
@@ -165,3 +173,77 @@ def test_late_accepted_ack_during_download_is_ignored() -> None:
     v.inbox.append(MissionAck(MissionResult.ACCEPTED, MissionType.MISSION))
     got = download(v, MissionType.MISSION, clock=clock)
     assert len(got) == 3
+
+
+def sends_of(v: FakeVehicle, kind: type) -> list[float]:
+    return [t for t, m in v.send_times if isinstance(m, kind)]
+
+
+@pytest.mark.parametrize("chatter", ["statustext", "stale request"])
+def test_unrelated_traffic_never_extends_the_retry_timer(chatter: str) -> None:
+    """A lost MISSION_REQUEST_LIST is re-sent one timeout later although the vehicle chatters every 0.1 s."""
+    clock = FakeClock()
+    v = FakeVehicle(clock)
+    upload(v, items(3), MissionType.MISSION, clock=clock)
+    lost = {"n": 0}
+
+    def drop(m):  # type: ignore[no-untyped-def]
+        if isinstance(m, MissionRequestList):
+            lost["n"] += 1
+            return lost["n"] == 1
+        return False
+
+    v.drop = drop
+    v.chatter_s = 0.1
+    if chatter == "stale request":  # a late duplicate of an upload request: not the reply awaited
+        v.chatter = lambda: MissionRequest(1, MissionType.MISSION, False)
+    t0 = clock.t
+    got = download(v, MissionType.MISSION, TransferParams(timeout_s=1.5), clock=clock)
+    assert len(got) == 3
+    first, second = sends_of(v, MissionRequestList)[:2]
+    assert second - first == pytest.approx(1.5, abs=0.11) and first >= t0
+
+
+def test_other_mission_traffic_does_not_extend_the_item_timer() -> None:
+    """While item 2 is lost, requests of another mission type, NACKs and STATUSTEXT do not postpone its re-send."""
+    clock = FakeClock()
+    drop = drop_item_once(2)
+    noise = iter([MissionRequest(2, MissionType.FENCE, False), MissionAck(MissionResult.INVALID_SEQUENCE, MissionType.MISSION),
+                  MissionAck(MissionResult.ACCEPTED, MissionType.RALLY)] * 100)
+    v = FakeVehicle(clock, drop=drop, chatter_s=0.1, chatter=lambda: next(noise))
+    assert upload(v, items(4), MissionType.MISSION, TransferParams(timeout_s=1.0), clock=clock)
+    sent2 = [t for t, m in v.send_times if isinstance(m, MissionItemMsg) and m.item.seq == 2]
+    assert len(sent2) == 2 and sent2[1] - sent2[0] == pytest.approx(1.0, abs=0.11)
+    assert [it.seq for it in v.stored] == [0, 1, 2, 3]
+
+
+def test_adaptive_timeout_follows_the_round_trip() -> None:
+    """By default the timeout adapts: on a fast link a lost item is re-sent after the 0.1 s floor, not 1.5 s."""
+    clock = FakeClock()
+    drop = drop_item_once(8)
+    v = FakeVehicle(clock, drop=drop)
+    rtt = RoundTrip(TransferParams())
+    assert upload(v, items(10), MissionType.MISSION, clock=clock, rtt=rtt)
+    sent8 = [t for t, m in v.send_times if isinstance(m, MissionItemMsg) and m.item.seq == 8]
+    assert rtt.samples >= 8 and sent8[1] - sent8[0] == pytest.approx(0.1, abs=0.02)
+
+
+def test_adaptive_timeout_backs_off_to_its_bound() -> None:
+    """A silent vehicle: re-sends spaced 1.0, 1.5, 2.25 -> capped at 2.0 s; then LinkTimeout, no hang."""
+    clock = FakeClock()
+    v = FakeVehicle(clock, silent=True)
+    params = TransferParams()
+    with pytest.raises(LinkTimeout, match="MISSION_COUNT"):
+        upload(v, items(3), MissionType.MISSION, params, clock=clock)
+    times = sends_of(v, MissionCount)
+    gaps = [b - a for a, b in zip(times, times[1:])]
+    assert len(times) == params.retries + 1
+    assert gaps[:3] == pytest.approx([1.0, 1.5, 2.0]) and max(gaps) == pytest.approx(2.0)
+    assert clock.t <= params.deadline_for(3)
+
+
+def test_deadline_scales_with_item_count() -> None:
+    """The overall deadline grows with the number of items (a 650-item upload is not cut at a fixed time)."""
+    p = TransferParams()
+    assert p.deadline_for(650) - p.deadline_for(50) >= 600 * 0.5
+    assert TransferParams(deadline_s=7).deadline_for(650) == 7

@@ -21,11 +21,13 @@ def test_unsigned_rejected_signed_accepted() -> None:
     try:
         with MavlinkLink(f"udpout:127.0.0.1:{port}") as link:
             link.connect(timeout_s=5)  # the vehicle's heartbeats are signed; we accept those
+            link.wait_ready()
             with pytest.raises(LinkTimeout):
                 upload(link.port(), ITEMS, MissionType.MISSION, TransferParams(timeout_s=0.3, retries=2))
         assert len(vehicle.stored[MissionType.MISSION]) == 1
         with MavlinkLink(f"udpout:127.0.0.1:{port}", signing_key=KEY) as link:
             link.connect(timeout_s=5)
+            link.wait_ready()
             assert upload(link.port(), ITEMS, MissionType.MISSION, TransferParams(timeout_s=0.3, retries=5))
         assert len(vehicle.stored[MissionType.MISSION]) == 2
     finally:

@@ -7,10 +7,10 @@ import pytest
 from tests.conftest import ROOT
 from usvmission.mission.export import mission_from_plan
 from usvmission.mission.items import MissionParams
+from usvmission.mission.mavenums import MissionType
 from usvmission.planner import plan
 from usvmission.spec import load_spec
 from usvmission.vehicle.link import MavlinkLink
-from usvmission.vehicle.protocol import TransferParams
 from usvmission.vehicle.transfer import upload_and_verify
 
 
@@ -50,28 +50,45 @@ def test_upload_to_mavsdk_server(mission) -> None:  # type: ignore[no-untyped-de
         peers.close()
 
 
-@pytest.fixture(scope="module")
-def small_mission():  # type: ignore[no-untyped-def]
-    """The paper's mission with a small fence budget (MAVSDK's vehicle side paces re-requests at ~2 s under loss)."""
-    params = MissionParams(fence_total_vertices=24, fence_max_vertices=12)
-    return mission_from_plan(plan(load_spec(ROOT / "missions" / "paper.toml")), params)[0]
+LOSS = dict(drop=0.2, duplicate=0.05, reorder=0.05)
 
 
-def test_upload_to_mavsdk_server_through_lossy_relay(small_mission) -> None:  # type: ignore[no-untyped-def]
-    """The same through a relay that drops 20 % of datagrams and duplicates and reorders some."""
-    mission = small_mission
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_upload_to_mavsdk_server_through_lossy_relay(mission, seed: int) -> None:  # type: ignore[no-untyped-def]
+    """Default settings, the paper's whole mission, through a relay that drops 20 %, duplicates and reorders: verified."""
     from tests.mavsdk_peer import MavsdkPeers
     from usvmission.sim.relay import Loss, LossyRelay
 
     peers = MavsdkPeers(with_gcs=False)
-    relay = LossyRelay(peers.port, Loss(drop=0.2, duplicate=0.05, reorder=0.05), seed=7, max_seconds=120)
+    relay = LossyRelay(peers.port, Loss(**LOSS), seed=seed, max_seconds=400)
     try:
         with MavlinkLink(f"udpout:127.0.0.1:{relay.port}") as link:
             link.connect(timeout_s=20)
-            report = upload_and_verify(link.port(), mission, params=TransferParams(timeout_s=0.25, retries=20, restarts=8))
+            report = upload_and_verify(link.port(), mission, readiness=link)
         assert report.verified
         assert relay.stats["dropped"] > 0 and relay.stats["duplicated"] > 0 and relay.stats["reordered"] > 0
         received_equal(peers, mission)
     finally:
         relay.close()
         peers.close()
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_upload_to_simulated_boat_through_lossy_relay(mission, seed: int) -> None:  # type: ignore[no-untyped-def]
+    """The same to the simulated ArduPilot boat, booting and streaming MISSION_CURRENT/STATUSTEXT at 10 Hz."""
+    from tests.simboat import start_boat
+    from usvmission.sim.relay import Loss, LossyRelay
+
+    vehicle, port = start_boat()
+    relay = LossyRelay(port, Loss(**LOSS), seed=seed, max_seconds=400)
+    try:
+        with MavlinkLink(f"udpout:127.0.0.1:{relay.port}") as link:
+            link.connect(timeout_s=20)
+            report = upload_and_verify(link.port(), mission, readiness=link)
+        assert report.verified and report.counts == {"fence": len(mission.fence), "mission": len(mission.items), "rally": 1}
+        stored = vehicle.stored[MissionType.MISSION]
+        assert [(it.x, it.y) for it in stored[1:]] == [(it.x, it.y) for it in mission.items[1:]]
+        assert relay.stats["dropped"] > 0
+    finally:
+        relay.close()
+        vehicle.stop()

@@ -9,7 +9,9 @@ from pathlib import Path
 from typing import Any
 
 from usvmission.cli.common import add_vessel_args, bbox, model_from_args, print_json
+from usvmission.cli.progress import big_output_warning, compile_notice
 from usvmission.errors import UsvMissionError
+from usvmission.output.grid_geojson import GEOJSON_BYTES_PER_CELL
 
 
 def cmd_chart_info(args: argparse.Namespace) -> int:
@@ -55,13 +57,18 @@ def cmd_grid(args: argparse.Namespace) -> int:
     for out in args.output or []:  # check every output name before writing any
         if Path(out).suffix.lower() not in (".png", ".geojson", ".json"):
             raise UsvMissionError(f"output {out}: use a .geojson or .png file name")
+    compile_notice()
     model, timings = model_from_args(args)
     t0 = time.perf_counter()
     for out in args.output or []:
         if Path(out).suffix.lower() == ".png":
             grid_picture(model, out)
         else:
+            big_output_warning(out, model.grid.size * GEOJSON_BYTES_PER_CELL,
+                               "use --bbox for a smaller area or a larger --hex-side")
             write_grid_geojson(model, out)
+        if not args.json:
+            print(f"wrote {out}")
     timings["write"] = time.perf_counter() - t0
     summary = {
         "cells": model.grid.size,
@@ -82,14 +89,14 @@ def add_commands(sub: Any) -> None:
     """Register the chart and grid subcommands."""
     chart = sub.add_parser("chart", help="inspect charts").add_subparsers(dest="chart_command", required=True)
     info = chart.add_parser("info", help="layers, feature counts, bbox and edition of chart sources")
-    info.add_argument("paths", nargs="+")
-    info.add_argument("--json", action="store_true")
+    info.add_argument("paths", nargs="+", metavar="CHART", help="S-57 cells (.000), folders of cells, GeoPackage or GeoJSON")
+    info.add_argument("--json", action="store_true", help="print the result as JSON on stdout")
     info.set_defaults(handler=cmd_chart_info)
 
     grid = sub.add_parser("grid", help="build the hex environment model and write it as GeoJSON/PNG")
-    grid.add_argument("charts", nargs="+")
+    grid.add_argument("charts", nargs="+", metavar="CHART", help="chart files or folders")
     grid.add_argument("--bbox", type=bbox, default=None, help="W,S,E,N in lon/lat (default: chart coverage)")
     add_vessel_args(grid)
     grid.add_argument("-o", "--output", action="append", help="OUT.geojson and/or OUT.png (repeatable)")
-    grid.add_argument("--json", action="store_true")
+    grid.add_argument("--json", action="store_true", help="print the result as JSON on stdout")
     grid.set_defaults(handler=cmd_grid)

@@ -33,11 +33,22 @@ def bbox(text: str) -> tuple[float, float, float, float]:
     return w, s, e, n
 
 
+def add_vessel_options(p: argparse.ArgumentParser) -> None:
+    """--draft-m, --under-keel-m, --hazard-clearance-m (defaults from VesselProfile)."""
+    from usvmission.vessel import VesselProfile
+
+    base = VesselProfile()
+    p.add_argument("--draft-m", type=float, default=None, help=f"vessel draft in metres (default {base.draft_m:g})")
+    p.add_argument("--under-keel-m", type=float, default=None,
+                   help=f"under-keel allowance in metres, added to the draft (default {base.under_keel_m:g})")
+    p.add_argument("--hazard-clearance-m", type=float, default=None,
+                   help=f"distance in metres kept from charted dangers (default {base.hazard_clearance_m:g})")
+
+
 def add_vessel_args(p: argparse.ArgumentParser) -> None:
+    """--hex-side and the vessel options."""
     p.add_argument("--hex-side", default="50 m", help='hex side, "50 m" or "0.002 deg" (default 50 m)')
-    p.add_argument("--draft-m", type=float, default=None)
-    p.add_argument("--under-keel-m", type=float, default=None)
-    p.add_argument("--hazard-clearance-m", type=float, default=None)
+    add_vessel_options(p)
 
 
 def vessel_from_args(args: argparse.Namespace) -> Any:

@@ -12,6 +12,7 @@ from typing import Any
 def cmd_demo(args: argparse.Namespace) -> int:
     """The whole chain on a spec: plan, write files, fly it on the simulated boat, summarise."""
     from usvmission.atomic import write_text
+    from usvmission.cli.progress import bar_callback, compile_notice
     from usvmission.mission.files import build_mission, write_mission_files
     from usvmission.mission.formats.geojson import mission_features
     from usvmission.output.report import write_plan_outputs
@@ -21,16 +22,26 @@ def cmd_demo(args: argparse.Namespace) -> int:
     from usvmission.spec import load_spec
 
     spec = load_spec(args.spec)
+    compile_notice()
     t0 = time.perf_counter()
-    result = plan(spec)
+    update, close = bar_callback()
+    try:
+        result = plan(spec, progress=update)
+    finally:
+        close()
     mission, _ = build_mission(result)
-    out = Path(args.output) if args.output else Path(args.spec).parent / spec.name
+    out = Path(args.output) if args.output else Path("out") / spec.name
     files = write_plan_outputs(result, out, mission_features(mission))
     files.update(write_mission_files(mission, out / spec.name, ("plan", "waypoints")))
     t1 = time.perf_counter()
     print(f"planned {spec.name}: {' > '.join(result.order_names)}, {result.route.distance_nmi:.2f} nmi "
           f"({t1 - t0:.1f} s); wrote {', '.join(str(p) for p in files.values())}", flush=True)
-    flight = fly(result, mission, speedup=args.speedup, lossy=args.lossy, timeout_s=args.timeout_s or 300.0)
+    update, close = bar_callback()
+    try:
+        flight = fly(result, mission, speedup=args.speedup, lossy=args.lossy, timeout_s=args.timeout_s or 300.0,
+                     progress=update)
+    finally:
+        close()
     write_text(out / f"{spec.name}_track.geojson", json.dumps(track_geojson(flight["track"])))
     order_ok = flight["visited_order"] == result.order_names[1:]
     print(f"flew it on the simulated boat (speed-up {args.speedup:g}{', lossy link' if args.lossy else ''}): "
@@ -44,9 +55,9 @@ def cmd_demo(args: argparse.Namespace) -> int:
 def add_commands(sub: Any) -> None:
     """Register the demo subcommand."""
     demo = sub.add_parser("demo", help="plan a spec, write its files and fly it on the simulated boat")
-    demo.add_argument("spec")
-    demo.add_argument("-o", "--output")
-    demo.add_argument("--speedup", type=float, default=100.0)
+    demo.add_argument("spec", help="mission spec (TOML), e.g. missions/paper.toml")
+    demo.add_argument("-o", "--output", metavar="DIR", help="output folder (default: out/NAME beside the working folder)")
+    demo.add_argument("--speedup", type=float, default=100.0, help="simulated seconds per wall second (default 100)")
     demo.add_argument("--lossy", action="store_true", help="fly through a lossy UDP relay (20 %% loss)")
-    demo.add_argument("--timeout-s", type=float, default=None)
+    demo.add_argument("--timeout-s", type=float, default=None, help="wall seconds allowed for the flight (default 300)")
     demo.set_defaults(handler=cmd_demo)

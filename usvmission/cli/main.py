@@ -1,9 +1,8 @@
 """
-The ``usvmission`` command line: thin handlers over the library.
+The ``usvmission`` command line: the parser, the entry point and how errors become exit codes.
 
-Every handler parses its arguments, calls the library and writes its outputs.
-A :class:`~usvmission.errors.UsvMissionError` becomes one line on stderr and
-exit status 1; usage errors exit with 2 (argparse).
+A :class:`~usvmission.errors.UsvMissionError` becomes one line ``error: Kind: cause`` on stderr and exit
+status 1 (``check`` uses 4 for a route with alarms); usage errors exit with 2 (argparse).
 """
 
 from __future__ import annotations
@@ -20,11 +19,39 @@ from usvmission.cli import vehicle as cli_vehicle
 from usvmission.cli.common import Handler
 from usvmission.errors import UsvMissionError
 
+DESCRIPTION = "Safe paths for unmanned surface vessels from S-57 charts, as MAVLink missions an autopilot flies."
+EXAMPLES = """examples:
+  usvmission demo missions/paper.toml --speedup 2000      plan the paper's scenario, write its files, fly it (simulated)
+  usvmission route charts/demo --from 21.83,112.663 --to 21.664787,112.753098 -o route
+  usvmission upload --connect udpout:127.0.0.1:14550 missions/paper/paper.plan --set-params
+
+Not for navigation. Run `usvmission COMMAND --help` for a command's options."""
+#: Options that take a coordinate or a box: "-23.1,-44.2" after them is their value, not an option.
+COORDINATE_OPTIONS = ("--from", "--to", "--home", "--bbox")
+
+
+def attach_negative_values(argv: list[str]) -> list[str]:
+    """``--from -23.1,-44.2`` -> ``--from=-23.1,-44.2`` (argparse takes a leading '-' for an option)."""
+    out: list[str] = []
+    k = 0
+    while k < len(argv):
+        if argv[k] in COORDINATE_OPTIONS and k + 1 < len(argv) and argv[k + 1].startswith("-") and argv[k + 1][1:2].isdigit():
+            out.append(f"{argv[k]}={argv[k + 1]}")
+            k += 2
+        else:
+            out.append(argv[k])
+            k += 1
+    return out
+
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of every subcommand."""
-    parser = argparse.ArgumentParser(prog="usvmission", description=(__doc__ or "").splitlines()[1])
-    sub = parser.add_subparsers(dest="command", required=True)
+    from usvmission import __version__
+
+    parser = argparse.ArgumentParser(prog="usvmission", description=DESCRIPTION, epilog=EXAMPLES,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--version", action="version", version=f"usvmission {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     cli_chart.add_commands(sub)
     cli_plan.add_commands(sub)
     cli_vehicle.add_commands(sub)
@@ -35,7 +62,7 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``usvmission`` script."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(attach_negative_values(list(sys.argv[1:] if argv is None else argv)))
     handler: Handler = args.handler
     try:
         with warnings.catch_warnings():

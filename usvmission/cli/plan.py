@@ -14,14 +14,18 @@ from usvmission.mission.files import (
     read_mission_file,
     write_mission_files,
 )
+from usvmission.tour.exact import MAX_EXACT_TASKS
+from usvmission.tour.solve import AUTO_EXACT_MAX_TASKS, MATRIX_FORMAT
 
 
 def cmd_route(args: argparse.Namespace) -> int:
     """``usvmission route CHART... --from LAT,LON --to LAT,LON``."""
+    from usvmission.cli.progress import compile_notice
     from usvmission.output.plot import route_picture
     from usvmission.output.route_geojson import write_route_geojson
     from usvmission.routing.route import plan_route
 
+    compile_notice()
     square = {"square4": 4, "square8": 8}.get(args.method, 0)
     model, timings = model_from_args(args, square=square)
     route = plan_route(model, args.from_, args.to, args.method, smooth=not args.no_smooth)
@@ -36,6 +40,7 @@ def cmd_route(args: argparse.Namespace) -> int:
             [("start", *route.xy[0]), ("goal", *route.xy[-1])],
             f"{args.method} A*: {m.distance_nmi:.2f} nmi, {m.waypoint_count} waypoints, {m.turning_times} turns",
         )
+        written = [str(stem.with_suffix(".geojson")), str(stem.with_suffix(".png"))]
     data: dict[str, Any] = {
         **route.metrics.as_dict(),
         "cells": model.grid.size,
@@ -51,6 +56,8 @@ def cmd_route(args: argparse.Namespace) -> int:
               f"{data['turning_times']} turns, {data['potential_hazards']} potential hazards")
         for lat, lon in route.waypoints_latlon:
             print(f"  {lat:.7f}, {lon:.7f}")
+        if args.output:
+            print(f"wrote {' and '.join(written)}")
     return 0
 
 
@@ -90,9 +97,13 @@ def cmd_export(args: argparse.Namespace) -> int:
     """``usvmission export SPEC.toml|NAME.plan|NAME.waypoints --format F -o OUT``."""
     mission = read_mission_file(args.source)
     out = Path(args.output)
-    target = out.with_suffix(f".{args.format}")
-    write_mission_files(mission, target.with_suffix(""), (args.format,))
-    print(f"wrote {target} ({len(mission.items)} items, {len(mission.fence)} fence, {len(mission.rally)} rally)")
+    files = write_mission_files(mission, out.with_suffix(""), (args.format,))
+    held = {"plan": f"{len(mission.items)} mission, {len(mission.fence)} fence, {len(mission.rally)} rally items",
+            "waypoints": f"{len(mission.items)} mission items (a .waypoints file holds no fence or rally)",
+            "geojson": f"{len(mission.items)} mission, {len(mission.fence)} fence, {len(mission.rally)} rally items"}
+    for kind, path in files.items():
+        what = held.get(kind, f"{len(mission.vehicle_params)} vehicle parameters")
+        print(f"wrote {path} ({what})")
     return 0
 
 
@@ -118,34 +129,34 @@ def cmd_tour(args: argparse.Namespace) -> int:
 def add_commands(sub: Any) -> None:
     """Register the planning subcommands."""
     route = sub.add_parser("route", help="plan a safe, smoothed path between two points")
-    route.add_argument("charts", nargs="+")
-    route.add_argument("--from", dest="from_", type=latlon, required=True, metavar="LAT,LON")
-    route.add_argument("--to", type=latlon, required=True, metavar="LAT,LON")
+    route.add_argument("charts", nargs="+", metavar="CHART", help="chart files or folders")
+    route.add_argument("--from", dest="from_", type=latlon, required=True, metavar="LAT,LON", help="start, decimal degrees (negative: south/west)")
+    route.add_argument("--to", type=latlon, required=True, metavar="LAT,LON", help="goal, decimal degrees")
     add_vessel_args(route)
     route.add_argument("--method", choices=["guided", "improved", "hex", "square4", "square8", "dijkstra"], default="guided",
                        help="guided (default: h = D with the paper's guidance value as tie-breaker), improved (the paper's h = D p), ...")
-    route.add_argument("--no-smooth", action="store_true")
-    route.add_argument("--json", action="store_true")
-    route.add_argument("-o", "--output", help="OUT (writes OUT.geojson and OUT.png)")
+    route.add_argument("--no-smooth", action="store_true", help="return the raw cell path (no smoothing or turns)")
+    route.add_argument("--json", action="store_true", help="print the result as JSON on stdout")
+    route.add_argument("-o", "--output", metavar="OUT", help="write OUT.geojson and OUT.png (the route over the chart)")
     route.set_defaults(handler=cmd_route)
 
     plan = sub.add_parser("plan", help="plan a whole mission spec and write its files")
-    plan.add_argument("spec")
+    plan.add_argument("spec", help="mission spec (TOML), e.g. missions/paper.toml")
     plan.add_argument("-o", "--output", help="output folder (default: beside the spec, named after it)")
-    plan.add_argument("--json", action="store_true")
+    plan.add_argument("--json", action="store_true", help="print the result as JSON on stdout")
     plan.set_defaults(handler=cmd_plan)
 
     export = sub.add_parser("export", help="convert a spec or mission file to .plan, .waypoints or .geojson")
-    export.add_argument("source")
-    export.add_argument("--format", choices=["plan", "waypoints", "geojson"], required=True)
-    export.add_argument("-o", "--output", required=True)
+    export.add_argument("source", help="SPEC.toml (planned first), NAME.plan or NAME.waypoints")
+    export.add_argument("--format", choices=["plan", "waypoints", "geojson"], required=True, help="plan (QGroundControl), waypoints (WPL 110), geojson; plan and waypoints also write NAME.param")
+    export.add_argument("-o", "--output", required=True, metavar="OUT", help="output file (its suffix follows --format)")
     export.set_defaults(handler=cmd_export)
 
     tour = sub.add_parser("tour", help="order points given only a cost matrix (CSV)")
-    tour.add_argument("--matrix", required=True)
-    tour.add_argument("--start")
-    tour.add_argument("--goal")
-    tour.add_argument("--solver", choices=["auto", "exact", "aco"], default="auto")
-    tour.add_argument("--seed", type=int, default=0)
-    tour.add_argument("--json", action="store_true")
+    tour.add_argument("--matrix", required=True, metavar="CSV", help=MATRIX_FORMAT)
+    tour.add_argument("--start", metavar="NAME", help="the start point (default: the first)")
+    tour.add_argument("--goal", metavar="NAME", help="the goal point (default: the last)")
+    tour.add_argument("--solver", choices=["auto", "exact", "aco"], default="auto", help=f"auto (default: exact up to {AUTO_EXACT_MAX_TASKS} task points, else ACO with local search), exact (Held-Karp, at most {MAX_EXACT_TASKS} task points), aco (the paper's colony)")
+    tour.add_argument("--seed", type=int, default=0, help="random seed of the colony (default 0)")
+    tour.add_argument("--json", action="store_true", help="print the result as JSON on stdout")
     tour.set_defaults(handler=cmd_tour)

@@ -29,3 +29,43 @@ def bar_callback(enabled: bool | None = None) -> tuple[Callable[[str, int, int],
         bars.clear()
 
     return update, close
+
+
+def warn(text: str) -> None:
+    """One ``warning: ...`` line on stderr (above any progress bar)."""
+    line = f"warning: {text}"
+    if sys.stderr.isatty():
+        from tqdm import tqdm
+
+        tqdm.write(line, file=sys.stderr)
+    else:
+        print(line, file=sys.stderr, flush=True)
+
+
+def compile_notice() -> None:
+    """
+    On a terminal, say once that the first run compiles the numba kernels (about 20 s).
+
+    numba caches compiled kernels beside the modules (``__pycache__/*.nbi``); none there means this is the
+    first run. ``make`` warms the cache at install, so a user of the README's commands never waits silently.
+    """
+    if not sys.stderr.isatty():
+        return
+    from pathlib import Path
+
+    import usvmission
+
+    root = Path(usvmission.__file__).parent
+    if not any(root.glob("*/__pycache__/*.nbi")):
+        print("compiling the planning kernels on first use (about 20 s; later runs start at once)...",
+              file=sys.stderr, flush=True)
+
+
+#: Outputs bigger than this are announced before they are written.
+BIG_OUTPUT_BYTES = 50 * 1024 * 1024
+
+
+def big_output_warning(path: str, estimated_bytes: float, alternative: str) -> None:
+    """Warn (always, on stderr) before writing an output of more than 50 MB, with what to do instead."""
+    if estimated_bytes > BIG_OUTPUT_BYTES:
+        warn(f"{path} will be about {estimated_bytes / 1e6:.0f} MB; {alternative}")

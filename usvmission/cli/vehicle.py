@@ -8,7 +8,7 @@ import sys
 import time
 from typing import Any
 
-from usvmission.cli.common import latlon
+from usvmission.cli.common import add_vessel_options, latlon, vessel_from_args
 from usvmission.errors import UsvMissionError
 from usvmission.mission.files import read_mission_file
 
@@ -40,7 +40,8 @@ def do_upload(link: Any, mission: Any, fence: bool, rally: bool, transfer: Any, 
     update, close = bar_callback()
     t0 = time.perf_counter()
     try:
-        report = upload_and_verify(link.port(), mission, fence=fence, rally=rally, params=transfer, progress=update)
+        report = upload_and_verify(link.port(), mission, fence=fence, rally=rally, params=transfer, progress=update,
+                                   readiness=link)
     finally:
         close()
     out: dict[str, Any] = {"uploaded": report.counts, "verified": report.verified, "time_s": time.perf_counter() - t0}
@@ -59,17 +60,13 @@ def do_upload(link: Any, mission: Any, fence: bool, rally: bool, transfer: Any, 
 def cmd_upload(args: argparse.Namespace) -> int:
     """``usvmission upload --connect URL FILE``."""
     mission = read_mission_file(args.source)
-    if args.backend == "mavsdk":
-        from usvmission.vehicle.mavsdk_backend import MavsdkUploader
+    if args.set_params and not mission.vehicle_params:
+        from usvmission.mission.files import param_file_of
 
-        up = MavsdkUploader(args.connect)
-        try:
-            t0 = time.perf_counter()
-            up.upload(mission, fence=not args.no_fence, rally=not args.no_rally)
-            print(f"uploaded {len(mission.items)} items through MAVSDK in {time.perf_counter() - t0:.2f} s (not verified)")
-        finally:
-            up.close()
-        return 0
+        raise UsvMissionError(f"--set-params: no vehicle parameters found for {args.source}: "
+                              f"{param_file_of(args.source)} does not exist (usvmission export and plan write one)")
+    if args.backend == "mavsdk":
+        return _upload_with_mavsdk(args, mission)
     with _link(args) as link:
         summary = do_upload(link, mission, not args.no_fence, not args.no_rally, _transfer(args), args.set_params)
     if args.json:
@@ -80,6 +77,29 @@ def cmd_upload(args: argparse.Namespace) -> int:
         print(f"uploaded and verified {counts} items in {summary['time_s']:.2f} s")
         for name, value in summary.get("params", {}).items():
             print(f"  {name} = {value:g}")
+    return 0
+
+
+def _upload_with_mavsdk(args: argparse.Namespace, mission: Any) -> int:
+    """Upload through MAVSDK's MissionRaw, then read back and verify over our own link."""
+    from usvmission.vehicle.mavsdk_backend import MavsdkUploader
+    from usvmission.vehicle.preflight import VehicleLimits, preflight
+    from usvmission.vehicle.transfer import verify_stored
+
+    fence, rally = not args.no_fence, not args.no_rally
+    preflight(mission, VehicleLimits(), fence, rally)
+    with _link(args) as link:  # MAVSDK would upload into a booting ArduPilot and get NO_SPACE
+        link.wait_ready()
+    t0 = time.perf_counter()
+    up = MavsdkUploader(args.connect, verbose=args.verbose)
+    try:
+        up.upload(mission, fence=fence, rally=rally)
+    finally:
+        up.close()
+    with _link(args) as link:
+        report = verify_stored(link.port(), mission, fence, rally, _transfer(args))
+    counts = ", ".join(f"{v} {k}" for k, v in report.counts.items())
+    print(f"uploaded through MAVSDK and verified {counts} items in {time.perf_counter() - t0:.2f} s")
     return 0
 
 
@@ -111,23 +131,31 @@ def cmd_start(args: argparse.Namespace) -> int:
 
 
 def cmd_monitor(args: argparse.Namespace) -> int:
-    """``usvmission monitor --connect URL [--track FILE] [--until-complete] [--timeout-s S]``."""
+    """``usvmission monitor --connect URL [--track FILE] [--until-complete] [--timeout-s S] [--chart CHART...]``."""
     from usvmission.atomic import write_text
-    from usvmission.cli.progress import bar_callback
+    from usvmission.cli.progress import bar_callback, warn
     from usvmission.output.track_geojson import track_geojson
     from usvmission.vehicle.operations import monitor_mission
 
+    watch = None
+    if args.chart:
+        from usvmission.charts.reader import read_chart
+        from usvmission.charts.watch import DangerWatch
+
+        watch = DangerWatch(read_chart(args.chart), vessel_from_args(args))
     update, close = bar_callback()
     try:
         with _link(args) as link:
             result = monitor_mission(link, timeout_s=args.timeout_s or 600.0, until_complete=args.until_complete,
-                                     progress=lambda k, n: update("mission", k, n))
+                                     progress=lambda k, n: update("mission", k, n), stall_s=args.stall_s,
+                                     watch=watch, warn=warn)
     finally:
         close()
     if args.track:
         write_text(args.track, json.dumps(track_geojson(result.track)))
     state = "complete" if result.completed else "not complete"
-    print(f"mission {state}: {len(result.reached)} items reached in {result.wall_s:.1f} s wall")
+    extra = f", {len(result.warnings)} safety warnings" if watch is not None else ""
+    print(f"mission {state}: {len(result.reached)} items reached in {result.wall_s:.1f} s wall{extra}")
     return 0
 
 
@@ -179,46 +207,54 @@ def add_commands(sub: Any) -> None:
     def link_args(p: argparse.ArgumentParser) -> None:
         p.add_argument("--connect", required=True, help="udpin:HOST:PORT, udpout:HOST:PORT, tcp:HOST:PORT or /dev/ttyUSB0,57600")
         p.add_argument("--signing-key", help="MAVLink 2 signing key: 64 hex digits or a file")
-        p.add_argument("--timeout-s", type=float, default=None, help="overall deadline")
-        p.add_argument("--message-timeout-s", type=float, default=1.5)
-        p.add_argument("--retries", type=int, default=5)
+        p.add_argument("--timeout-s", type=float, default=None,
+                       help="overall deadline in seconds (default: scaled to the item count; monitor: 600)")
+        p.add_argument("--message-timeout-s", type=float, default=0.0,
+                       help="per-message timeout in seconds (default 0: adapted to the measured round trip, 0.1-2 s)")
+        p.add_argument("--retries", type=int, default=10, help="re-sends of one message before giving up (default 10)")
 
     up = sub.add_parser("upload", help="upload a mission (with fence and rally), read it back and verify")
     up.add_argument("source", help="FILE.plan, FILE.waypoints or SPEC.toml")
     link_args(up)
-    up.add_argument("--no-fence", action="store_true")
-    up.add_argument("--no-rally", action="store_true")
+    up.add_argument("--no-fence", action="store_true", help="do not upload the geofence")
+    up.add_argument("--no-rally", action="store_true", help="do not upload the rally point")
     up.add_argument("--set-params", action="store_true", help="also set WP_RADIUS and the other vehicle parameters")
-    up.add_argument("--backend", choices=["pymavlink", "mavsdk"], default="pymavlink")
-    up.add_argument("--json", action="store_true")
+    up.add_argument("--backend", choices=["pymavlink", "mavsdk"], default="pymavlink",
+                    help="who sends the mission (default pymavlink: ours); either way it is read back and verified")
+    up.add_argument("--verbose", action="store_true", help="show MAVSDK's own log output")
+    up.add_argument("--json", action="store_true", help="print the result as JSON on stdout")
     up.set_defaults(handler=cmd_upload)
 
     down = sub.add_parser("download", help="download mission, fence and rally into a .plan")
     link_args(down)
-    down.add_argument("-o", "--output", required=True)
+    down.add_argument("-o", "--output", required=True, metavar="FILE.plan", help="where to write the downloaded mission")
     down.set_defaults(handler=cmd_download)
 
     start = sub.add_parser("start", help="set AUTO, arm and start the mission")
     link_args(start)
-    start.add_argument("--ready-timeout-s", type=float, default=30.0)
+    start.add_argument("--ready-timeout-s", type=float, default=30.0, help="seconds to wait for the vehicle to be ready and arm (default 30)")
     start.set_defaults(handler=cmd_start)
 
     mon = sub.add_parser("monitor", help="follow the mission; exit 0 when it completes")
     link_args(mon)
     mon.add_argument("--track", help="write the track as GeoJSON")
-    mon.add_argument("--until-complete", action="store_true")
+    mon.add_argument("--until-complete", action="store_true", help="exit 0 when the mission completes, 1 otherwise")
+    mon.add_argument("--stall-s", type=float, default=120.0,
+                     help="vehicle seconds without progress before the mission counts as stuck (default 120)")
+    mon.add_argument("--chart", nargs="+", help="chart(s): warn when the vehicle leaves navigable water for the vessel")
+    add_vessel_options(mon)
     mon.set_defaults(handler=cmd_monitor)
 
     sim = sub.add_parser("sim", help="run the simulated boat (answers as ArduPilot Rover)")
-    sim.add_argument("--home", type=latlon, required=True, metavar="LAT,LON")
+    sim.add_argument("--home", type=latlon, required=True, metavar="LAT,LON", help="where the boat starts, decimal degrees")
     sim.add_argument("--connect", default="udpin:127.0.0.1:14550", help="where the boat listens (loopback by default)")
     sim.add_argument("--chart", nargs="*", help="chart(s) for grounding detection")
-    sim.add_argument("--draft-m", type=float, default=1.2)
-    sim.add_argument("--speedup", type=float, default=1.0)
+    sim.add_argument("--draft-m", type=float, default=1.2, help="draft in metres for grounding on the chart (default 1.2)")
+    sim.add_argument("--speedup", type=float, default=1.0, help="simulated seconds per wall second (default 1)")
     sim.set_defaults(handler=cmd_sim)
 
     sitl = sub.add_parser("sitl", help="ArduPilot SITL").add_subparsers(dest="sitl_command", required=True)
     ap = sitl.add_parser("ardupilot", help="start ArduPilot Rover SITL as a motorboat (ardurover on PATH or $ARDUROVER)")
-    ap.add_argument("--home", type=latlon, required=True, metavar="LAT,LON")
-    ap.add_argument("--speedup", type=float, default=1.0)
+    ap.add_argument("--home", type=latlon, required=True, metavar="LAT,LON", help="where the boat starts, decimal degrees")
+    ap.add_argument("--speedup", type=float, default=1.0, help="ArduPilot SITL speed-up (default 1)")
     ap.set_defaults(handler=cmd_sitl_ardupilot)

@@ -68,7 +68,7 @@ def mission_from_plan(result: PlanResult, params: MissionParams = MissionParams(
                               params.fence_total_vertices)
         fence = fence_items(fences)
     rally = rally_items([(result.spec.goal.lat_deg, result.spec.goal.lon_deg)]) if params.rally else ()
-    mission = Mission(home[0], home[1], items, fence, rally, tasks, vehicle_parameters(vessel),
+    mission = Mission(home[0], home[1], items, fence, rally, tasks, vehicle_parameters(vessel, fence=bool(fence)),
                       vessel.cruise_speed_mps, params.dialect)
     return mission, fences
 

@@ -37,12 +37,22 @@ def mission_summary(mission: Any, fences: Any) -> dict[str, Any]:
 
 
 def write_mission_files(mission: Any, stem: Path, formats: tuple[str, ...]) -> dict[str, Path]:
-    """Write NAME.plan / NAME.waypoints / NAME.geojson as asked."""
+    """
+    Write NAME.plan / NAME.waypoints / NAME.geojson as asked, and NAME.param beside a .plan or .waypoints.
+
+    Raises
+    ------
+    InvalidItemError
+        An item no vehicle should be sent (nothing is written then).
+    """
     from usvmission.atomic import write_text
     from usvmission.mission.formats.geojson import mission_features
+    from usvmission.mission.formats.param import write_params
     from usvmission.mission.formats.qgc_plan import write_plan
     from usvmission.mission.formats.wpl import write_waypoints
+    from usvmission.mission.validate import check_mission
 
+    check_mission(mission)
     out: dict[str, Path] = {}
     for fmt in formats:
         if fmt == "plan":
@@ -54,20 +64,46 @@ def write_mission_files(mission: Any, stem: Path, formats: tuple[str, ...]) -> d
         elif fmt == "geojson":
             out["geojson"] = stem.with_suffix(".geojson")
             write_text(out["geojson"], json.dumps({"type": "FeatureCollection", "features": mission_features(mission)}, indent=1))
+    if mission.vehicle_params and {"plan", "waypoints"} & set(formats):
+        out["param"] = stem.with_suffix(".param")
+        write_params(mission.vehicle_params, out["param"],
+                     "ArduPilot Rover parameters this mission expects (usvmission); load with Mission Planner or MAVProxy")
     return out
 
 
+def param_file_of(path: str | Path) -> Path:
+    """Where the parameter file of a mission file lives: NAME.param beside NAME.plan or NAME.waypoints."""
+    return Path(path).with_suffix(".param")
+
+
 def read_mission_file(path: str) -> Any:
-    """A mission from SPEC.toml (planned), NAME.plan or NAME.waypoints."""
+    """
+    A mission from SPEC.toml (planned), NAME.plan or NAME.waypoints (with NAME.param beside it, if there is one).
+
+    Raises
+    ------
+    PlanFormatError, InvalidItemError, SpecError, ...
+    """
+    from dataclasses import replace
+
+    from usvmission.mission.formats.param import read_params
+    from usvmission.mission.validate import check_mission
+
     suffix = Path(path).suffix.lower()
-    if suffix == ".plan":
-        from usvmission.mission.formats.qgc_plan import read_plan
+    if suffix in (".plan", ".waypoints", ".txt"):
+        if suffix == ".plan":
+            from usvmission.mission.formats.qgc_plan import read_plan
 
-        return read_plan(path)
-    if suffix in (".waypoints", ".txt"):
-        from usvmission.mission.formats.wpl import read_waypoints
+            mission = read_plan(path)
+        else:
+            from usvmission.mission.formats.wpl import read_waypoints
 
-        return read_waypoints(path)
+            mission = read_waypoints(path)
+        check_mission(mission)
+        params = param_file_of(path)
+        if params.exists():
+            mission = replace(mission, vehicle_params=read_params(params))
+        return mission
     if suffix == ".toml":
         from usvmission.planner import plan
         from usvmission.spec import load_spec

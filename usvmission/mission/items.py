@@ -100,7 +100,8 @@ class MissionParams:
     fence_max_vertices
         Vertices per fence polygon (ArduPilot: 255).
     fence_total_vertices
-        Vertices over all fence polygons.
+        Vertices over all fence polygons; the default fits the 83 fence items a
+        real ArduPilot Rover SITL stores (``mavlink-facts.md`` 7.1).
     """
 
     dialect: Literal["ardupilot", "px4"] = "ardupilot"
@@ -111,7 +112,7 @@ class MissionParams:
     rally: bool = True
     fence_margin_m: float = 400.0
     fence_max_vertices: int = 255
-    fence_total_vertices: int = 600
+    fence_total_vertices: int = 83
 
     def __post_init__(self) -> None:
         if self.dialect not in ("ardupilot", "px4"):
@@ -155,13 +156,24 @@ def waypoint(lat: float, lon: float, hold_s: float, arrived_m: float) -> Mission
                        param2=float(arrived_m), param4=math.nan, x=to_e7(lat), y=to_e7(lon))
 
 
-def vehicle_parameters(vessel: VesselProfile) -> dict[str, float]:
-    """ArduPilot Rover parameters the mission expects: reach radius, speed, turn radius."""
-    return {
+#: Rover FENCE_TYPE bit of polygon fences, FENCE_ACTION "Hold" (ArduPilot Rover parameter docs).
+FENCE_TYPE_POLYGON = 4
+FENCE_ACTION_HOLD = 2
+
+
+def vehicle_parameters(vessel: VesselProfile, fence: bool = False) -> dict[str, float]:
+    """
+    ArduPilot Rover parameters the mission expects: reach radius, speed, turn radius, and with a fence
+    the fence switched on for polygons, holding on a breach.
+    """
+    out = {
         "WP_RADIUS": float(vessel.arrived_radius_m),
         "WP_SPEED": float(vessel.cruise_speed_mps),
         "TURN_RADIUS": float(min(vessel.min_turn_radius_m, 10.0)),
     }
+    if fence:
+        out.update({"FENCE_ENABLE": 1.0, "FENCE_TYPE": float(FENCE_TYPE_POLYGON), "FENCE_ACTION": float(FENCE_ACTION_HOLD)})
+    return out
 
 
 def densified_waypoints(

@@ -15,6 +15,7 @@ class MavCmd(IntEnum):
     NAV_RETURN_TO_LAUNCH = 20
     DO_SET_MODE = 176
     DO_CHANGE_SPEED = 178
+    DO_SET_MISSION_CURRENT = 224
     COMPONENT_ARM_DISARM = 400
     MISSION_START = 300
     NAV_FENCE_RETURN_POINT = 5000
@@ -117,6 +118,24 @@ class RoverMode(IntEnum):
     SMART_RTL = 12
     GUIDED = 15
     INITIALISING = 16
+
+
+class MavState(IntEnum):
+    """MAV_STATE: the ``system_status`` of a HEARTBEAT."""
+
+    UNINIT = 0
+    BOOT = 1
+    CALIBRATING = 2
+    STANDBY = 3
+    ACTIVE = 4
+    CRITICAL = 5
+    EMERGENCY = 6
+    POWEROFF = 7
+    FLIGHT_TERMINATION = 8
+
+
+#: Heartbeat states in which a vehicle is still starting up (ArduPilot answers uploads with NO_SPACE then).
+NOT_READY_STATES = (MavState.BOOT, MavState.CALIBRATING)
 
 
 class MissionState(IntEnum):

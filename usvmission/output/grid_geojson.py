@@ -15,6 +15,10 @@ if TYPE_CHECKING:
     from usvmission.grid.model import Model
 
 
+#: Bytes one hex cell takes in the GeoJSON written here (measured: 147 MB for 4.4e5 cells).
+GEOJSON_BYTES_PER_CELL = 340
+
+
 def write_grid_geojson(model: Model, path: str | Path) -> None:
     """Write every cell as a polygon feature with ``row, col, x, y, z, navigable, weight``."""
     grid = model.grid

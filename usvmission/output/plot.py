@@ -72,14 +72,51 @@ def _chart_layers(ax: Any, model: Model) -> None:
     _draw_geometry(ax, model.area.hazards, facecolors="none", edgecolors=(0.8, 0.1, 0.1, 1), linewidths=0.6)
 
 
-def _finish(fig: Any, ax: Any, model: Model, path: str | Path, title: str) -> None:
+def _nice_length_m(span_m: float) -> float:
+    """A round scale-bar length near a fifth of the span: 1, 2 or 5 times a power of ten metres."""
+    target = max(span_m / 5.0, 1e-9)
+    power = 10.0 ** np.floor(np.log10(target))
+    return float(max(m * power for m in (1, 2, 5) if m * power <= target) if target >= power else power)
+
+
+def _map_furniture(ax: Any, model: Model) -> None:
+    """Lon/lat axes on a degree grid; on a metric grid a scale bar and a north arrow (the frame's +y is true north)."""
+    if model.frame.unit != "m":
+        ax.set_xlabel("longitude (deg E)")
+        ax.set_ylabel("latitude (deg N)")
+        return
+    from mpl_toolkits.axes_grid1.anchored_artists import AnchoredSizeBar
+
+    x0, x1 = ax.get_xlim()
+    length = _nice_length_m(x1 - x0)
+    text = f"{length / 1000:g} km" if length >= 1000 else f"{length:g} m"
+    ax.add_artist(AnchoredSizeBar(ax.transData, length, text, "lower left", pad=0.6, frameon=True, size_vertical=0))
+    ax.annotate("N", xy=(0.96, 0.97), xytext=(0.96, 0.88), xycoords="axes fraction", ha="center", va="center",
+                fontsize=11, weight="bold", arrowprops={"arrowstyle": "-|>", "color": "black"})
+    lon, lat = model.frame.to_lonlat(*[(a + b) / 2 for a, b in (ax.get_xlim(), ax.get_ylim())])
+    ax.set_xticks([])
+    ax.set_yticks([])
+    ax.set_xlabel(f"transverse Mercator metres around {float(lat):.4f} N, {float(lon):.4f} E (north up)")
+
+
+def _legend(ax: Any, extra: Sequence[Any] = ()) -> None:
+    from matplotlib.patches import Patch
+
+    handles = [Patch(facecolor=(0.82, 0.9, 1.0), edgecolor=(0.6, 0.65, 0.7), label="navigable cell (darker: higher eq. 2 weight)"),
+               Patch(facecolor=(0.08, 0.08, 0.1), label="unnavigable cell"),
+               Patch(facecolor=(0.85, 0.75, 0.55), edgecolor=(0.4, 0.3, 0.2), label="charted land"),
+               Patch(facecolor="none", edgecolor=(0.8, 0.1, 0.1), label="hazard clearance"), *extra]
+    ax.legend(handles=handles, loc="upper left", fontsize=7, framealpha=0.9)
+
+
+def _finish(fig: Any, ax: Any, model: Model, path: str | Path, title: str, extra: Sequence[Any] = ()) -> None:
     b = model.grid.bounds()
     ax.set_xlim(b[0], b[2])
     ax.set_ylim(b[1], b[3])
     ax.set_aspect("equal")
     ax.set_title(title, fontsize=9)
-    ax.set_xlabel(f"x ({model.frame.unit})")
-    ax.set_ylabel(f"y ({model.frame.unit})")
+    _map_furniture(ax, model)
+    _legend(ax, extra)
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=150, bbox_inches="tight", format="png")
     _plt().close(fig)
@@ -105,10 +142,22 @@ def route_picture(
     fences: Sequence[tuple[npt.NDArray[np.float64], bool]] = (),
     items_xy: npt.NDArray[np.float64] | None = None,
 ) -> None:
-    """Chart, unnavigable cells, raw cell paths dotted, smoothed paths solid, numbered points, fences."""
+    """Chart, unnavigable cells, raw cell paths dotted, smoothed paths solid, labelled points, fences, a legend."""
+    from matplotlib.lines import Line2D
+
     plt = _plt()
     fig, ax = plt.subplots(figsize=(9, 9))
     _chart_layers(ax, model)
+    extra = [Line2D([], [], color=(0.85, 0.1, 0.1), linewidth=1.6, marker=".", label="smoothed route (waypoints)")]
+    if raw_xy:
+        extra.append(Line2D([], [], color=(0.1, 0.5, 0.1), linestyle=":", label="raw cell path (A*)"))
+    if fences:
+        extra += [Line2D([], [], color=(0.1, 0.6, 0.1), label="inclusion fence"),
+                  Line2D([], [], color=(0.9, 0.45, 0.0), linestyle="--", label="exclusion fence")]
+    if items_xy is not None and len(items_xy):
+        extra.append(Line2D([], [], color=(0.1, 0.1, 0.6), marker="x", linestyle="", label="mission items"))
+    if labels:
+        extra.append(Line2D([], [], color="black", marker="o", linestyle="", label="start, task points, goal"))
     for raw in raw_xy:
         ax.plot(raw[:, 0], raw[:, 1], ":", color=(0.1, 0.5, 0.1), linewidth=1.0)
     for line in paths_xy:
@@ -123,22 +172,24 @@ def route_picture(
     for text, x, y in labels:
         ax.plot([x], [y], "o", color="black", markersize=5)
         ax.annotate(text, (x, y), xytext=(4, 4), textcoords="offset points", fontsize=8, weight="bold")
-    _finish(fig, ax, model, path, title)
+    _finish(fig, ax, model, path, title, extra)
 
 
 def convergence_picture(path: str | Path, history: Sequence[float], title: str = "ACO convergence",
-                        rho: Sequence[float] = ()) -> None:
+                        rho: Sequence[float] = (), unit: str = "nmi") -> None:
     """Best tour length per iteration (paper Fig. 15), with the evaporation rate of eq. (25)."""
     plt = _plt()
     fig, ax = plt.subplots(figsize=(6, 4))
     ax.plot(np.arange(1, len(history) + 1), history, "-", color=(0.1, 0.3, 0.7), label="best length")
-    ax.set_xlabel("iteration")
-    ax.set_ylabel("best tour length")
+    ax.set_xlabel("iteration (colony cycle)")
+    ax.set_ylabel(f"best tour length ({unit})")
     if rho:
         ax2 = ax.twinx()
         ax2.plot(np.arange(1, len(rho) + 1), rho, "--", color=(0.8, 0.4, 0.1), label="rho (eq. 25)")
-        ax2.set_ylabel("evaporation rate rho")
+        ax2.set_ylabel("evaporation rate rho (eq. 25, no unit)")
         ax2.set_ylim(0, 0.55)
+        lines = ax.get_lines() + ax2.get_lines()
+        ax.legend(lines, [ln.get_label() for ln in lines], loc="upper right", fontsize=7)
     ax.set_title(title, fontsize=9)
     ax.grid(alpha=0.3)
     with atomic_path(path) as tmp:

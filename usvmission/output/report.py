@@ -76,7 +76,9 @@ def write_plan_outputs(result: PlanResult, out_dir: str | Path, extra_features: 
     for visit, idx in enumerate(result.tour.order):
         p = result.network.points[idx]
         x, y = model.frame.to_xy(p.lon_deg, p.lat_deg)
-        labels.append((f"{visit}:{p.name}", float(x), float(y)))
+        last = visit == len(result.tour.order) - 1
+        text = "start" if visit == 0 else ("goal" if last else f"visit {visit}: {p.name}")
+        labels.append((text, float(x), float(y)))
     fences = []
     items = [f["geometry"]["coordinates"] for f in extra_features or [] if f["properties"].get("kind") == "mission_item"]
     items_xy = None
@@ -93,7 +95,8 @@ def write_plan_outputs(result: PlanResult, out_dir: str | Path, extra_features: 
                   fences, items_xy)
     if result.aco and result.aco.history:
         convergence_picture(files["aco_png"], result.aco.history,
-                            f"improved ACO (paper eq. 20-25), best {result.aco.length:.2f}", result.aco.rho)
+                            f"improved ACO (paper eq. 20-25), best {result.aco.length:.2f}", result.aco.rho,
+                            unit="nmi" if result.spec.cost == "distance" else "sailing cost, eq. 16")
     else:
         files.pop("aco_png")
     return files

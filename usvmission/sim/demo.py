@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import socket
 import time
+from collections.abc import Callable
 from typing import Any
 
 from usvmission.geo import geodesic_distance_m
@@ -22,7 +23,8 @@ def free_udp_port() -> int:
 
 
 def fly(result: PlanResult, mission: Mission, speedup: float = 100.0, lossy: bool = False, timeout_s: float = 300.0,
-        seed: int = 0) -> dict[str, Any]:
+        seed: int = 0, params: TransferParams | None = None,
+        progress: Callable[[str, int, int], None] | None = None) -> dict[str, Any]:
     """Start the simulated boat at the start point, upload and verify, start, monitor to completion."""
     from usvmission.sim.grounding import grounding_area
     from usvmission.sim.relay import LossyRelay
@@ -40,13 +42,14 @@ def fly(result: PlanResult, mission: Mission, speedup: float = 100.0, lossy: boo
         with MavlinkLink(url) as link:
             link.connect(timeout_s=10)
             t0 = time.perf_counter()
+            upload_and_verify(link.port(), mission, params=params or TransferParams(), readiness=link,
+                              progress=progress)
             for name, value in mission.vehicle_params.items():
                 link.set_param(name, value)
-            params = TransferParams(timeout_s=0.2 if lossy else 1.5, retries=15 if lossy else 5)
-            upload_and_verify(link.port(), mission, params=params)
             upload_s = time.perf_counter() - t0
             start_mission(link, ready_timeout_s=20)
-            mon = monitor_mission(link, timeout_s=timeout_s)
+            mon = monitor_mission(link, timeout_s=timeout_s,
+                                  progress=(lambda k, n: progress("mission", k, n)) if progress else None)
     finally:
         vehicle.stop()
         if relay:

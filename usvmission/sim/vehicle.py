@@ -4,6 +4,17 @@ A simulated boat that answers MAVLink as ArduPilot Rover (boat frame) does.
 Behaviour follows ``../shared/reference/mavlink-facts.md`` (ArduPilot Rover 4.6.2 SITL):
 
 * HEARTBEAT type SURFACE_BOAT, autopilot ARDUPILOTMEGA, Rover custom modes (AUTO 10, HOLD 4);
+* boot (7.1): the simulation starts with its first client; for ``calibrating_s`` its heartbeats say
+  MAV_STATE_CALIBRATING and a MISSION_COUNT is answered at once with NO_SPACE, then ACTIVE and
+  "ArduPilot Ready";
+* unsolicited traffic (7.1): MISSION_CURRENT and a repeated STATUSTEXT ("Field Elevation Set: 0m")
+  about ``chatter_hz`` times a second, during transfers too;
+* fence storage (7.1): ``fence_capacity`` items (83 on SITL) upload; a few more end with
+  MAV_MISSION_ERROR; 7 or more over get NO_SPACE, "Fence exceeds storage size" and
+  "Only N items are supported";
+* a second mission (7.1): after a mission completes, uploading another leaves MISSION_CURRENT at the
+  old last item, state COMPLETE; setting AUTO (already AUTO) or MISSION_START do not restart it;
+  setting the current item (DO_SET_MISSION_CURRENT or MISSION_SET_CURRENT) or re-entering AUTO does;
 * upload: items are requested with MISSION_REQUEST (40), never _INT; a wrong-seq
   item gets MISSION_ACK INVALID_SEQUENCE and the transfer goes on; requests are
   repeated every 1 s and the transfer is cancelled after 8 s of silence
@@ -19,7 +30,8 @@ Behaviour follows ``../shared/reference/mavlink-facts.md`` (ArduPilot Rover 4.6.
   past the line through the waypoint perpendicular to the leg), holds param1
   seconds where it is > 0, takes DO_CHANGE_SPEED; streams GLOBAL_POSITION_INT,
   MISSION_CURRENT, MISSION_ITEM_REACHED and STATUSTEXT;
-* given the navigable area, every moment the boat is outside it is a grounding.
+* given the navigable area, a boat that leaves it runs aground: it stops there for good, says
+  "Vehicle aground at LAT, LON" (STATUSTEXT, critical) and reports its mission PAUSED.
 """
 
 from __future__ import annotations
@@ -51,7 +63,9 @@ from usvmission.vehicle.link import enable_signing, item_from_wire, open_mavfile
 
 MAV_MODE_FLAG_CUSTOM_MODE_ENABLED = 1
 MAV_MODE_FLAG_SAFETY_ARMED = 128
-_ITEM_LIMIT = {MissionType.MISSION: 655, MissionType.FENCE: 256, MissionType.RALLY: 100}
+_ITEM_LIMIT = {MissionType.MISSION: 655, MissionType.RALLY: 100}
+MAV_STATE_CALIBRATING = 2
+MAV_STATE_ACTIVE = 4
 _KNOWN = {c.value for c in MavCmd}
 _GOOD_FRAMES = {0, 2, 3, 5, 6}
 
@@ -81,11 +95,14 @@ class SimConfig:
     water: Any = None  # shapely geometry in ``frame`` where the boat may be
     frame: LocalFrame | None = None
     ready_after_s: float = 1.0
+    calibrating_s: float = 1.0
+    chatter_hz: float = 10.0
+    fence_capacity: int = 83
     signing_key: bytes | None = None
     boat: BoatParams = field(default_factory=BoatParams)
     params: dict[str, float] = field(default_factory=lambda: {
         "WP_RADIUS": 2.0, "WP_SPEED": 2.0, "TURN_RADIUS": 0.9, "CRUISE_SPEED": 2.0, "FRAME_CLASS": 2.0,
-        "MIS_DONE_BEHAVE": 0.0, "FENCE_ENABLE": 0.0, "OA_TYPE": 0.0,
+        "MIS_DONE_BEHAVE": 0.0, "FENCE_ENABLE": 0.0, "FENCE_TYPE": 7.0, "FENCE_ACTION": 1.0, "OA_TYPE": 0.0,
     })
 
 
@@ -122,6 +139,9 @@ class SimVehicle:
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
         self._boot = time.monotonic()
+        self._first_client_s: float | None = None  # the simulation starts with its first client
+        self._announced_ready = False
+        self.aground = False
         self._water = None
         if cfg.water is not None and cfg.frame is not None:
             # the navigable area in the boat's own frame, once, so each step is one point-in-polygon test
@@ -166,13 +186,19 @@ class SimVehicle:
         sysid, compid = msg.get_srcSystem(), msg.get_srcComponent()
         if mtype == MissionType.ALL:
             return self._ack(sysid, compid, MissionResult.UNSUPPORTED, mtype)
+        if self.calibrating:
+            return self._ack(sysid, compid, MissionResult.NO_SPACE, mtype)
         if mtype != MissionType.MISSION and not mav2:
             self._text("Need mavlink2 for item transfer", 3)
             return self._ack(sysid, compid, MissionResult.UNSUPPORTED, mtype)
         if self.upload is not None and (self.upload.sysid, self.upload.compid) != (sysid, compid):
             return self._ack(sysid, compid, MissionResult.DENIED, mtype)
-        limit = _ITEM_LIMIT[mtype]
-        if msg.count > limit:
+        if mtype == MissionType.FENCE and msg.count >= self.cfg.fence_capacity + 7:
+            self._text("Fence exceeds storage size", 3)
+            self._text(f"Only {self.cfg.fence_capacity + 1} items are supported", 3)
+            return self._ack(sysid, compid, MissionResult.NO_SPACE, mtype)
+        limit = _ITEM_LIMIT.get(mtype, 0)
+        if mtype != MissionType.FENCE and msg.count > limit:
             self._text(f"Only {limit} items are supported", 3)
             return self._ack(sysid, compid, MissionResult.NO_SPACE, mtype)
         if msg.count == 0:
@@ -233,6 +259,9 @@ class SimVehicle:
             return self._request(up.expected)
         self.upload = None
         if mtype == MissionType.FENCE:
+            if len(up.buffer) > self.cfg.fence_capacity:
+                self._text("Fence exceeds storage size", 3)
+                return self._ack(sysid, compid, MissionResult.ERROR, mtype)
             if not self._fence_ok(up.buffer):
                 self._text("Fence validation failed", 3)
                 return self._ack(sysid, compid, MissionResult.ERROR, mtype)
@@ -240,7 +269,8 @@ class SimVehicle:
             self._text("Fence Indexed OK")
         elif mtype == MissionType.MISSION:
             self._text("Flight plan received")
-            self.state_mission = MissionState.NOT_STARTED if len(self.stored[mtype]) > 1 else MissionState.NO_MISSION
+            if self.state_mission in (MissionState.NO_MISSION, MissionState.NOT_STARTED):  # a finished mission stays COMPLETE
+                self.state_mission = MissionState.NOT_STARTED if len(self.stored[mtype]) > 1 else MissionState.NO_MISSION
             if self.mode == RoverMode.AUTO:
                 self._text("Auto mission changed, restarted command")
         self._ack(sysid, compid, MissionResult.ACCEPTED, mtype)
@@ -330,6 +360,8 @@ class SimVehicle:
             else:
                 self.armed = False
                 result = MavResult.ACCEPTED
+        elif cmd == MavCmd.DO_SET_MISSION_CURRENT:
+            result = self._set_current(int(msg.param1))
         elif cmd == MavCmd.MISSION_START:
             if not self.armed:
                 self._text("Arm vehicle first", 3)
@@ -352,8 +384,24 @@ class SimVehicle:
         self.mode = new
         return MavResult.ACCEPTED
 
+    def _set_current(self, seq: int) -> MavResult:
+        """DO_SET_MISSION_CURRENT / MISSION_SET_CURRENT: fly from ``seq``; a finished mission runs again."""
+        items = self.stored[MissionType.MISSION]
+        if not 1 <= seq < len(items):
+            return MavResult.DENIED
+        self.current = seq
+        self.hold_until_s = None
+        self.leg_start = (self.state.x_m, self.state.y_m)
+        if self.state_mission in (MissionState.COMPLETE, MissionState.NOT_STARTED, MissionState.PAUSED):
+            running = self.mode == RoverMode.AUTO and self.armed and not self.aground
+            self.state_mission = MissionState.ACTIVE if running else MissionState.NOT_STARTED
+        return MavResult.ACCEPTED
+
     def _start_mission(self) -> None:
-        self.current = 1
+        """Entering AUTO: resume from the current item, or from item 1 when none is set or the mission finished."""
+        items = self.stored[MissionType.MISSION]
+        if self.state_mission == MissionState.COMPLETE or not 1 <= self.current < len(items):
+            self.current = 1
         self.hold_until_s = None
         self.leg_start = (self.state.x_m, self.state.y_m)
         self.state_mission = MissionState.ACTIVE
@@ -388,7 +436,7 @@ class SimVehicle:
     def _physics(self, dt: float) -> None:
         items = self.stored[MissionType.MISSION]
         want_speed, want_heading = 0.0, self.state.heading_rad
-        active = self.armed and self.mode == RoverMode.AUTO and self.state_mission == MissionState.ACTIVE
+        active = self.armed and self.mode == RoverMode.AUTO and self.state_mission == MissionState.ACTIVE and not self.aground
         if active:
             self._advance()
         if active and self.state_mission == MissionState.ACTIVE and self.current < len(items):
@@ -423,7 +471,10 @@ class SimVehicle:
                     want_heading = math.atan2(ty - py, tx - px)
                     err = abs(wrap(want_heading - self.state.heading_rad))
                     want_speed = self.speed_mps * max(0.25, math.cos(min(err, math.pi / 2)))
-        self.state = step(self.state, dt, want_heading, want_speed, self.cfg.boat)
+        if self.aground:
+            self.state = BoatState(self.state.x_m, self.state.y_m, self.state.heading_rad, 0.0)
+        else:
+            self.state = step(self.state, dt, want_heading, want_speed, self.cfg.boat)
         self.sim_time_s += dt
         self._check_grounding()
 
@@ -434,16 +485,28 @@ class SimVehicle:
             self.track.append((self.sim_time_s, lat, lon))
         if self._water is None:
             return
-        if not shapely.contains_xy(self._water, self.state.x_m, self.state.y_m):
+        if not self.aground and not shapely.contains_xy(self._water, self.state.x_m, self.state.y_m):
             lon, lat = self.position_lonlat()
             self.groundings.append((self.sim_time_s, lat, lon))
+            self.aground = True
+            self.state_mission = MissionState.PAUSED
+            self._text(f"Vehicle aground at {lat:.6f}, {lon:.6f}", 2)
 
     # ------------------------------------------------------------------ streams and loop
     def _streams(self, now: float, last: dict[str, float]) -> None:
+        if self._first_client_s is not None and not self.calibrating and not self._announced_ready:
+            self._announced_ready = True
+            self._text("ArduPilot Ready")
         if now - last.get("hb", -9) >= 1.0:
             last["hb"] = now
             base = MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | (MAV_MODE_FLAG_SAFETY_ARMED if self.armed else 0)
-            self._send("heartbeat_send", MavType.SURFACE_BOAT, MavAutopilot.ARDUPILOTMEGA, base, int(self.mode), 4)
+            status = MAV_STATE_CALIBRATING if self.calibrating else MAV_STATE_ACTIVE
+            self._send("heartbeat_send", MavType.SURFACE_BOAT, MavAutopilot.ARDUPILOTMEGA, base, int(self.mode), status)
+        if self.cfg.chatter_hz > 0 and now - last.get("chatter", -9) >= 1.0 / self.cfg.chatter_hz:
+            last["chatter"] = now
+            self._send("statustext_send", 6, b"Field Elevation Set: 0m")
+        if now - last.get("mc", -9) >= 1.0 / max(self.cfg.chatter_hz, 1.0):
+            last["mc"] = now
             total = max(len(self.stored[MissionType.MISSION]) - 1, 0)
             self._send("mission_current_send", self.current, total, int(self.state_mission), 0)
         if now - last.get("pos", -9) >= 0.1:
@@ -455,8 +518,17 @@ class SimVehicle:
             self._send("global_position_int_send", int(self.sim_time_s * 1000) & 0xFFFFFFFF, to_e7(lat), to_e7(lon),
                        0, 0, int(vn * 100), int(ve * 100), 0, int(hdg * 100))
 
+    @property
+    def calibrating(self) -> bool:
+        """Still starting up: the first client arrived less than ``calibrating_s`` ago (or none yet)."""
+        if self._first_client_s is None:
+            return True
+        return time.monotonic() - self._first_client_s < self.cfg.calibrating_s
+
     def _handle(self, msg: Any) -> None:
         kind = msg.get_type()
+        if self._first_client_s is None:
+            self._first_client_s = time.monotonic()
         mav2 = bool(msg.get_msgbuf()[0] == 0xFD)
         if kind == "HEARTBEAT":  # the link's protocol version follows what the GCS speaks
             if mav2:
@@ -471,6 +543,8 @@ class SimVehicle:
             self._on_request_list(msg)
         elif kind in ("MISSION_REQUEST_INT", "MISSION_REQUEST"):
             self._on_request(msg)
+        elif kind == "MISSION_SET_CURRENT":
+            self._set_current(int(msg.seq))
         elif kind == "MISSION_CLEAR_ALL":
             self._on_clear(msg)
         elif kind == "COMMAND_LONG":
@@ -494,8 +568,12 @@ class SimVehicle:
                     msg = None
                 if msg is None:
                     break
+                if self._first_client_s is None:  # any datagram, even one refused for its signature
+                    self._first_client_s = time.monotonic()
                 if msg.get_type() != "BAD_DATA" and getattr(msg, "target_system", self.sysid) in (0, self.sysid):
                     self._handle(msg)
+            if self._first_client_s is None and getattr(self.conn, "last_address", None):
+                self._first_client_s = time.monotonic()
             now = time.monotonic()
             sim_dt = (now - t_prev) * self.cfg.speedup
             t_prev = now

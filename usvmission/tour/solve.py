@@ -32,6 +32,10 @@ FloatArray = npt.NDArray[np.float64]
 Solver = Literal["auto", "exact", "aco"]
 
 
+#: Task points up to which ``auto`` orders exactly (Held-Karp); beyond, ACO with local search.
+AUTO_EXACT_MAX_TASKS = 18
+
+
 @dataclass(frozen=True)
 class TourParams:
     """
@@ -50,7 +54,7 @@ class TourParams:
     """
 
     solver: Solver = "auto"
-    exact_max_tasks: int = 18
+    exact_max_tasks: int = AUTO_EXACT_MAX_TASKS
     aco: AcoParams = field(default_factory=AcoParams)
     kicks: int = 200
 
@@ -148,38 +152,82 @@ def polish(d: FloatArray, order: npt.ArrayLike) -> tuple[int, ...]:
     return tuple(int(v) for v in local_search_kernel(np.ascontiguousarray(d, dtype=np.float64), np.asarray(order, dtype=np.int64)))
 
 
+#: What ``read_matrix_csv`` takes (shown by ``usvmission tour --help``).
+MATRIX_FORMAT = (
+    "a square CSV of non-negative costs, row i column j = cost from point i to point j (an empty cell: no arc; "
+    "the diagonal is ignored); optionally a header row of point names and/or a first column of names "
+    "(with both, the top-left cell is empty, and a matrix without names has a number there); without names "
+    "the points are called 0, 1, 2, ...")
+
+
+def _number(text: str) -> float | None:
+    """A cost cell: a float, inf for an empty cell, None if it is not a number."""
+    s = text.strip()
+    if not s:
+        return math.inf
+    try:
+        value = float(s)
+    except ValueError:
+        return None
+    return value if not math.isnan(value) else None
+
+
 def read_matrix_csv(path: str | Path) -> tuple[list[str], FloatArray]:
     """
-    Read a cost matrix: a header row of names, then one row per point starting with its name.
+    Read a cost matrix (see :data:`MATRIX_FORMAT`).
 
-    An empty cell means no arc (inf); the diagonal is ignored.
+    The layout is told by its shape: n x n numbers (no names), n + 1 rows of n (a header row), n rows of
+    n + 1 (a name column), or n + 1 x n + 1 with an empty top-left cell (both); names are recognised by
+    the shape, not by being text, so numeric point names work too.
 
     Raises
     ------
     TourError
-        Not a square, named, numeric matrix.
+        Ragged rows, not square, a cell that is not a non-negative number (naming row and column).
     """
     try:
         with open(path, newline="", encoding="utf-8") as fh:
-            rows = [r for r in csv.reader(fh) if any(c.strip() for c in r)]
+            rows = [[c.strip() for c in r] for r in csv.reader(fh) if any(c.strip() for c in r)]
     except OSError as exc:
         raise TourError(f"cannot read {path}: {exc.strerror}") from None
-    if len(rows) < 3:
-        raise TourError(f"{path}: need a header row and at least two point rows")
-    names = [c.strip() for c in rows[0][1:]]
-    if len(rows) - 1 != len(names):
-        raise TourError(f"{path}: {len(names)} column names but {len(rows) - 1} rows")
-    d = np.full((len(names), len(names)), np.inf)
-    for i, row in enumerate(rows[1:]):
-        if row[0].strip() != names[i]:
-            raise TourError(f"{path}: row {i + 1} is named {row[0].strip()!r}, expected {names[i]!r}")
-        for j, cell in enumerate(row[1 : len(names) + 1]):
-            text = cell.strip()
-            if not text:
-                continue
-            try:
-                d[i, j] = float(text)
-            except ValueError:
-                raise TourError(f"{path}: row {names[i]!r}, column {names[j]!r}: {text!r} is not a number") from None
+    except (UnicodeDecodeError, csv.Error) as exc:
+        raise TourError(f"{path} is not a CSV text file ({type(exc).__name__})") from None
+    if not rows:
+        raise TourError(f"{path} is empty; expected {MATRIX_FORMAT}")
+    widths = {len(r) for r in rows}
+    if len(widths) != 1:
+        short = min(range(len(rows)), key=lambda k: len(rows[k]))
+        raise TourError(f"{path}: rows have {sorted(widths)} cells; every row must have the same number "
+                        f"(line {short + 1} has {len(rows[short])})")
+    r, c = len(rows), widths.pop()
+    if r == c + 1:  # a header row
+        header, name_col = True, False
+    elif c == r + 1:  # a name column
+        header, name_col = False, True
+    elif r == c:  # both (top-left cell empty) or neither
+        header = name_col = rows[0][0] == ""
+    else:
+        raise TourError(f"{path}: {r} rows of {c} cells is not a square matrix; expected {MATRIX_FORMAT}")
+    body = [row[1:] if name_col else row for row in (rows[1:] if header else rows)]
+    n = len(body)
+    if n < 2:
+        raise TourError(f"{path}: need at least two points, found {n}")
+    if header:
+        names = rows[0][1:] if name_col else rows[0]
+    elif name_col:
+        names = [row[0] for row in rows]
+    else:
+        names = [str(k) for k in range(n)]
+    if name_col and header and names != [row[0] for row in rows[1:]]:
+        raise TourError(f"{path}: the header names {names} differ from the row names {[row[0] for row in rows[1:]]}")
+    if any(not name for name in names) or len(set(names)) != len(names):
+        raise TourError(f"{path}: point names must be non-empty and unique, got {names}")
+    d = np.full((n, n), np.inf)
+    for i, row in enumerate(body):
+        for j, text in enumerate(row):
+            value = _number(text)
+            if value is None or value < 0:
+                raise TourError(f"{path}: row {names[i]!r}, column {names[j]!r}: {text!r} is not a non-negative number")
+            d[i, j] = value
     np.fill_diagonal(d, 0.0)
     return names, d

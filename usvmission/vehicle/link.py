@@ -13,6 +13,7 @@ The MAVLink link over pymavlink: the only module of the package that imports it.
 
 from __future__ import annotations
 
+import re
 import threading
 import time
 from dataclasses import dataclass
@@ -22,10 +23,12 @@ from typing import Any
 from usvmission.errors import LinkError, LinkTimeout
 from usvmission.mission.items import MissionItem, to_e7
 from usvmission.mission.mavenums import (
+    NOT_READY_STATES,
     MavAutopilot,
     MavCmd,
     MavFrame,
     MavResult,
+    MavState,
     MavType,
     MissionResult,
     MissionType,
@@ -45,6 +48,11 @@ GCS_SYSTEM = 255
 GCS_COMPONENT = 190
 _MISSION_TYPES = {"MISSION_REQUEST", "MISSION_REQUEST_INT", "MISSION_ITEM_INT", "MISSION_ITEM", "MISSION_ACK",
                   "MISSION_COUNT", "STATUSTEXT", "MISSION_REQUEST_LIST", "MISSION_CLEAR_ALL"}
+
+
+#: What ``--connect`` takes (pymavlink's connection strings).
+CONNECTION_FORMS = "udpin:HOST:PORT, udpout:HOST:PORT, udp:HOST:PORT, tcp:HOST:PORT, tcpin:HOST:PORT or a serial device (/dev/ttyUSB0,57600)"
+CONNECTION = re.compile(r"^((udpin|udpout|udp|udpbcast|tcp|tcpin):[^:\s]+:\d{1,5}|(/dev/|COM)[^,\s]+(,\d+)?)$")
 
 
 def parse_signing_key(text: str) -> bytes:
@@ -70,11 +78,15 @@ def open_mavfile(url: str, source_system: int, source_component: int) -> Any:
     from pymavlink import mavutil
     from pymavlink.dialects.v20 import ardupilotmega as v20
 
+    if not CONNECTION.match(url):
+        raise LinkError(f"--connect {url!r} is not a connection string; use {CONNECTION_FORMS}")
     try:
         conn = mavutil.mavlink_connection(url, source_system=source_system, source_component=source_component,
                                           autoreconnect=False)
-    except (OSError, ValueError) as exc:
-        raise LinkError(f"cannot open {url}: {exc}") from None
+    except OSError as exc:
+        raise LinkError(f"cannot open {url}: {exc.strerror or 'the operating system refused'}") from None
+    except ValueError:
+        raise LinkError(f"--connect {url!r} is not a connection string; use {CONNECTION_FORMS}") from None
     conn.mav = v20.MAVLink(conn, srcSystem=source_system, srcComponent=source_component, use_native=False)
     conn.mav.robust_parsing = True
     return conn
@@ -162,6 +174,22 @@ class Vehicle:
     autopilot: int
 
 
+@dataclass
+class VehicleState:
+    """What the vehicle's latest HEARTBEAT said, and when it last said it was not ready."""
+
+    status: MavState = MavState.UNINIT
+    base_mode: int = 0
+    custom_mode: int = 0
+    heartbeat_s: float = 0.0
+    not_ready_s: float = -1.0
+
+    @property
+    def ready(self) -> bool:
+        """The heartbeat no longer says BOOT or CALIBRATING."""
+        return self.heartbeat_s > 0 and self.status not in NOT_READY_STATES
+
+
 class MavlinkLink:
     """
     A GCS link to one vehicle.
@@ -177,6 +205,7 @@ class MavlinkLink:
             enable_signing(self.conn, signing_key)
         self.lock = threading.Lock()
         self.vehicle: Vehicle | None = None
+        self.state = VehicleState()
         self._stop = threading.Event()
         self._beat = threading.Thread(target=self._heartbeats, daemon=True)
         self._beat.start()
@@ -225,6 +254,7 @@ class MavlinkLink:
             if (system is not None and sysid != system) or (component is not None and compid != component):
                 continue
             self.vehicle = Vehicle(sysid, compid, int(msg.type), int(msg.autopilot))
+            self._note_heartbeat(msg)
             return self.vehicle
         raise LinkTimeout(f"autopilot HEARTBEAT on {self.url} (is the vehicle running?)", 0)
 
@@ -239,25 +269,66 @@ class MavlinkLink:
         """The mission-protocol view of this link."""
         return MavlinkPort(self)
 
+    def _note_heartbeat(self, msg: Any) -> None:
+        try:
+            status = MavState(msg.system_status)
+        except ValueError:
+            status = MavState.UNINIT
+        now = time.monotonic()
+        self.state.status, self.state.heartbeat_s = status, now
+        self.state.base_mode, self.state.custom_mode = int(msg.base_mode), int(msg.custom_mode)
+        if status in NOT_READY_STATES:
+            self.state.not_ready_s = now
+
     def recv(self, types: set[str] | None, timeout_s: float) -> Any:
-        """The next message from the vehicle of the given types, or None after ``timeout_s``."""
+        """
+        The next message from the vehicle of the given types, or None after ``timeout_s``.
+
+        Every message read passes here, so the vehicle's heartbeat state stays current
+        whichever types the caller waits for.
+        """
         end = time.monotonic() + timeout_s
         v = self.target
         while True:
             left = end - time.monotonic()
             if left <= 0:
                 return None
-            msg = self.conn.recv_match(type=list(types) if types else None, blocking=True, timeout=left)
+            msg = self.conn.recv_match(blocking=True, timeout=left)
             if msg is None:
                 return None
-            if msg.get_type() == "BAD_DATA":
+            kind = msg.get_type()
+            if kind == "BAD_DATA" or msg.get_srcSystem() != v.system:
                 continue
-            if msg.get_srcSystem() != v.system:
+            if kind == "HEARTBEAT" and msg.get_srcComponent() == v.component:
+                self._note_heartbeat(msg)
+            if types and kind not in types:
                 continue
             tgt = getattr(msg, "target_system", None)
             if tgt not in (None, 0, self.conn.source_system):
                 continue
             return msg
+
+    def wait_ready(self, timeout_s: float = 30.0) -> bool:
+        """
+        Wait until the vehicle's heartbeat leaves BOOT/CALIBRATING; True if it had to wait.
+
+        Raises
+        ------
+        LinkTimeout
+            Still not ready after ``timeout_s``.
+        """
+        if self.state.ready:
+            return False
+        end = time.monotonic() + timeout_s
+        while time.monotonic() < end:
+            self.recv({"HEARTBEAT"}, min(1.0, max(0.0, end - time.monotonic())))
+            if self.state.ready:
+                return True
+        raise LinkTimeout(f"a HEARTBEAT saying it is ready (it still says {self.state.status.name} after {timeout_s:g} s)", 0)
+
+    def not_ready_since(self, t_s: float) -> bool:
+        """Whether a heartbeat at or after monotonic time ``t_s`` (or the latest one) said it was not ready."""
+        return self.state.not_ready_s >= t_s or not self.state.ready
 
     def send(self, fn_name: str, *args: Any) -> None:
         """Call a pymavlink ``*_send`` method under the send lock."""

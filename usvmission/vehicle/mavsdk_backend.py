@@ -38,9 +38,15 @@ def _to_mavsdk(items: tuple[MissionItem, ...]) -> list[Any]:
 class MavsdkUploader:
     """Connect with MAVSDK as a ground station and upload through MissionRaw."""
 
-    def __init__(self, url: str, timeout_s: float = 10.0) -> None:
+    def __init__(self, url: str, timeout_s: float = 10.0, verbose: bool = False) -> None:
         from mavsdk import ComponentType, Configuration, Mavsdk
+        from mavsdk.logging import log_subscribe, log_unsubscribe
         from mavsdk.plugins.mission_raw import MissionRaw
+
+        if verbose:
+            log_unsubscribe()
+        else:
+            log_subscribe(lambda level, message, file, line: True)  # True: MAVSDK prints nothing itself
 
         self.mavsdk = Mavsdk(Configuration.create_with_component_type(ComponentType.GROUND_STATION))
         result = self.mavsdk.add_any_connection(mavsdk_url(url))
@@ -53,17 +59,22 @@ class MavsdkUploader:
         self.raw = MissionRaw(self.system)
 
     def upload(self, mission: Mission, fence: bool = True, rally: bool = True) -> None:
-        """Upload mission, fence and rally; MAVSDK errors become MissionRejected."""
+        """Upload fence, mission and rally (our order); MAVSDK errors become MissionRejected naming the list."""
         from mavsdk.plugins.mission_raw import MissionRawError
 
-        try:
-            self.raw.upload_mission(_to_mavsdk(mission.items))
-            if fence and mission.fence:
-                self.raw.upload_geofence(_to_mavsdk(mission.fence))
-            if rally and mission.rally:
-                self.raw.upload_rally_points(_to_mavsdk(mission.rally))
-        except MissionRawError as exc:
-            raise MissionRejected(str(exc.result.result if hasattr(exc.result, "result") else exc), "MAVSDK upload") from None
+        steps = []
+        if fence and mission.fence:
+            steps.append(("fence", self.raw.upload_geofence, mission.fence))
+        steps.append(("mission", self.raw.upload_mission, mission.items))
+        if rally and mission.rally:
+            steps.append(("rally", self.raw.upload_rally_points, mission.rally))
+        for kind, send, items in steps:
+            try:
+                send(_to_mavsdk(items))
+            except MissionRawError as exc:
+                result = getattr(getattr(exc, "result", None), "result", None)
+                name = getattr(result, "name", None) or str(result or "error")
+                raise MissionRejected(name, f"{kind} upload through MAVSDK") from None
 
     def close(self) -> None:
         """Destroy MAVSDK objects in dependency order."""

@@ -10,8 +10,14 @@ What it does about real vehicles (see ``mavlink-facts.md`` sections 1, 2, 7):
 * answers MISSION_REQUEST (40, what ArduPilot sends) and MISSION_REQUEST_INT
   (51) alike, with MISSION_ITEM_INT, by the requested seq, whatever the order
   or repetition;
-* re-sends MISSION_COUNT while nothing is requested, and the last requested
-  item when the vehicle goes quiet mid-transfer (per-message timeout, retries);
+* every retry timer runs from the message sent and is stopped only by the reply
+  it waits for (right message, mission type and seq): unrelated traffic
+  (MISSION_CURRENT, STATUSTEXT, telemetry, duplicates, late replies to earlier
+  requests) never extends it, so a lost request is always re-sent in time
+  (``mavlink-facts.md`` 7.1: ArduPilot's streams kept a lost request unsent for 40 s);
+* the per-message timeout adapts to the measured round trip (as TCP's: smoothed
+  RTT + 4 x its deviation, Karn's rule, bounded) and backs off on each retry, so
+  one default serves a clean loopback and a 20 % lossy radio;
 * treats MISSION_ACK INVALID_SEQUENCE and DENIED as recoverable (ArduPilot
   NACKs a duplicate or early item and carries on), and any other error ACK as
   the end, reported by name;
@@ -107,9 +113,11 @@ class TransferParams:
     Parameters
     ----------
     timeout_s
-        Per-message timeout (the spec's default is 1.5 s).
+        Per-message timeout; 0 (the default) adapts it to the measured round
+        trip between ``min_timeout_s`` (0.1 s) and ``max_timeout_s`` (2 s), backing off by
+        ``backoff`` on each retry of one message. A fixed value is used as given.
     retries
-        Re-sends of one message before giving up (spec: 5).
+        Re-sends of one message before giving up.
     deadline_s
         Overall limit for one transfer; 0 scales it with the item count.
     window
@@ -118,19 +126,69 @@ class TransferParams:
     restarts
         Times an upload starts again from MISSION_COUNT when the vehicle
         abandons it mid-transfer (its own retries ran out).
+    listing_timeout_s
+        Least wait for MISSION_COUNT after MISSION_REQUEST_LIST: each listing
+        request opens a new transfer on MAVSDK's vehicle side (one at a time,
+        queued), which re-sends its count every 0.5 s by itself.
+    reopen_after_s
+        Time without progress before a stalled download is opened again:
+        longer than MAVSDK's vehicle side keeps an idle transfer (~2.5 s).
     """
 
-    timeout_s: float = 1.5
-    retries: int = 5
+    timeout_s: float = 0.0
+    retries: int = 10
     deadline_s: float = 0.0
     window: int = 1
     restarts: int = 3
+    min_timeout_s: float = 0.1
+    max_timeout_s: float = 2.0
+    initial_timeout_s: float = 1.0
+    backoff: float = 1.5
+    listing_timeout_s: float = 1.0
+    reopen_after_s: float = 3.0
+
+    def __post_init__(self) -> None:
+        if self.timeout_s < 0 or self.retries < 0 or self.deadline_s < 0 or self.window < 1 or self.restarts < 0:
+            raise ValueError("timeouts, retries and restarts must be >= 0 and the window >= 1")
 
     def deadline_for(self, count: int) -> float:
         """Overall deadline of a transfer of ``count`` items."""
         if self.deadline_s > 0:
             return self.deadline_s
-        return (self.restarts + 1) * ((self.retries + 1) * self.timeout_s * 2 + 0.5 * count)
+        per_message = self.timeout_s or self.max_timeout_s
+        return (self.restarts + 1) * (self.retries + 1) * per_message + 1.0 * count + 10.0
+
+
+class RoundTrip:
+    """
+    The per-message timeout, adapted to the round trips measured on one link (RFC 6298's estimator).
+
+    Only replies to messages sent once are sampled (Karn's rule), so a retry never
+    shortens the timeout by matching a reply to the wrong send.
+    """
+
+    def __init__(self, params: TransferParams) -> None:
+        self.params = params
+        self.srtt_s: float | None = None
+        self.rttvar_s = 0.0
+        self.samples = 0
+
+    def sample(self, rtt_s: float) -> None:
+        """One measured round trip."""
+        self.samples += 1
+        if self.srtt_s is None:
+            self.srtt_s, self.rttvar_s = rtt_s, rtt_s / 2
+        else:
+            self.rttvar_s = 0.75 * self.rttvar_s + 0.25 * abs(self.srtt_s - rtt_s)
+            self.srtt_s = 0.875 * self.srtt_s + 0.125 * rtt_s
+
+    def timeout(self, tries: int = 0) -> float:
+        """Timeout of a message already re-sent ``tries`` times."""
+        p = self.params
+        if p.timeout_s > 0:
+            return p.timeout_s
+        base = p.initial_timeout_s if self.srtt_s is None else self.srtt_s + 4 * self.rttvar_s
+        return min(p.max_timeout_s, max(p.min_timeout_s, base) * p.backoff ** tries)
 
 
 RECOVERABLE = (MissionResult.INVALID_SEQUENCE, MissionResult.DENIED)
@@ -138,18 +196,38 @@ Clock = Callable[[], float]
 Progress = Callable[[int, int], None]
 
 
-class _Timer:
-    def __init__(self, clock: Clock, deadline_s: float, stage: str) -> None:
+class _Awaiting:
+    """The retry timer of one message: started when it is sent, stopped only by its reply."""
+
+    def __init__(self, clock: Clock, rtt: RoundTrip) -> None:
         self.clock = clock
-        self.end = clock() + deadline_s
-        self.stage = stage
+        self.rtt = rtt
+        self.sent_at = clock()
+        self.tries = 0
+        self.floor_s = 0.0  # a wait no shorter than this, whatever the round trip
 
-    def remaining(self, cap: float) -> float:
-        left = self.end - self.clock()
-        return max(0.0, min(cap, left))
+    def sent(self, retry: bool) -> None:
+        """The awaited message went out (again, when ``retry``)."""
+        self.tries = self.tries + 1 if retry else 0
+        self.sent_at = self.clock()
 
-    def expired(self) -> bool:
-        return self.clock() >= self.end
+    def answered(self) -> None:
+        """Its reply came: sample the round trip if it was sent only once."""
+        if self.tries == 0:
+            self.rtt.sample(self.clock() - self.sent_at)
+
+    def due(self) -> float:
+        """When it must be re-sent."""
+        return self.sent_at + max(self.floor_s, self.rtt.timeout(self.tries))
+
+
+def _receive(port: MissionPort, clock: Clock, wait: _Awaiting, end: float) -> tuple[Message | None, bool]:
+    """The next message before the retry timer or the deadline runs out; (msg, timer expired)."""
+    now = clock()
+    until = min(wait.due(), end)
+    if now >= until:
+        return None, True
+    return port.receive(until - now), False
 
 
 def _is_error_ack(msg: Message, mission_type: MissionType) -> bool:
@@ -169,6 +247,7 @@ def upload(
     params: TransferParams = TransferParams(),
     clock: Clock = time.monotonic,
     progress: Progress | None = None,
+    rtt: RoundTrip | None = None,
 ) -> bool:
     """
     Upload ``items`` of one mission type.
@@ -186,59 +265,66 @@ def upload(
     """
     n = len(items)
     kind = mission_type.name.lower()
-    timer = _Timer(clock, params.deadline_for(n), f"{kind} upload")
+    rtt = rtt or RoundTrip(params)
+    end = clock() + params.deadline_for(n)
     port.send(MissionCount(n, mission_type))
-    last_sent = -1
+    wait = _Awaiting(clock, rtt)
+    last_sent = -1  # the item answering the vehicle's newest request; -1: waiting for the first request
+    last_req = -1
     highest = -1
-    retries = 0
     restarts = 0
     texts: list[str] = []
     stage = f"MISSION_COUNT ({kind}, {n} items)"
     while True:
-        if timer.expired():
-            raise LinkTimeout(f"{stage} (deadline)", retries)
-        msg = port.receive(timer.remaining(params.timeout_s))
-        if msg is None:
-            retries += 1
-            if retries > params.retries:
+        if clock() >= end:
+            raise LinkTimeout(f"{stage} (deadline)", wait.tries)
+        msg, expired = _receive(port, clock, wait, end)
+        if expired:
+            if clock() >= end:
+                continue
+            if wait.tries >= params.retries:
                 if n > 0 and highest == n - 1:
                     return False
                 if last_sent < 0 or restarts >= params.restarts:
                     raise LinkTimeout(stage, params.retries)
                 restarts += 1  # the vehicle gave up on this transfer: start it again
-                retries = 0
-                last_sent = -1
-                highest = -1
+                last_sent = last_req = highest = -1
                 port.send(MissionCount(n, mission_type))
+                wait.sent(retry=False)
+                stage = f"MISSION_COUNT ({kind}, {n} items)"
                 continue
-            if last_sent < 0:
-                port.send(MissionCount(n, mission_type))
-            else:
-                port.send(MissionItemMsg(items[last_sent]))
+            port.send(MissionCount(n, mission_type) if last_sent < 0 else MissionItemMsg(items[last_sent]))
+            wait.sent(retry=True)
+            continue
+        if msg is None:
             continue
         if isinstance(msg, StatusText):
             texts.append(msg.text)
-            continue
-        if isinstance(msg, MissionRequest) and msg.mission_type == mission_type:
-            if not 0 <= msg.seq < n:
+        elif isinstance(msg, MissionRequest) and msg.mission_type == mission_type:
+            seq = msg.seq
+            if not 0 <= seq < n:
                 continue
-            port.send(MissionItemMsg(items[msg.seq]))
-            last_sent = msg.seq
-            if msg.seq > highest:
-                highest = msg.seq
+            port.send(MissionItemMsg(items[seq]))
+            fresh = seq > highest or seq == last_req + 1
+            last_req = seq
+            if not fresh:
+                continue  # a duplicate or late request: answered, but it is not the reply we wait for
+            wait.answered()
+            wait.sent(retry=False)
+            last_sent = seq
+            if seq > highest:
+                highest = seq
                 if progress:
                     progress(highest + 1, n)
-            retries = 0
-            stage = f"MISSION_REQUEST seq={msg.seq + 1} ({kind})" if msg.seq + 1 < n else f"MISSION_ACK ({kind})"
-            continue
-        if isinstance(msg, MissionAck) and msg.mission_type == mission_type:
+            stage = f"MISSION_REQUEST seq={seq + 1} ({kind})" if seq + 1 < n else f"MISSION_ACK ({kind})"
+        elif isinstance(msg, MissionAck) and msg.mission_type == mission_type:
             if msg.result == MissionResult.ACCEPTED:
                 if n == 0 or highest == n - 1:
+                    if n == 0:
+                        wait.answered()
                     return True
-                continue
-            if msg.result in RECOVERABLE:
-                continue
-            raise MissionRejected(msg.result.name, f"{kind} upload", _status_detail(texts))
+            elif msg.result not in RECOVERABLE:
+                raise MissionRejected(msg.result.name, f"{kind} upload", _status_detail(texts))
 
 
 def download(
@@ -247,99 +333,123 @@ def download(
     params: TransferParams = TransferParams(),
     clock: Clock = time.monotonic,
     progress: Progress | None = None,
+    rtt: RoundTrip | None = None,
 ) -> tuple[MissionItem, ...]:
     """
     Download the vehicle's items of one type.
+
+    Items are asked for in order, ``params.window`` at a time, from a cursor.
+    A download that stalls (three timeouts in a row, and ``reopen_after_s``
+    without progress) is opened again from
+    MISSION_REQUEST_LIST, its MISSION_COUNT awaited, and the cursor set back
+    to 0: MAVSDK's vehicle side ignores a request that skips ahead of its next
+    item and drops a download left idle for about 2.5 s; ArduPilot serves any
+    order, so the restart costs it only the repeated items.
 
     Raises
     ------
     LinkTimeout, MissionRejected
     """
     kind = mission_type.name.lower()
-    timer = _Timer(clock, params.deadline_for(0), f"{kind} download")
+    rtt = rtt or RoundTrip(params)
+    end = clock() + params.deadline_for(0)
     port.send(MissionRequestList(mission_type))
-    retries = 0
+    wait = _Awaiting(clock, rtt)
+    wait.floor_s = params.listing_timeout_s
+    progress_at = clock()
     count = -1
-    texts: list[str] = []
-    while count < 0:
-        if timer.expired():
-            raise LinkTimeout(f"MISSION_COUNT ({kind}) (deadline)", retries)
-        msg = port.receive(timer.remaining(params.timeout_s))
-        if msg is None:
-            retries += 1
-            if retries > params.retries:
-                raise LinkTimeout(f"MISSION_COUNT ({kind})", params.retries)
-            port.send(MissionRequestList(mission_type))
-        elif isinstance(msg, StatusText):
-            texts.append(msg.text)
-        elif isinstance(msg, MissionCount) and msg.mission_type == mission_type:
-            count = msg.count
-        elif _is_error_ack(msg, mission_type):
-            raise MissionRejected(msg.result.name, f"{kind} download", _status_detail(texts))  # type: ignore[union-attr]
-    timer = _Timer(clock, params.deadline_for(count), f"{kind} download")
+    listing = True  # waiting for MISSION_COUNT
     got: dict[int, MissionItem] = {}
-    window = max(1, params.window)
-    retries = 0
+    cursor = 0  # the next item to ask for, in order
     asked: list[int] = []
+    texts: list[str] = []
+    timeouts = 0
 
     def ask() -> None:
         asked.clear()
-        for seq in range(count):
-            if seq not in got:
-                asked.append(seq)
-                port.send(MissionRequest(seq, mission_type))
-                if len(asked) == window:
-                    break
+        for seq in range(cursor, min(count, cursor + max(1, params.window))):
+            asked.append(seq)
+            port.send(MissionRequest(seq, mission_type))
 
-    if count:
-        ask()
-    while len(got) < count:
-        missing = next(seq for seq in range(count) if seq not in got)
-        if timer.expired():
-            raise LinkTimeout(f"MISSION_ITEM seq={missing} ({kind}) (deadline)", retries)
-        msg = port.receive(timer.remaining(params.timeout_s))
-        if msg is None:
-            retries += 1
-            if retries > params.retries:
-                raise LinkTimeout(f"MISSION_ITEM seq={missing} ({kind})", params.retries)
-            # a vehicle may have dropped the download (MAVSDK's does on an out-of-order
-            # request): one request at a time; every third timeout re-open the listing,
-            # every sixth also start again from item 0
-            window = 1
-            if retries % 3 == 0:
+    def stage() -> str:
+        if listing:
+            return f"MISSION_COUNT ({kind})"
+        return f"MISSION_ITEM seq={cursor} ({kind})"
+
+    while listing or len(got) < count:
+        if clock() >= end:
+            raise LinkTimeout(f"{stage()} (deadline)", wait.tries)
+        msg, expired = _receive(port, clock, wait, end)
+        if expired:
+            if clock() >= end:
+                continue
+            if wait.tries >= params.retries:
+                raise LinkTimeout(stage(), params.retries)
+            timeouts += 1
+            if not listing and timeouts >= 3 and clock() - progress_at >= params.reopen_after_s:
+                listing = True  # open the listing again
+                timeouts = 0
+                wait.floor_s = params.listing_timeout_s
+            if listing:
                 port.send(MissionRequestList(mission_type))
-                if retries % 6 == 0:
-                    got.clear()
-            ask()
-        elif isinstance(msg, MissionItemMsg) and msg.item.mission_type == mission_type and 0 <= msg.item.seq < count:
-            if msg.item.seq not in got:
-                got[msg.item.seq] = msg.item
-                retries = 0
-                if progress:
-                    progress(len(got), count)
-                if all(seq in got for seq in asked):
+            else:
+                ask()
+            wait.sent(retry=True)
+        elif isinstance(msg, StatusText):
+            texts.append(msg.text)
+        elif listing and isinstance(msg, MissionCount) and msg.mission_type == mission_type:
+            wait.answered()
+            wait.floor_s = 0.0
+            progress_at = clock()
+            if msg.count != count:
+                got.clear()
+                count = msg.count
+                end = max(end, clock() + params.deadline_for(count))
+            listing = False
+            cursor = 0
+            if count:
+                ask()
+            wait.sent(retry=False)
+        elif (not listing and isinstance(msg, MissionItemMsg) and msg.item.mission_type == mission_type
+              and 0 <= msg.item.seq < count):
+            seq = msg.item.seq
+            got.setdefault(seq, msg.item)
+            if progress:
+                progress(len(got), count)
+            if seq in asked and all(s in got for s in asked) and asked[-1] + 1 > cursor:
+                cursor = asked[-1] + 1
+                wait.answered()
+                timeouts = 0
+                progress_at = clock()
+                if cursor < count and len(got) < count:
                     ask()
-        elif _is_error_ack(msg, mission_type):
-            raise MissionRejected(msg.result.name, f"{kind} download seq={missing}")  # type: ignore[union-attr]
+                wait.sent(retry=False)
+        elif msg is not None and _is_error_ack(msg, mission_type):
+            where = f"{kind} download" if listing else f"{kind} download seq={cursor}"
+            raise MissionRejected(msg.result.name, where, _status_detail(texts))  # type: ignore[union-attr]
     port.send(MissionAck(MissionResult.ACCEPTED, mission_type))
     return tuple(got[seq] for seq in range(count))
 
 
 def clear(port: MissionPort, mission_type: MissionType, params: TransferParams = TransferParams(),
-          clock: Clock = time.monotonic) -> None:
+          clock: Clock = time.monotonic, rtt: RoundTrip | None = None) -> None:
     """Clear one mission type (ArduPilot answers UNSUPPORTED for ALL: clear types one at a time)."""
-    timer = _Timer(clock, params.deadline_for(0), "clear")
+    rtt = rtt or RoundTrip(params)
+    stage = f"MISSION_ACK to MISSION_CLEAR_ALL ({mission_type.name.lower()})"
+    end = clock() + params.deadline_for(0)
     port.send(MissionClearAll(mission_type))
-    retries = 0
+    wait = _Awaiting(clock, rtt)
     while True:
-        if timer.expired():
-            raise LinkTimeout(f"MISSION_ACK to MISSION_CLEAR_ALL ({mission_type.name.lower()})", retries)
-        msg = port.receive(timer.remaining(params.timeout_s))
-        if msg is None:
-            retries += 1
-            if retries > params.retries:
-                raise LinkTimeout(f"MISSION_ACK to MISSION_CLEAR_ALL ({mission_type.name.lower()})", params.retries)
+        if clock() >= end:
+            raise LinkTimeout(stage, wait.tries)
+        msg, expired = _receive(port, clock, wait, end)
+        if expired:
+            if clock() >= end:
+                continue
+            if wait.tries >= params.retries:
+                raise LinkTimeout(stage, params.retries)
             port.send(MissionClearAll(mission_type))
+            wait.sent(retry=True)
         elif isinstance(msg, MissionAck) and msg.mission_type == mission_type:
             if msg.result == MissionResult.ACCEPTED:
                 return

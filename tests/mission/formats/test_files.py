@@ -130,7 +130,7 @@ def test_golden_malformed_plans(name: str, key: str) -> None:
     with pytest.raises(PlanFormatError) as info:
         read_plan(PLANS / name)
     assert info.value.key == key
-    assert name in str(info.value) and "supported" in str(info.value)
+    assert name in str(info.value) and "; expected " in str(info.value)
 
 
 def test_export_cli_converts(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]

@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from usvmission.atomic import write_text
-from usvmission.errors import PlanFormatError
+from usvmission.errors import MISSING, PlanFormatError
 from usvmission.mission.items import Mission, MissionItem, renumber, to_e7
 from usvmission.mission.mavenums import MavCmd, MavFrame, MissionType
 
@@ -93,12 +93,23 @@ def write_plan(mission: Mission, path: str | Path) -> None:
     write_text(path, dumps(mission) + "\n")
 
 
+#: JSON kinds in a reader's words.
+_KIND_WORDS = {str: "text", int: "a whole number", float: "a number", list: "a list", dict: "an object", bool: "true or false"}
+
+
+def _kind_words(kind: type | tuple[type, ...]) -> str:
+    kinds = kind if isinstance(kind, tuple) else (kind,)
+    if set(kinds) == {int, float}:
+        return "a number"
+    return " or ".join(_KIND_WORDS.get(k, k.__name__) for k in kinds)
+
+
 def _require(obj: Any, key: str, where: str, path: str, kind: type | tuple[type, ...]) -> Any:
     if not isinstance(obj, dict) or key not in obj:
-        raise PlanFormatError(path, f"{where}{key}", None, f"a {getattr(kind, '__name__', 'value')} (key is missing)")
+        raise PlanFormatError(path, f"{where}{key}", MISSING, f"{_kind_words(kind)} (the key is missing)")
     value = obj[key]
     if not isinstance(value, kind) or (isinstance(value, bool) and kind in (int, float, (int, float))):
-        raise PlanFormatError(path, f"{where}{key}", value, f"a {getattr(kind, '__name__', 'number')}")
+        raise PlanFormatError(path, f"{where}{key}", value, _kind_words(kind))
     return value
 
 

@@ -68,8 +68,9 @@ def loads(text: str, path: str = "<string>", dialect: str = "ardupilot") -> Miss
             p1, p2, p3, p4, lat, lon, alt = (float(v) for v in fields[4:11])
             auto = int(fields[11])
             item = MissionItem(idx, MavFrame(frame), MavCmd(cmd), cur, auto, p1, p2, p3, p4, to_e7(lat), to_e7(lon), alt)
-        except ValueError as exc:
-            raise PlanFormatError(path, f"line {n}", line.strip()[:60], f"numbers with a known frame and command ({exc})") from None
+        except ValueError:
+            raise PlanFormatError(path, f"line {n}", line.strip()[:60],
+                                  "numbers, with a MAV_FRAME and a MAV_CMD usvmission knows") from None
         items.append(item)
     if not items:
         raise PlanFormatError(path, "items", 0, "at least the home row")

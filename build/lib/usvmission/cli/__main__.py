@@ -1,7 +1,0 @@
-"""``python -m usvmission.cli``."""
-
-import sys
-
-from usvmission.cli.main import main
-
-sys.exit(main())

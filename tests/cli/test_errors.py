@@ -1,0 +1,137 @@
+"""
+Every path in the error tree, as a user meets it on the command line: one line `error: Kind: cause`, exit 1,
+the file or option named, the cause said, and no Python in it (no tracebacks, type names or repr noise).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import pytest
+import shapely
+
+from tests.conftest import DEMO_CHART, ROOT
+from tests.simboat import start_boat
+from usvmission import errors
+from usvmission.cli.main import main
+from usvmission.sim.demo import free_udp_port
+
+PYTHON_TERMS = ("Traceback", "NoneType", "__init__", "keyword argument", "invalid literal", "object at 0x",
+                "supported: a str", "KeyError", "TypeError", "ValueError", "<class", "errno", "Errno")
+PLAN = ROOT / "missions" / "paper" / "paper.plan"
+
+
+def run(capsys, argv: list[str]) -> str:  # type: ignore[no-untyped-def]
+    code = main(argv)
+    err = capsys.readouterr().err
+    assert code == 1, (argv, err)
+    lines = [ln for ln in err.splitlines() if not ln.startswith("warning: ")]
+    assert len(lines) == 1, err
+    assert not any(term in lines[0] for term in PYTHON_TERMS), lines[0]
+    return lines[0]
+
+
+def write_gpkg(path: Path, layers: dict[str, list[tuple[shapely.Geometry, dict[str, float]]]]) -> Path:
+    import pyogrio.raw
+
+    for name, feats in layers.items():
+        keys = sorted({k for _, a in feats for k in a})
+        pyogrio.raw.write(str(path), shapely.to_wkb(np.array([g for g, _ in feats], dtype=object)),
+                          [np.array([a.get(k, math.nan) for _, a in feats]) for k in keys], keys, layer=name,
+                          driver="GPKG", geometry_type="Unknown", crs="EPSG:4326", append=path.exists())
+    return path
+
+
+def basin_chart(tmp: Path) -> Path:
+    sea = shapely.box(0.0, 0.0, 0.1, 0.1)
+    ring = shapely.Point(0.05, 0.05).buffer(0.03).difference(shapely.Point(0.05, 0.05).buffer(0.02))
+    return write_gpkg(tmp / "basin.gpkg", {"M_COVR": [(sea, {"CATCOV": 1})], "DEPARE": [(sea, {"DRVAL1": 10.0})],
+                                           "LNDARE": [(ring, {})]})
+
+
+def spec_with(tmp: Path, old: str, new: str) -> str:
+    text = (ROOT / "missions" / "paper.toml").read_text().replace('"../charts/demo"', f'"{DEMO_CHART}"')
+    path = tmp / "s.toml"
+    path.write_text(text.replace(old, new, 1))
+    return str(path)
+
+
+def bad_plan(tmp: Path, edit: Callable[[dict], None]) -> str:  # type: ignore[type-arg]
+    data = json.loads(PLAN.read_text())
+    edit(data)
+    path = tmp / "bad.plan"
+    path.write_text(json.dumps(data))
+    return str(path)
+
+
+OFFLINE = [  # (error class, argv builder, words the line must hold)
+    (errors.ChartReadError, lambda t: ["chart", "info", str(t / "missing.000")], ["missing.000", "cannot read chart"]),
+    (errors.ChartReadError, lambda t: ["chart", "info", str((t / "bad.000").write_text("x") and t / "bad.000")],
+     ["bad.000", "not recognized"]),
+    (errors.ChartContentError, lambda t: ["grid", str(write_gpkg(t / "junk.gpkg", {"SOUNDG": [(shapely.Point(1, 2), {})]}))],
+     ["junk.gpkg", "not a navigational chart"]),
+    (errors.OutsideChartError, lambda t: ["grid", str(DEMO_CHART), "--bbox", "-10,-10,-9,-9"], ["bbox", "outside"]),
+    (errors.GridError, lambda t: ["grid", str(DEMO_CHART), "--hex-side", "0 m"], ["hex side", "0"]),
+    (errors.BlockedPointError, lambda t: ["route", str(DEMO_CHART), "--from", "21.70,112.736", "--to", "21.83,112.663"],
+     ["start", "on land"]),
+    (errors.NoPathError, lambda t: ["route", str(basin_chart(t)), "--from", "0.05,0.05", "--to", "0.09,0.09",
+                                    "--hex-side", "100 m"], ["no navigable path"]),
+    (errors.TourError, lambda t: ["tour", "--matrix", str((t / "m.csv").write_text("0,1\n1\n") and t / "m.csv")],
+     ["m.csv", "same number"]),
+    (errors.SpecError, lambda t: ["plan", spec_with(t, "seed = 0", "sed = 0")], ["s.toml", "[tour]", "did you mean `seed`?"]),
+    (errors.MissionLimitError, lambda t: ["plan", spec_with(t, "[tour]", "[mission]\nitem_limit = 5\n[tour]"),
+                                          "-o", str(t / "o")], ["items", "5"]),
+    (errors.InvalidItemError, lambda t: ["export", bad_plan(t, lambda d: d["mission"]["items"][1]["params"].__setitem__(5, 500.0)),
+                                         "--format", "plan", "-o", str(t / "o")], ["mission item 2", "longitude 500"]),
+    (errors.PlanFormatError, lambda t: ["export", bad_plan(t, lambda d: d.__setitem__("groundStation", None)),
+                                        "--format", "plan", "-o", str(t / "o")], ["bad.plan", "groundStation is null; expected text"]),
+    (errors.PlanFormatError, lambda t: ["export", str((t / "x.plan").write_text("{nope") and t / "x.plan"),
+                                        "--format", "plan", "-o", str(t / "o")], ["x.plan", "invalid JSON at line 1"]),
+    (errors.LinkError, lambda t: ["upload", "--connect", "foo:bar", str(PLAN)], ["--connect 'foo:bar'", "udpout:HOST:PORT"]),
+    (errors.LinkTimeout, lambda t: ["download", "--connect", f"udpout:127.0.0.1:{free_udp_port()}", "--timeout-s", "1",
+                                    "-o", str(t / "d.plan")], ["HEARTBEAT", "is the vehicle running?"]),
+]
+
+
+@pytest.mark.parametrize("kind, argv, words", OFFLINE, ids=[f"{k.__name__}-{n}" for n, (k, _, _) in enumerate(OFFLINE)])
+def test_error_line(capsys, tmp_path: Path, kind: type, argv: Callable[[Path], list[str]],  # type: ignore[no-untyped-def]
+                    words: list[str]) -> None:
+    line = run(capsys, argv(tmp_path))
+    assert line.startswith(f"error: {kind.__name__}: "), line
+    for w in words:
+        assert w in line, (w, line)
+
+
+def test_vehicle_refusals_and_rejections(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    """MissionRejected, MissionVerifyError, VehicleRefused, MonitorError, each named and explained."""
+    from dataclasses import replace
+
+    vehicle, port = start_boat(fence_capacity=10)
+    url = f"udpout:127.0.0.1:{port}"
+    try:
+        line = run(capsys, ["upload", "--connect", url, str(PLAN)])
+        assert line.startswith("error: MissionRejected: ") and "fence upload" in line and "NO_SPACE" in line
+        assert "stores at most 10 fence items" in line and "keeps its current mission" in line
+        line = run(capsys, ["start", "--connect", url, "--ready-timeout-s", "2"])
+        assert line.startswith("error: VehicleRefused: ") and "No Mission" in line
+        line = run(capsys, ["monitor", "--connect", url, "--until-complete", "--timeout-s", "1"])
+        assert line.startswith("error: MonitorError: ") and "not complete after 1 s" in line
+        original = vehicle._readback
+        vehicle._readback = lambda it, mtype: replace(original(it, mtype), x=original(it, mtype).x + 1000)  # type: ignore[method-assign]
+        line = run(capsys, ["upload", "--connect", url, str(PLAN), "--no-fence"])
+        assert line.startswith("error: MissionVerifyError: ") and "read-back differs" in line and "partial" in line
+    finally:
+        vehicle.stop()
+
+
+def test_every_error_class_is_exercised() -> None:
+    """The tree in errors.py has no class this file forgets (add a case when adding an error)."""
+    leaves = {c for c in vars(errors).values() if isinstance(c, type) and issubclass(c, errors.UsvMissionError)
+              and not any(issubclass(o, c) and o is not c for o in vars(errors).values() if isinstance(o, type))}
+    covered = {k for k, _, _ in OFFLINE} | {errors.MissionRejected, errors.MissionVerifyError, errors.VehicleRefused,
+                                            errors.MonitorError}
+    assert leaves <= covered, sorted(c.__name__ for c in leaves - covered)

@@ -1,0 +1,78 @@
+"""Pictures a user reads without the code: legend, map furniture or lon/lat axes, labelled visits, units."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from tests.conftest import ROOT
+
+
+@pytest.fixture()
+def figures(monkeypatch):  # type: ignore[no-untyped-def]
+    """Every figure saved, captured before it is closed."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+
+    saved: list[Any] = []
+    original = Figure.savefig
+
+    def capture(self, *args, **kw):  # type: ignore[no-untyped-def]
+        saved.append(self)
+        return original(self, *args, **kw)
+
+    monkeypatch.setattr(Figure, "savefig", capture)
+    return saved
+
+
+def texts(fig: Any) -> list[str]:
+    return [t.get_text() for ax in fig.axes for t in ax.texts]
+
+
+def test_plan_pictures(figures, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    from usvmission.mission.export import mission_from_plan
+    from usvmission.mission.formats.geojson import mission_features
+    from usvmission.mission.items import MissionParams
+    from usvmission.output.report import write_plan_outputs
+    from usvmission.planner import plan
+    from usvmission.spec import load_spec
+
+    result = plan(load_spec(ROOT / "missions" / "paper.toml"))
+    mission, _ = mission_from_plan(result, MissionParams())
+    files = write_plan_outputs(result, tmp_path, mission_features(mission))
+    assert files["png"].stat().st_size > 10_000
+    route, aco = figures
+    ax = route.axes[0]
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    for needed in ("charted land", "unnavigable cell", "smoothed route (waypoints)", "inclusion fence", "mission items"):
+        assert needed in labels
+    assert "north up" in ax.get_xlabel() and "N" in texts(route)
+    assert any(t.endswith(" km") or t.endswith(" m") for t in (c.get_text() for c in route.findobj(lambda o: hasattr(o, "get_text"))))
+    names = texts(route)
+    assert "start" in names and "goal" in names and "visit 1: 6" in names and not any(":" in n and "visit" not in n for n in names)
+    assert "(nmi)" in aco.axes[0].get_ylabel() and aco.axes[0].get_xlabel().startswith("iteration")
+
+
+def test_grid_picture_in_degrees_has_lonlat_axes(figures, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    from usvmission.charts.reader import read_chart
+    from usvmission.grid.model import build_model
+    from usvmission.output.plot import grid_picture
+    from usvmission.units import parse_hex_side
+    from usvmission.vessel import VesselProfile
+
+    model = build_model(read_chart(ROOT / "charts" / "demo"), VesselProfile(), parse_hex_side("0.01 deg"))
+    grid_picture(model, tmp_path / "g.png")
+    ax = figures[0].axes[0]
+    assert ax.get_xlabel() == "longitude (deg E)" and ax.get_ylabel() == "latitude (deg N)"
+    assert ax.get_legend() is not None
+
+
+@pytest.mark.parametrize("span_m, bar_m", [(50_000, 10_000), (7_300, 1_000), (130, 20), (0.9, 0.1)])
+def test_scale_bar_is_a_round_fifth(span_m: float, bar_m: float) -> None:
+    from usvmission.output.plot import _nice_length_m
+
+    assert _nice_length_m(span_m) == pytest.approx(bar_m)

@@ -1,0 +1,63 @@
+"""Mission specs: every table checked against its known keys, typos caught with a suggestion, every error names the file."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from tests.conftest import ROOT
+from usvmission.errors import SpecError
+from usvmission.spec import load_spec
+
+BASE = (ROOT / "missions" / "paper.toml").read_text().replace('"../charts/demo"', f'"{ROOT / "charts" / "demo"}"')
+PYTHON_WORDS = ("__init__", "keyword argument", "Traceback", "NoneType", "invalid literal", "TypeError", "KeyError")
+
+
+def edited(tmp_path: Path, old: str, new: str) -> Path:
+    assert old in BASE, old
+    path = tmp_path / "s.toml"
+    path.write_text(BASE.replace(old, new, 1))
+    return path
+
+
+@pytest.mark.parametrize("old, new, table, key, hint", [
+    ('hex_side = "50 m"', 'hexside = "50 m"', "[grid]", "hexside", "hex_side"),
+    ("seed = 0", "sed = 0", "[tour]", "sed", "seed"),
+    ("dwell_s = 30", "dwel_s = 30", "[task 3]", "dwel_s", "dwell_s"),
+    ("draft_m = 1.2", "drat_m = 1.2", "[vessel]", "drat_m", "draft_m"),
+    ("[tour]", "[tours]", "", "tours", "tour"),
+])
+def test_unknown_keys_are_named_with_the_nearest_known_key(tmp_path: Path, old: str, new: str, table: str, key: str,
+                                                           hint: str) -> None:
+    path = edited(tmp_path, old, new)
+    with pytest.raises(SpecError) as info:
+        load_spec(path)
+    text = str(info.value)
+    assert text.startswith(str(path)) and table in text and f"`{key}`" in text and f"did you mean `{hint}`?" in text
+    assert not any(w in text for w in PYTHON_WORDS)
+
+
+@pytest.mark.parametrize("old, new, needle", [
+    ("[goal]\nlat = 21.925600\nlon = 112.821800\n", "", "[goal] is missing"),
+    ("draft_m = 1.2", 'draft_m = "deep"', "[vessel] `draft_m` must be a number, got 'deep'"),
+    ("draft_m = 1.2", "draft_m = -1", "[vessel] draft_m must be a finite length >= 0"),
+    ("seed = 0", 'seed = "x"', "[tour] `seed` must be a whole number >= 0"),
+    ('hex_side = "50 m"', 'hex_side = "fifty"', "[grid] `hex_side`"),
+    ("lat = 21.714490", "lat = 121.714490", "[task 1] position (121.71449, 112.573625) is not a latitude"),
+    ("dwell_s = 30", "dwell_s = -5", "[task 3] `dwell_s` must be >= 0"),
+    ("[tour]", "[mission]\nitem_limt = 100\n[tour]", "[mission] unknown key `item_limt` (did you mean `item_limit`?)"),
+    ("[tour]", "[mission]\nitem_limit = 1\n[tour]", "[mission] item_limit must be at least 3"),
+])
+def test_bad_values_name_the_file_table_and_key(tmp_path: Path, old: str, new: str, needle: str) -> None:
+    path = edited(tmp_path, old, new)
+    with pytest.raises(SpecError) as info:
+        load_spec(path)
+    text = str(info.value)
+    assert str(path) in text and needle in text, text
+    assert not any(w in text for w in PYTHON_WORDS)
+
+
+def test_the_committed_spec_loads_with_its_dwell() -> None:
+    spec = load_spec(ROOT / "missions" / "paper.toml")
+    assert [t.dwell_s for t in spec.tasks if t.name in ("3", "8")] == [30.0, 30.0] and spec.seed == 0
