@@ -41,7 +41,7 @@ class Vehicle:
 
     def __init__(self, lossy: bool, seed: int) -> None:
         self.port = free_udp_port()
-        self.proc = subprocess.Popen([sys.executable, "-m", "usvmission.cli.main", "sim", "--home", "21.83,112.663",
+        self.proc = subprocess.Popen([sys.executable, "-m", "usvmission", "sim", "--home", "21.83,112.663",
                                       "--connect", f"udpin:127.0.0.1:{self.port}"], stdout=subprocess.DEVNULL, cwd=ROOT)
         time.sleep(1.0)
         self.relay = LossyRelay(self.port, Loss(0.2, 0.05, 0.05), seed=seed, max_seconds=1800) if lossy else None
@@ -59,6 +59,7 @@ def run_ours(m: Mission, lossy: bool, seed: int) -> tuple[float, str]:
     try:
         with MavlinkLink(v.url) as link:
             link.connect(20)
+            link.wait_ready()  # the booting vehicle's second, outside the timing (as for MAVSDK below)
             t0 = time.perf_counter()
             try:
                 upload_and_verify(link.port(), m, fence=False, rally=False, readiness=link)

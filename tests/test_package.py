@@ -14,7 +14,7 @@ PKG = Path(usvmission.__file__).parent
 EDGES = {
     "pyogrio": {"charts/reader.py"},
     "osgeo": set(),
-    "pymavlink": {"vehicle/link.py", "sim/vehicle.py", "sim/relay.py"},
+    "pymavlink": {"vehicle/link.py", "vehicle/router.py", "sim/vehicle.py", "sim/relay.py"},
     "mavsdk": {"vehicle/mavsdk_backend.py"},
     "matplotlib": {"output/plot.py"},
     "argparse": {f"cli/{p.name}" for p in (PKG / "cli").glob("*.py")},

@@ -76,3 +76,25 @@ def test_scale_bar_is_a_round_fifth(span_m: float, bar_m: float) -> None:
     from usvmission.output.plot import _nice_length_m
 
     assert _nice_length_m(span_m) == pytest.approx(bar_m)
+
+
+def test_big_grids_are_drawn_as_a_screen_raster(figures, tmp_path: Path, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    """Above the polygon limit the cells become one image of bounded size whose dark share is the unnavigable share."""
+    import numpy as np
+
+    from usvmission.charts.reader import read_chart
+    from usvmission.grid.model import build_model
+    from usvmission.output import plot
+    from usvmission.units import parse_hex_side
+    from usvmission.vessel import VesselProfile
+
+    model = build_model(read_chart(ROOT / "charts" / "demo"), VesselProfile(), parse_hex_side("300 m"))
+    monkeypatch.setattr(plot, "_MAX_POLYGONS", 100)
+    monkeypatch.setattr(plot, "_RASTER_PX", 400)
+    plot.grid_picture(model, tmp_path / "g.png")
+    (image,) = figures[0].axes[0].images
+    rgba = np.asarray(image.get_array())
+    assert max(rgba.shape[:2]) == 400
+    drawn = rgba[..., 3] > 0
+    dark = (rgba[..., 0] < 0.1) & drawn
+    assert abs(dark.sum() / drawn.sum() - (1 - model.env.navigable.mean())) < 0.03

@@ -32,15 +32,45 @@ class DangerWatch:
         for g in (self.water, self.hazards, self.land, self.coverage):
             shapely.prepare(g)
 
-    def __call__(self, lat: float, lon: float) -> str | None:
+    def reason(self, lat: float, lon: float) -> tuple[str, str] | None:
+        """(short, long) reason the position is unsafe, or None; the short one fits a STATUSTEXT (50 characters)."""
         x, y = self.frame.to_xy(lon, lat)
         if shapely.contains_xy(self.water, x, y):
             return None
         where = f"{lat:.6f}, {lon:.6f}"
+        clearance, depth = self.vessel.hazard_clearance_m, self.vessel.required_depth_m
         if not shapely.contains_xy(self.coverage, x, y):
-            return f"vehicle at {where} is outside the chart coverage"
+            return "usvmission: outside chart coverage", f"vehicle at {where} is outside the chart coverage"
         if shapely.contains_xy(self.land, x, y):
-            return f"vehicle at {where} is on charted land"
+            return "usvmission: ON CHARTED LAND", f"vehicle at {where} is on charted land"
         if shapely.contains_xy(self.hazards, x, y):
-            return f"vehicle at {where} is within the {self.vessel.hazard_clearance_m:g} m clearance of a charted danger"
-        return f"vehicle at {where} is in charted depth under {self.vessel.required_depth_m:g} m (draft + under-keel)"
+            return (f"usvmission: within {clearance:g} m of charted danger",
+                    f"vehicle at {where} is within the {clearance:g} m clearance of a charted danger")
+        return (f"usvmission: charted depth < {depth:g} m",
+                f"vehicle at {where} is in charted depth under {depth:g} m (draft + under-keel)")
+
+    def __call__(self, lat: float, lon: float) -> str | None:
+        found = self.reason(lat, lon)
+        return found[1] if found else None
+
+    def short(self, lat: float, lon: float) -> str | None:
+        """The STATUSTEXT-sized warning (at most 50 characters), or None."""
+        found = self.reason(lat, lon)
+        return found[0] if found else None
+
+
+class CorridorWatch:
+    """``watch(lat, lon)`` -> a short warning when the vehicle is more than ``width_m`` off the planned legs."""
+
+    def __init__(self, waypoints_latlon: list[tuple[float, float]], width_m: float) -> None:
+        lats = [p[0] for p in waypoints_latlon]
+        lons = [p[1] for p in waypoints_latlon]
+        self.frame = LocalFrame((min(lons) + max(lons)) / 2, (min(lats) + max(lats)) / 2, "tmerc")
+        xs, ys = self.frame.to_xy(lons, lats)
+        self.route = shapely.LineString(list(zip(xs, ys))) if len(lats) > 1 else shapely.Point(xs[0], ys[0])
+        self.width_m = width_m
+
+    def __call__(self, lat: float, lon: float) -> str | None:
+        x, y = self.frame.to_xy(lon, lat)
+        off = float(shapely.distance(self.route, shapely.Point(float(x), float(y))))
+        return f"usvmission: {off:.0f} m off the planned route" if off > self.width_m else None

@@ -12,6 +12,7 @@ import sys
 import warnings
 from collections.abc import Sequence
 
+from usvmission.cli import bridge as cli_bridge
 from usvmission.cli import chart as cli_chart
 from usvmission.cli import demo as cli_demo
 from usvmission.cli import plan as cli_plan
@@ -55,6 +56,7 @@ def build_parser() -> argparse.ArgumentParser:
     cli_chart.add_commands(sub)
     cli_plan.add_commands(sub)
     cli_vehicle.add_commands(sub)
+    cli_bridge.add_commands(sub)
     cli_demo.add_commands(sub)
     return parser
 

@@ -20,7 +20,9 @@ from usvmission.atomic import atomic_path
 if TYPE_CHECKING:
     from usvmission.grid.model import Model
 
-_MAX_POLYGONS = 250_000
+#: Cells drawn one hexagon each up to this count; above it, a raster of ``_RASTER_PX`` pixels a side.
+_MAX_POLYGONS = 20_000
+_RASTER_PX = 1600
 
 
 def _plt() -> Any:
@@ -42,32 +44,56 @@ def _draw_geometry(ax: Any, geom: shapely.Geometry, **style: Any) -> None:
         ax.add_collection(PolyCollection(rings, **style))
 
 
-def _cells(ax: Any, model: Model, values: npt.NDArray[np.float64], navigable: npt.NDArray[np.bool_]) -> None:
+def _colours(weight: npt.NDArray[np.float64], navigable: npt.NDArray[np.bool_]) -> npt.NDArray[np.float64]:
+    """RGBA per cell: light blue shaded darker by eq. (2) weight, near-black where unnavigable."""
+    shade = np.clip((weight - 1.0) / 9.0, 0, 1)
+    out = np.empty((weight.size, 4))
+    out[:, 0] = 0.82 - 0.55 * shade
+    out[:, 1] = 0.9 - 0.55 * shade
+    out[:, 2] = 1.0 - 0.35 * shade
+    out[:, 3] = 1.0
+    out[~navigable] = (0.08, 0.08, 0.1, 1.0)
+    return out
+
+
+def _cells(ax: Any, model: Model) -> None:
+    """
+    The cells: one hexagon each on small grids (like the paper's Fig. 4); above ``_MAX_POLYGONS`` a raster at
+    screen resolution (each pixel coloured by the cell under its centre), so the cost follows the picture's
+    pixels, not the cell count.
+    """
     from matplotlib.collections import PolyCollection
 
-    grid = model.grid
-    rows, cols = np.indices(grid.shape)
-    cx, cy = grid.centre(rows.ravel(), cols.ravel())
-    shade = np.clip((values.ravel() - 1.0) / 9.0, 0, 1)
-    colours = np.empty((cx.size, 4))
-    colours[:] = (0.82, 0.9, 1.0, 1.0)
-    colours[:, 0] = 0.82 - 0.55 * shade
-    colours[:, 1] = 0.9 - 0.55 * shade
-    colours[:, 2] = 1.0 - 0.35 * shade
-    colours[~navigable.ravel()] = (0.08, 0.08, 0.1, 1.0)
+    from usvmission.grid.costs import WEIGHT_TABLE
+
+    grid, env = model.grid, model.env
     if grid.size <= _MAX_POLYGONS:
+        rows, cols = np.indices(grid.shape)
+        cx, cy = grid.centre(rows.ravel(), cols.ravel())
+        colours = _colours(WEIGHT_TABLE[env.blocked_neighbours.ravel()], env.navigable.ravel())
         off = grid.vertex_offsets()
         verts = np.stack([cx[:, None] + off[None, :, 0], cy[:, None] + off[None, :, 1]], axis=-1)
-        polys = PolyCollection(list(verts), facecolors=colours, edgecolors=(0.6, 0.65, 0.7, 0.5), linewidths=0.15)
-        ax.add_collection(polys)
-    else:
-        ax.scatter(cx, cy, c=colours, s=0.2, marker="h", linewidths=0)
+        ax.add_collection(PolyCollection(list(verts), facecolors=colours, edgecolors=(0.6, 0.65, 0.7, 0.5),
+                                         linewidths=0.15))
+        return
+    x0, y0, x1, y1 = grid.bounds()
+    wide = (x1 - x0) >= (y1 - y0)
+    nx = _RASTER_PX if wide else max(1, int(_RASTER_PX * (x1 - x0) / (y1 - y0)))
+    ny = _RASTER_PX if not wide else max(1, int(_RASTER_PX * (y1 - y0) / (x1 - x0)))
+    xs = x0 + (np.arange(nx) + 0.5) * (x1 - x0) / nx
+    ys = y1 - (np.arange(ny) + 0.5) * (y1 - y0) / ny
+    gx, gy = np.meshgrid(xs, ys)
+    r, c = grid.cell_of(gx.ravel(), gy.ravel())
+    inside = (r >= 0) & (r < grid.nrows) & (c >= 0) & (c < grid.ncols)
+    image = np.zeros((nx * ny, 4))
+    ri, ci = r[inside], c[inside]
+    image[inside] = _colours(WEIGHT_TABLE[env.blocked_neighbours[ri, ci]], env.navigable[ri, ci])
+    ax.imshow(image.reshape(ny, nx, 4), extent=(x0, x1, y0, y1), origin="upper", interpolation="nearest", zorder=0)
 
 
 def _chart_layers(ax: Any, model: Model) -> None:
     """Cells (dark unnavigable, shaded by weight), the chart's land, hazard clearances."""
-    env = model.env
-    _cells(ax, model, np.where(env.navigable, env.weight, 10.0), env.navigable)
+    _cells(ax, model)
     _draw_geometry(ax, model.area.land, facecolors=(0.85, 0.75, 0.55, 0.85), edgecolors=(0.4, 0.3, 0.2, 1), linewidths=0.5)
     _draw_geometry(ax, model.area.hazards, facecolors="none", edgecolors=(0.8, 0.1, 0.1, 1), linewidths=0.6)
 

@@ -44,7 +44,8 @@ from usvmission.vehicle.protocol import (
     StatusText,
 )
 
-GCS_SYSTEM = 255
+#: usvmission's own GCS system id: QGroundControl and Mission Planner use 255, MAVSDK 245.
+GCS_SYSTEM = 240
 GCS_COMPONENT = 190
 _MISSION_TYPES = {"MISSION_REQUEST", "MISSION_REQUEST_INT", "MISSION_ITEM_INT", "MISSION_ITEM", "MISSION_ACK",
                   "MISSION_COUNT", "STATUSTEXT", "MISSION_REQUEST_LIST", "MISSION_CLEAR_ALL"}

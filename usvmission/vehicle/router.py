@@ -1,0 +1,277 @@
+"""
+The ground-station bridge: one program owns the vehicle's link and shares it with every ground station.
+
+Frames are forwarded byte for byte (signed frames pass untouched, MAVLink 1 and 2 mixed) between the vehicle
+link and each ``--out`` endpoint, by MAVLink's routing rules: a frame addressed to a system goes where that
+system was last heard from, a broadcast (or a frame for a system not yet heard) goes everywhere, and nothing
+goes back to the endpoint it came from. usvmission's own commands connect to a local endpoint of the bridge
+(``udpin:127.0.0.1:14560`` by default) with their own GCS system id, so their mission transfers are addressed to
+them and never confuse another GCS.
+
+After a mission upload the vehicle ACCEPTED, every other ground station is told (STATUSTEXT) that the mission
+changed; QGroundControl also sees the vehicle's MISSION_CURRENT ``total`` change and offers to re-read it. With
+a watch (``--chart``, ``--plan``) the bridge raises a STATUSTEXT to every GCS when the vehicle comes within the
+hazard clearance of a charted danger or leaves the planned corridor.
+
+An endpoint that fails (a GCS gone, a serial port unplugged) is counted and reopened; the bridge keeps running.
+"""
+
+from __future__ import annotations
+
+import select
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+from usvmission.errors import LinkError
+
+#: Where usvmission's own commands reach the bridge (they connect with ``udpout:127.0.0.1:14560``).
+DEFAULT_LOCAL = "udpin:127.0.0.1:14560"
+#: The component id the bridge's own STATUSTEXT carry (MAV_COMP_ID_ONBOARD_COMPUTER), under the vehicle's system id.
+BRIDGE_COMPONENT = 191
+#: The bridge's own system id for its heartbeat to the vehicle (usvmission's GCS uses 240, QGC 255, MAVSDK 245).
+BRIDGE_SYSTEM = 239
+MAV_TYPE_ONBOARD_CONTROLLER = 18
+MAV_AUTOPILOT_INVALID = 8
+MAV_SEVERITY_WARNING = 4
+MAV_SEVERITY_NOTICE = 5
+MISSION_ACK_ACCEPTED = 0
+#: A position check: (lat, lon) -> a short warning (at most 50 characters, a STATUSTEXT), or None.
+Watch = Callable[[float, float], str | None]
+
+
+@dataclass
+class EndpointStats:
+    """Frames and bytes through one endpoint."""
+
+    frames_in: int = 0
+    frames_out: int = 0
+    bytes_in: int = 0
+    bytes_out: int = 0
+    drops: int = 0
+    parse_errors: int = 0
+    reopens: int = 0
+
+
+@dataclass
+class Endpoint:
+    """One link of the bridge: the vehicle's or a ground station's."""
+
+    name: str
+    url: str
+    conn: Any = None
+    parser: Any = None
+    stats: EndpointStats = field(default_factory=EndpointStats)
+    retry_at_s: float = 0.0
+
+    def open(self) -> None:
+        """(Re)open the connection; failures are left to the next retry."""
+        from pymavlink import mavutil
+        from pymavlink.dialects.v20 import ardupilotmega as v20
+
+        self.close()
+        self.conn = mavutil.mavlink_connection(self.url, autoreconnect=False, source_system=0)
+        self.parser = v20.MAVLink(None)
+        self.parser.robust_parsing = True
+        self.parser.signing.allow_unsigned_callback = lambda mav, msg_id: True  # forward signed frames untouched
+
+    def close(self) -> None:
+        if self.conn is not None:
+            try:
+                self.conn.close()
+            except OSError:
+                pass
+        self.conn = None
+
+    def fileno(self) -> int | None:
+        fd = getattr(self.conn, "fd", None)
+        return fd if isinstance(fd, int) and fd >= 0 else None
+
+    def read(self) -> list[Any]:
+        """The frames waiting on this endpoint, parsed (raw bytes kept in each message)."""
+        data = self.conn.recv()
+        if not data:
+            return []
+        self.stats.bytes_in += len(data)
+        msgs = self.parser.parse_buffer(bytes(data)) or []
+        good = []
+        for m in msgs:
+            if m.get_type() == "BAD_DATA":
+                self.stats.parse_errors += 1
+            else:
+                good.append(m)
+        self.stats.frames_in += len(good)
+        return good
+
+    def write(self, buf: bytes) -> None:
+        """Send one frame; a peer that is not there (yet) counts as a drop."""
+        if self.conn is None:
+            self.stats.drops += 1
+            return
+        try:
+            self.conn.write(buf)
+        except OSError:
+            self.stats.drops += 1
+            return
+        self.stats.frames_out += 1
+        self.stats.bytes_out += len(buf)
+
+
+class Router:
+    """
+    Forward MAVLink frames between a vehicle link and ground-station endpoints.
+
+    Parameters
+    ----------
+    vehicle_url
+        The vehicle's link, as pymavlink opens it (serial, UDP, TCP).
+    out_urls
+        Ground-station endpoints (``udpout:127.0.0.1:14550`` for QGC on this machine, ``udpin:`` for a remote
+        GCS, ``tcpin:``).
+    local_url
+        The endpoint for usvmission's own commands (None: none).
+    watch
+        Checked on every vehicle position; its warnings go to every GCS as STATUSTEXT and to ``notify``.
+    notify
+        Called with each line the bridge has to say (warnings, mission changes).
+    """
+
+    def __init__(self, vehicle_url: str, out_urls: list[str], local_url: str | None = DEFAULT_LOCAL,
+                 watch: Watch | None = None, notify: Callable[[str], None] | None = None) -> None:
+        self.vehicle = Endpoint("vehicle", vehicle_url)
+        self.gcs = [Endpoint(f"out{k + 1}", url) for k, url in enumerate(out_urls)]
+        if local_url:
+            self.gcs.append(Endpoint("usvmission", local_url))
+        self.endpoints = [self.vehicle, *self.gcs]
+        self.seen: dict[int, Endpoint] = {}
+        self.vehicle_system: int | None = None
+        self.watch = watch
+        self.notify = notify
+        self.warned: str | None = None
+        self.encoder: Any = None
+        self.beat_at_s = 0.0
+        self.beat: Any = None
+        for ep in self.endpoints:
+            try:
+                ep.open()
+            except (OSError, ValueError) as exc:
+                for other in self.endpoints:
+                    other.close()
+                raise LinkError(f"cannot open {ep.url} ({ep.name}): {getattr(exc, 'strerror', None) or exc}") from None
+
+    def close(self) -> None:
+        """Close every endpoint."""
+        for ep in self.endpoints:
+            ep.close()
+
+    # ------------------------------------------------------------------ routing
+    def route(self, src: Endpoint, msg: Any) -> None:
+        """Forward one frame by MAVLink's rules."""
+        sysid = msg.get_srcSystem()
+        self.seen[sysid] = src
+        buf = bytes(msg.get_msgbuf())
+        target = int(getattr(msg, "target_system", 0) or 0)
+        dest = self.seen.get(target) if target else None
+        if dest is not None:
+            if dest is not src:
+                dest.write(buf)
+        else:
+            for ep in self.endpoints:
+                if ep is not src:
+                    ep.write(buf)
+        if src is self.vehicle:
+            self._from_vehicle(msg, target)
+
+    def _from_vehicle(self, msg: Any, target: int) -> None:
+        kind = msg.get_type()
+        if kind == "HEARTBEAT" and self.vehicle_system is None and msg.type != 6:  # 6: MAV_TYPE_GCS
+            self.vehicle_system = msg.get_srcSystem()
+        elif kind == "MISSION_ACK" and msg.type == MISSION_ACK_ACCEPTED and target:
+            uploader = self.seen.get(target)
+            what = {0: "mission", 1: "fence", 2: "rally points"}.get(int(getattr(msg, "mission_type", 0)), "mission")
+            text = f"{what} changed by GCS {target}: re-read it"
+            self.say(text, MAV_SEVERITY_NOTICE, exclude=uploader)
+        elif kind == "GLOBAL_POSITION_INT" and self.watch is not None:
+            note = self.watch(msg.lat / 1e7, msg.lon / 1e7)
+            if note and note != self.warned:
+                self.say(note, MAV_SEVERITY_WARNING)
+            self.warned = note
+
+    def say(self, text: str, severity: int, exclude: Endpoint | None = None) -> None:
+        """A STATUSTEXT from the bridge (under the vehicle's system id) to every GCS, and a line to ``notify``."""
+        from pymavlink.dialects.v20 import ardupilotmega as v20
+
+        if self.notify:
+            self.notify(text)
+        if self.encoder is None or self.encoder.srcSystem != (self.vehicle_system or 1):
+            self.encoder = v20.MAVLink(None, srcSystem=self.vehicle_system or 1, srcComponent=BRIDGE_COMPONENT)
+        buf = self.encoder.statustext_encode(severity, text.encode("ascii", "replace")[:50]).pack(self.encoder)
+        for ep in self.gcs:
+            if ep is not exclude:
+                ep.write(buf)
+
+    # ------------------------------------------------------------------ loop
+    def step(self, timeout_s: float = 0.05) -> int:
+        """Wait up to ``timeout_s`` for frames, forward them; the number forwarded."""
+        now = time.monotonic()
+        for ep in self.endpoints:
+            if ep.conn is None and now >= ep.retry_at_s:
+                try:
+                    ep.open()
+                    ep.stats.reopens += 1
+                except (OSError, ValueError):
+                    ep.retry_at_s = now + 1.0
+        if now >= self.beat_at_s:  # a UDP/TCP vehicle starts talking once it has heard a peer
+            self.beat_at_s = now + 1.0
+            self._heartbeat()
+        fds = {fd: ep for ep in self.endpoints if (fd := ep.fileno()) is not None}
+        try:
+            ready, _, _ = select.select(list(fds), [], [], timeout_s)
+        except (OSError, ValueError):
+            ready = []
+        count = 0
+        for fd in ready:
+            ep = fds[fd]
+            try:
+                frames = ep.read()
+            except (OSError, EOFError) as exc:  # a serial port unplugged, a TCP peer gone: reopen later
+                self._lost(ep, exc)
+                continue
+            for msg in frames:
+                self.route(ep, msg)
+                count += 1
+        return count
+
+    def _heartbeat(self) -> None:
+        from pymavlink.dialects.v20 import ardupilotmega as v20
+
+        if self.beat is None:
+            self.beat = v20.MAVLink(None, srcSystem=BRIDGE_SYSTEM, srcComponent=BRIDGE_COMPONENT)
+        self.vehicle.write(self.beat.heartbeat_encode(MAV_TYPE_ONBOARD_CONTROLLER, MAV_AUTOPILOT_INVALID, 0, 0, 0)
+                           .pack(self.beat))
+
+    def _lost(self, ep: Endpoint, exc: BaseException) -> None:
+        ep.close()
+        ep.retry_at_s = time.monotonic() + 1.0
+        if self.notify:
+            self.notify(f"{ep.name} ({ep.url}) lost: {getattr(exc, 'strerror', None) or exc}; reopening")
+
+    def run(self, stop: Callable[[], bool], stats: Callable[[str], None] | None = None, stats_every_s: float = 5.0) -> None:
+        """Forward until ``stop()``; a statistics line to ``stats`` every ``stats_every_s``."""
+        next_stats = time.monotonic() + stats_every_s
+        while not stop():
+            self.step()
+            if stats and time.monotonic() >= next_stats:
+                next_stats = time.monotonic() + stats_every_s
+                stats(self.stats_line())
+
+    def stats_line(self) -> str:
+        """Frames in/out per endpoint, drops, parse errors."""
+        parts = []
+        for ep in self.endpoints:
+            s = ep.stats
+            extra = "".join([f" drop {s.drops}" if s.drops else "", f" bad {s.parse_errors}" if s.parse_errors else "",
+                             f" reopened {s.reopens}" if s.reopens else ""])
+            parts.append(f"{ep.name} in {s.frames_in} out {s.frames_out}{extra}")
+        return " | ".join(parts)
