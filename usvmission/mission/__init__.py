@@ -1,8 +1,8 @@
 """
 MAVLink missions: the mission model, fences and rally, export from a plan, mission files.
 
-``mavenums`` (named MAVLink enums), ``items`` (mission items and parameters), ``fence``, ``export``
+``mavenums`` (named MAVLink enums), ``items`` (mission items and parameters), ``validate`` (item checks), ``fence``, ``export``
 (a plan -> a mission), ``files`` (read and write mission files), ``formats/`` (QGC ``.plan``, WPL 110,
-GeoJSON). May import: ``grid``, ``routing``, ``planner``, ``geo``, ``vessel``, ``errors``, ``atomic``.
+GeoJSON, ``.param``). May import: ``grid``, ``routing``, ``planner``, ``geo``, ``vessel``, ``errors``, ``atomic``.
 Never pymavlink or MAVSDK.
 """
