@@ -203,3 +203,54 @@ def test_live_safety_watch_warns_every_gcs(tmp_path) -> None:  # type: ignore[no
         bridge.stop()
         qgc.close()
         vehicle.stop()
+
+
+def test_serial_radio_that_drops_is_reopened(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    """A serial link (a pseudo-terminal behind a device name) unplugged and plugged back: the bridge carries on."""
+    import os
+
+    from pymavlink.dialects.v20 import ardupilotmega as v20
+
+    def plug() -> tuple[int, int]:
+        master, slave = os.openpty()
+        link = tmp_path / "radio"
+        link.unlink(missing_ok=True)
+        link.symlink_to(os.ttyname(slave))
+        return master, slave
+
+    enc = v20.MAVLink(None, srcSystem=1, srcComponent=1)
+
+    def beats(master: int, n: int = 5) -> None:
+        for _ in range(n):
+            os.write(master, enc.heartbeat_encode(11, 3, 0, 0, 4).pack(enc))
+            time.sleep(0.1)
+
+    qgc = FakeQgc()
+    master, slave = plug()
+    notes: list[str] = []
+    router = Router(f"{tmp_path / 'radio'},57600", [f"udpout:127.0.0.1:{qgc.port}"], None, notify=notes.append)
+    stop = threading.Event()
+    thread = threading.Thread(target=router.run, args=(stop.is_set,), daemon=True)
+    thread.start()
+    try:
+        beats(master)
+        assert wait_for(lambda: qgc.of("HEARTBEAT", 1))
+        os.close(master)
+        os.close(slave)
+        assert wait_for(lambda: any("lost" in n and "reopening" in n for n in notes))
+        seen = len(qgc.of("HEARTBEAT", 1))
+        master, slave = plug()  # the radio comes back under the same name
+        assert wait_for(lambda: router.vehicle.stats.reopens >= 1, 10)
+        beats(master)
+        assert wait_for(lambda: len(qgc.of("HEARTBEAT", 1)) > seen), "frames flow again after the reopen"
+        assert thread.is_alive()
+    finally:
+        stop.set()
+        thread.join(timeout=5)
+        router.close()
+        qgc.close()
+        for fd in (master, slave):
+            try:
+                os.close(fd)
+            except OSError:
+                pass
