@@ -72,19 +72,17 @@ def test_limit_learned_from_the_vehicle_text() -> None:
 
 
 class Booting:
-    """A readiness probe for a vehicle that says CALIBRATING until its first NO_SPACE, then ACTIVE."""
+    """A readiness probe for a vehicle still CALIBRATING at the first upload and ready from the second wait on."""
 
     def __init__(self) -> None:
         self.waits = 0
-        self.booting = True
 
     def wait_ready(self, timeout_s: float = 30.0) -> bool:
         self.waits += 1
-        was, self.booting = self.booting and self.waits > 1, self.waits == 1 and self.booting
-        return was
+        return self.waits > 1
 
     def not_ready_since(self, t_s: float) -> bool:
-        return self.booting
+        return self.waits < 2
 
 
 def test_no_space_while_booting_is_retried_once_ready() -> None:

@@ -527,8 +527,6 @@ class SimVehicle:
 
     def _handle(self, msg: Any) -> None:
         kind = msg.get_type()
-        if self._first_client_s is None:
-            self._first_client_s = time.monotonic()
         mav2 = bool(msg.get_msgbuf()[0] == 0xFD)
         if kind == "HEARTBEAT":  # the link's protocol version follows what the GCS speaks
             if mav2:

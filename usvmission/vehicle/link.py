@@ -53,7 +53,7 @@ _MISSION_TYPES = {"MISSION_REQUEST", "MISSION_REQUEST_INT", "MISSION_ITEM_INT", 
 
 #: What ``--connect`` takes (pymavlink's connection strings).
 CONNECTION_FORMS = "udpin:HOST:PORT, udpout:HOST:PORT, udp:HOST:PORT, tcp:HOST:PORT, tcpin:HOST:PORT or a serial device (/dev/ttyUSB0,57600)"
-CONNECTION = re.compile(r"^((udpin|udpout|udp|udpbcast|tcp|tcpin):[^:\s]+:\d{1,5}|(/dev/|COM)[^,\s]+(,\d+)?)$")
+CONNECTION = re.compile(r"^((udpin|udpout|udp|udpbcast|tcp|tcpin):[^:\s]+:\d{1,5}|(/[^,\s]+|COM\d+)(,\d+)?)$")
 
 
 def parse_signing_key(text: str) -> bytes:

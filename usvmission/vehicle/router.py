@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from usvmission.errors import LinkError
+from usvmission.vehicle.link import CONNECTION, CONNECTION_FORMS
 
 #: Where usvmission's own commands reach the bridge (they connect with ``udpout:127.0.0.1:14560``).
 DEFAULT_LOCAL = "udpin:127.0.0.1:14560"
@@ -144,6 +145,9 @@ class Router:
         if local_url:
             self.gcs.append(Endpoint("usvmission", local_url))
         self.endpoints = [self.vehicle, *self.gcs]
+        for ep in self.endpoints:  # the link's own check: a typo must not open a log file or a wrong socket
+            if not CONNECTION.match(ep.url):
+                raise LinkError(f"{ep.name} {ep.url!r} is not a connection string; use {CONNECTION_FORMS}")
         self.seen: dict[int, Endpoint] = {}
         self.vehicle_system: int | None = None
         self.watch = watch
