@@ -94,7 +94,7 @@ def plan(spec: MissionSpec, progress: Callable[[str, int, int], None] | None = N
     t0 = time.perf_counter()
     chart = read_chart(spec.charts)
     t1 = time.perf_counter()
-    model = build_model(chart, spec.vessel, spec.hex_side, spec.bbox)
+    model = build_model(chart, spec.vessel, spec.hex_side, spec.bbox, policy=spec.areas)
     t2 = time.perf_counter()
     net_progress = (lambda k, n: progress("network", k, n)) if progress else None
     network = build_network(model, spec.points, progress=net_progress)

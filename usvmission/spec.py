@@ -25,6 +25,8 @@ Mission specs (TOML): what to plan.
     solver = "auto"                      # auto | exact | aco
     seed = 0
     cost = "distance"                    # distance (nmi) | sailing (eq. 16)
+    [areas]                              # AreaPolicy: closed | avoid | caution | allow per kind
+    entry_restricted = "closed"
     [mission]                            # export settings (see usvmission.mission)
     item_limit = 655
 """
@@ -38,12 +40,13 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
+from usvmission.charts.rules import AreaPolicy
 from usvmission.errors import SpecError
 from usvmission.routing.network import Point
 from usvmission.units import HexSide, parse_hex_side
 from usvmission.vessel import VesselProfile
 
-_TOP_KEYS = ("name", "charts", "vessel", "grid", "start", "goal", "task", "tour", "mission")
+_TOP_KEYS = ("name", "charts", "vessel", "grid", "start", "goal", "task", "tour", "mission", "areas")
 _POINT_KEYS = ("name", "lat", "lon", "dwell_s")
 _GRID_KEYS = ("hex_side", "bbox")
 _TOUR_KEYS = ("solver", "seed", "cost")
@@ -66,6 +69,7 @@ class MissionSpec:
     bbox: tuple[float, float, float, float] | None = None
     mission: dict[str, Any] = field(default_factory=dict)
     source: Path | None = None
+    areas: AreaPolicy = field(default_factory=AreaPolicy)
 
     @property
     def points(self) -> tuple[Point, ...]:
@@ -151,9 +155,18 @@ def load_spec(path: str | Path) -> MissionSpec:
     vessel_keys = tuple(f.name for f in fields(VesselProfile))
     vt = r.table(data.get("vessel"), "vessel", vessel_keys)
     try:
-        vessel = VesselProfile(**{k: r.number(vt, "vessel", k) for k in vt})
+        if "zoc" in vt and not isinstance(vt["zoc"], bool):
+            raise r.fail("[vessel] ", f"`zoc` must be true or false, got {vt['zoc']!r}")
+        vessel = VesselProfile(**{k: vt[k] if k == "zoc" else r.number(vt, "vessel", k) for k in vt})
     except ValueError as exc:
         raise r.fail("[vessel] ", str(exc)) from None
+    areas_table = data.get("areas", {})
+    if not isinstance(areas_table, dict):
+        raise r.fail("", "[areas] must be a table")
+    try:
+        areas = AreaPolicy.from_mapping(areas_table)
+    except ValueError as exc:
+        raise r.fail("[areas] ", str(exc)) from None
     grid = r.table(data.get("grid"), "grid", _GRID_KEYS)
     try:
         side = parse_hex_side(grid.get("hex_side", "50 m"))
@@ -201,4 +214,5 @@ def load_spec(path: str | Path) -> MissionSpec:
         bbox=tuple(bbox) if bbox else None,
         mission=dict(mission),
         source=src,
+        areas=areas,
     )

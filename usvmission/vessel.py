@@ -18,13 +18,24 @@ class VesselProfile:
     under_keel_m
         Under-keel clearance kept above the charted depth.
     hazard_clearance_m
-        Radius kept clear around rocks, wrecks and obstructions (and point/line land).
+        Distance kept from every unsafe boundary: land, the safety contour, structures,
+        dangers, shoal soundings, closed areas and overhead obstructions too low to pass.
     arrived_radius_m
         Distance at which a waypoint counts as reached (the paper's arrived radius).
     min_turn_radius_m
         Smallest turning radius the boat can hold.
     cruise_speed_mps
         Speed through the water on the legs.
+    air_draft_m
+        Height of the boat above the waterline; bridges, overhead cables and pipes are
+        passed only where their charted clearance is at least this plus ``air_draft_margin_m``.
+    air_draft_margin_m
+        Margin kept under overhead clearances.
+    buoy_clearance_m
+        Distance kept from floating marks (buoys), which are passed close but not hit.
+    zoc
+        Add each zone of confidence's depth uncertainty (``M_QUAL`` ``CATZOC``) to the
+        under-keel allowance.
     """
 
     draft_m: float = 1.2
@@ -33,9 +44,14 @@ class VesselProfile:
     arrived_radius_m: float = 10.0
     min_turn_radius_m: float = 20.0
     cruise_speed_mps: float = 2.5
+    air_draft_m: float = 2.0
+    air_draft_margin_m: float = 1.0
+    buoy_clearance_m: float = 5.0
+    zoc: bool = False
 
     def __post_init__(self) -> None:
-        for name in ("draft_m", "under_keel_m", "hazard_clearance_m", "arrived_radius_m", "min_turn_radius_m"):
+        for name in ("draft_m", "under_keel_m", "hazard_clearance_m", "arrived_radius_m", "min_turn_radius_m",
+                     "air_draft_m", "air_draft_margin_m", "buoy_clearance_m"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0):
                 raise ValueError(f"{name} must be a finite length >= 0, got {value}")

@@ -75,7 +75,7 @@ def test_route_on_real_cell(capsys) -> None:  # type: ignore[no-untyped-def]
         (["--from", "21.70,112.736", "--to", "21.66,112.75"], "on land"),
         (["--from", "21.63,112.688", "--to", "21.66,112.75"], "charted depth"),
         (["--from", "21.0,112.0", "--to", "21.66,112.75"], "outside"),
-        (["--from", "21.7905,112.6895", "--to", "21.66,112.75"], "clearance of a charted hazard"),
+        (["--from", "21.7905,112.6895", "--to", "21.66,112.75"], "UWTROC (danger), inside the 30 m clearance"),
     ],
 )
 def test_bad_points(capsys, args: list[str], needle: str) -> None:  # type: ignore[no-untyped-def]

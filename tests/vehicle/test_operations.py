@@ -184,7 +184,7 @@ def test_monitor_with_chart_warns_near_dangers(tmp_path, capsys) -> None:  # typ
         assert main(["monitor", "--connect", url, "--until-complete", "--timeout-s", "60", "--chart", str(DEMO_CHART)]) == 0
         out = capsys.readouterr()
         warnings = [ln for ln in out.err.splitlines() if ln.startswith("warning: ")]
-        assert any("on charted land" in w for w in warnings) and any("clearance of a charted danger" in w or "depth" in w
+        assert any("on charted land" in w for w in warnings) and any(" m clearance of " in w or "depth" in w
                                                                      for w in warnings)
         assert "safety warnings" in out.out
     finally:

@@ -197,7 +197,7 @@ def test_live_safety_watch_warns_every_gcs(tmp_path) -> None:  # type: ignore[no
             upload(link.port(), read_waypoints(wp).items, MissionType.MISSION)
             start_mission(link)
         assert wait_for(lambda: any("ON CHARTED LAND" in str(m.text) for m in qgc.of("STATUSTEXT", 1)), 30)
-        assert any("of charted danger" in n or "depth" in n for n in bridge.notes)
+        assert any("usvmission: within" in n or "depth" in n for n in bridge.notes)
         assert all(len(n) <= 50 for n in bridge.notes if n.startswith("usvmission:"))
     finally:
         bridge.stop()

@@ -1,28 +1,50 @@
 """
 The navigable area of a chart for one vessel, as plain geometry.
 
-``N = (deep DEPARE u deep DRGARE) n coverage - LNDARE - buffered hazards``:
+``N = ((deep DEPARE u deep DRGARE) n coverage - land - obstacles - closed areas) (-) c - buoys``:
 
-* a depth area is deep where DRVAL1 >= draft + under-keel clearance (a missing
-  DRVAL1 is not deep);
-* rocks, wrecks and obstructions (UWTROC, WRECKS, OBSTRN) are hazards where
-  VALSOU is missing or shallower than that; they, and land charted as points
-  or lines, are buffered by the hazard clearance;
+* a depth area is deep where DRVAL1 >= draft + under-keel allowance (a missing
+  DRVAL1 is not deep); with ``vessel.zoc`` the allowance grows by the depth
+  uncertainty of the zone of confidence (``M_QUAL`` ``CATZOC``) it lies in;
+* obstacles are every feature :func:`usvmission.charts.rules.obstacles` finds:
+  dangers, shoal soundings, structures, land points and lines, and overhead
+  obstructions too low for the air draft;
+* closed areas are those the area policy closes (entry prohibited, areas to
+  be avoided, separation zones, unsurveyed areas by default);
+* ``(-) c`` is an inward buffer by the hazard clearance, so the clearance is
+  kept from *every* unsafe boundary (land, the safety contour, structures,
+  dangers, closed areas), whatever the grid's cell size;
+* floating marks are kept clear by the smaller buoy clearance;
 * outside M_COVR (CATCOV=1) coverage nothing is navigable.
 
-Buffers are taken in metres in a local transverse Mercator frame whatever the
-plane of the grid.
+Areas that are avoided or passed with caution, traffic lanes and zones of
+confidence are kept beside the water for the grid's penalties and the route
+report. Buffers are taken in metres in a local transverse Mercator frame
+whatever the plane of the grid.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import datetime as dt
+from dataclasses import dataclass, replace
 
 import numpy as np
 import numpy.typing as npt
 import shapely
 
 from usvmission.charts.reader import Chart, ChartLayer
+from usvmission.charts.rules import (
+    ZOC_ACCURACY,
+    AreaFeature,
+    AreaPolicy,
+    Feature,
+    Lane,
+    floating_marks,
+    obstacles,
+    special_areas,
+    traffic_lanes,
+    zoc_zones,
+)
 from usvmission.errors import OutsideChartError
 from usvmission.geo import LocalFrame, metric_frame
 from usvmission.vessel import VesselProfile
@@ -33,31 +55,86 @@ _MIN_POINT_BUFFER_M = 1.0
 
 @dataclass(frozen=True)
 class NavigableArea:
-    """Navigable water in a plane, with the parts it was made from (for pictures)."""
+    """
+    Navigable water in a plane, with the parts it was made from (for pictures and explanations).
+
+    Attributes
+    ----------
+    water
+        Where the vessel may be: every unsafe boundary at least the hazard clearance away.
+    deep
+        Deep water inside the coverage (the safety contour's safe side), before anything is taken away.
+    hazards
+        The obstacles in deep water (points and lines grown to 1 m) and the buoys grown by the buoy
+        clearance; the hazard clearance is kept from them (``shapely.dwithin(hazards, p, c)``).
+    features
+        The obstacles and floating marks, each with its rule, in the plane.
+    areas
+        Areas with special conditions in force, with their policy action.
+    lanes
+        Traffic-lane parts with their direction of traffic.
+    zones
+        Zones of confidence ``(CATZOC, polygon)``.
+    """
 
     frame: LocalFrame
     water: shapely.Geometry
     land: shapely.Geometry
     hazards: shapely.Geometry
     coverage: shapely.Geometry
+    deep: shapely.Geometry = shapely.Polygon()
+    features: tuple[Feature, ...] = ()
+    areas: tuple[AreaFeature, ...] = ()
+    lanes: tuple[Lane, ...] = ()
+    zones: tuple[tuple[int, shapely.Geometry], ...] = ()
+    policy: AreaPolicy = AreaPolicy()
 
 
-def _deep(layer: ChartLayer, required_m: float) -> npt.NDArray[np.object_]:
+def _deep(layer: ChartLayer, required_m: float, zoc: tuple[float, float] = (0.0, 0.0)) -> npt.NDArray[np.object_]:
     areas = layer.of_dimension(2)
     drval1 = areas.attribute("DRVAL1")
-    return areas.geometries[np.nan_to_num(drval1, nan=-np.inf) >= required_m]
+    fixed, proportional = zoc
+    usable = np.nan_to_num(drval1 - (fixed + proportional * np.abs(drval1)), nan=-np.inf)
+    return areas.geometries[usable >= required_m]
 
 
-def _hazards(chart: Chart, vessel: VesselProfile) -> npt.NDArray[np.object_]:
-    found = []
-    for name in HAZARD_CLASSES:
-        layer = chart.layer(name)
-        valsou = layer.attribute("VALSOU")
-        dangerous = np.isnan(valsou) | (valsou < vessel.required_depth_m)
-        found.append(layer.geometries[dangerous])
-    land = chart.layer("LNDARE")
-    found.append(land.geometries[shapely.get_dimensions(land.geometries) < 2])
-    return np.concatenate(found) if found else np.empty(0, dtype=object)
+def _deep_water(chart: Chart, vessel: VesselProfile, to_m: object, coverage: shapely.Geometry) -> shapely.Geometry:
+    need = vessel.required_depth_m
+    layers = (chart.layer("DEPARE"), chart.layer("DRGARE"))
+    project = to_m  # a LocalFrame.geometry_to_xy
+    if not vessel.zoc:
+        deep = np.concatenate([_deep(layer, need) for layer in layers])
+        return shapely.intersection(shapely.union_all(shapely.make_valid(project(deep))), coverage)  # type: ignore[operator]
+    zones = zoc_zones(chart)
+    parts = []
+    assessed = shapely.union_all(project(np.array([g for _, g in zones], dtype=object))) if zones else shapely.Polygon()  # type: ignore[operator]
+    for category, (fixed, proportional, _) in ZOC_ACCURACY.items():
+        where = [g for c, g in zones if c == category]
+        region = shapely.union_all(project(np.array(where, dtype=object))) if where else shapely.Polygon()  # type: ignore[operator]
+        if category == 6:  # unassessed: where M_QUAL says so and wherever it says nothing
+            region = shapely.union_all([region, shapely.difference(coverage, assessed)])
+        if shapely.is_empty(region):
+            continue
+        deep = np.concatenate([_deep(layer, need, (fixed, proportional)) for layer in layers])
+        parts.append(shapely.intersection(shapely.union_all(shapely.make_valid(project(deep))), region))  # type: ignore[operator]
+    return shapely.intersection(shapely.union_all(parts), coverage) if parts else shapely.Polygon()
+
+
+def _solid(geoms: npt.NDArray[np.object_], radius_m: float) -> shapely.Geometry:
+    """Union of features with points and lines grown to ``radius_m`` (areas as they are)."""
+    if not geoms.size:
+        return shapely.Polygon()
+    dims = shapely.get_dimensions(geoms)
+    grown = np.where(dims < 2, shapely.buffer(geoms, radius_m, quad_segs=2), shapely.make_valid(geoms))
+    return shapely.union_all(grown)
+
+
+def _in_plane(features: list[Feature], to_m: object, clip: shapely.Geometry) -> list[Feature]:
+    if not features:
+        return []
+    geoms = to_m(np.array([f.geometry for f in features], dtype=object))  # type: ignore[operator]
+    near = shapely.intersects(geoms, clip)
+    return [replace(f, geometry=g) for f, g, k in zip(features, geoms, near) if k]
 
 
 def navigable_area(
@@ -65,6 +142,8 @@ def navigable_area(
     vessel: VesselProfile,
     frame: LocalFrame,
     bbox_lonlat: tuple[float, float, float, float] | None = None,
+    policy: AreaPolicy = AreaPolicy(),
+    when: dt.date | None = None,
 ) -> NavigableArea:
     """
     Navigable water of ``chart`` for ``vessel``, in the plane of ``frame``.
@@ -73,6 +152,10 @@ def navigable_area(
     ----------
     bbox_lonlat
         Restrict the area to this (west, south, east, north) box.
+    policy
+        What to do in areas with special conditions.
+    when
+        The date whose charted periods (DATSTA/DATEND) apply; today by default.
 
     Raises
     ------
@@ -88,20 +171,41 @@ def navigable_area(
     cx, cy = shapely.get_coordinates(shapely.centroid(coverage_ll))[0]
     metric = frame if frame.kind == "tmerc" else metric_frame(float(cx), float(cy))
     to_m = metric.geometry_to_xy
+    c = vessel.hazard_clearance_m
 
-    clip = shapely.buffer(to_m(coverage_ll), 2 * vessel.hazard_clearance_m + 10.0)
+    clip = shapely.buffer(to_m(coverage_ll), 2 * c + 10.0)
     coverage = to_m(coverage_ll)
-    deep = np.concatenate([_deep(chart.layer("DEPARE"), vessel.required_depth_m), _deep(chart.layer("DRGARE"), vessel.required_depth_m)])
-    water = shapely.intersection(shapely.union_all(shapely.make_valid(to_m(deep))), coverage)
+    deep = _deep_water(chart, vessel, to_m, coverage)
     land_polys = chart.layer("LNDARE").of_dimension(2).geometries
     land = shapely.intersection(shapely.union_all(shapely.make_valid(to_m(land_polys))), clip)
-    hz = to_m(_hazards(chart, vessel))
-    hz = hz[shapely.intersects(hz, clip)] if hz.size else hz
-    radius = max(vessel.hazard_clearance_m, _MIN_POINT_BUFFER_M)
-    hazards = shapely.union_all(shapely.buffer(hz, radius, quad_segs=4)) if hz.size else shapely.Polygon()
-    water = shapely.difference(shapely.difference(water, land), hazards)
-    water = shapely.make_valid(water)
+    found = _in_plane(obstacles(chart, vessel, when), to_m, clip)
+    marks = _in_plane(floating_marks(chart, when), to_m, clip)
+    areas = [replace(a, geometry=to_m(a.geometry)) for a in special_areas(chart, policy, when)]
+    areas = [a for a in areas if shapely.intersects(a.geometry, clip)]
+    lanes = [replace(lane, geometry=to_m(lane.geometry)) for lane in traffic_lanes(chart, when)]
+    zones = [(cat, to_m(g)) for cat, g in zoc_zones(chart)]
+
+    geoms = np.array([f.geometry for f in found], dtype=object)
+    shapely.prepare(deep)
+    solid = _solid(geoms[shapely.intersects(deep, geoms)] if geoms.size else geoms, _MIN_POINT_BUFFER_M)
+    closed = shapely.union_all([a.geometry for a in areas if a.action == "closed"]) if areas else shapely.Polygon()
+    raw = shapely.difference(shapely.difference(shapely.difference(deep, land), solid), closed)
+    water = shapely.buffer(raw, -c, quad_segs=4) if c > 0 else raw
+    buoy_geoms = np.array([f.geometry for f in marks], dtype=object)
+    buoys = (shapely.union_all(shapely.buffer(buoy_geoms, max(vessel.buoy_clearance_m, _MIN_POINT_BUFFER_M), quad_segs=4))
+             if buoy_geoms.size else shapely.Polygon())
+    water = shapely.make_valid(shapely.difference(water, buoys))
+    hazards = shapely.GeometryCollection([g for g in (solid, buoys) if not shapely.is_empty(g)])
+
+    parts = (water, land, hazards, coverage, deep)
+    features = tuple(found + marks)
     if frame.kind != "tmerc":
         back = metric.geometry_to_lonlat
-        return NavigableArea(frame, back(water), back(land), back(hazards), back(coverage))
-    return NavigableArea(frame, water, land, hazards, coverage)
+        parts = tuple(back(g) for g in parts)
+        features = tuple(replace(f, geometry=back(f.geometry)) for f in features)
+        areas = [replace(a, geometry=back(a.geometry)) for a in areas]
+        lanes = [replace(lane, geometry=back(lane.geometry)) for lane in lanes]
+        zones = [(cat, back(g)) for cat, g in zones]
+    water, land, hazards, coverage, deep = parts
+    return NavigableArea(frame, water, land, hazards, coverage, deep, features, tuple(areas), tuple(lanes),
+                         tuple(zones), policy)

@@ -29,6 +29,8 @@ class DangerWatch:
         self.vessel = vessel
         area = navigable_area(chart, vessel, self.frame)
         self.water, self.hazards, self.land, self.coverage = area.water, area.hazards, area.land, area.coverage
+        self.features = area.features
+        self.tree = shapely.STRtree([f.geometry for f in area.features])
         for g in (self.water, self.hazards, self.land, self.coverage):
             shapely.prepare(g)
 
@@ -43,9 +45,12 @@ class DangerWatch:
             return "usvmission: outside chart coverage", f"vehicle at {where} is outside the chart coverage"
         if shapely.contains_xy(self.land, x, y):
             return "usvmission: ON CHARTED LAND", f"vehicle at {where} is on charted land"
-        if shapely.contains_xy(self.hazards, x, y):
-            return (f"usvmission: within {clearance:g} m of charted danger",
-                    f"vehicle at {where} is within the {clearance:g} m clearance of a charted danger")
+        point = shapely.Point(float(x), float(y))
+        near = self.tree.query(point, predicate="dwithin", distance=clearance)
+        if near.size:
+            f = min((self.features[int(k)] for k in near), key=lambda f: float(shapely.distance(f.geometry, point)))
+            return (f"usvmission: within {clearance:g} m of {f.object_class}"[:50],
+                    f"vehicle at {where} is within the {clearance:g} m clearance of {f.describe()}")
         return (f"usvmission: charted depth < {depth:g} m",
                 f"vehicle at {where} is in charted depth under {depth:g} m (draft + under-keel)")
 

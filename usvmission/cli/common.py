@@ -42,7 +42,18 @@ def add_vessel_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--under-keel-m", type=float, default=None,
                    help=f"under-keel allowance in metres, added to the draft (default {base.under_keel_m:g})")
     p.add_argument("--hazard-clearance-m", type=float, default=None,
-                   help=f"distance in metres kept from charted dangers (default {base.hazard_clearance_m:g})")
+                   help="distance in metres kept from land, the safety contour, structures and charted dangers "
+                        f"(default {base.hazard_clearance_m:g})")
+    p.add_argument("--air-draft-m", type=float, default=None,
+                   help="height above the waterline; bridges and overhead cables are passed only where their charted "
+                        f"clearance is at least this plus {base.air_draft_margin_m:g} m (default {base.air_draft_m:g})")
+    p.add_argument("--buoy-clearance-m", type=float, default=None,
+                   help=f"distance in metres kept from buoys (default {base.buoy_clearance_m:g})")
+    p.add_argument("--zoc", action="store_true", default=None,
+                   help="add each zone of confidence's depth uncertainty (M_QUAL CATZOC) to the under-keel allowance")
+    p.add_argument("--area", action="append", default=[], metavar="KIND=ACTION",
+                   help="area policy, e.g. entry_restricted=closed or military=allow (actions: closed, avoid, "
+                        "caution, allow; repeatable)")
 
 
 def add_vessel_args(p: argparse.ArgumentParser) -> None:
@@ -51,18 +62,46 @@ def add_vessel_args(p: argparse.ArgumentParser) -> None:
     add_vessel_options(p)
 
 
-def vessel_from_args(args: argparse.Namespace) -> Any:
+_VESSEL_OPTIONS = ("draft_m", "under_keel_m", "hazard_clearance_m", "air_draft_m", "buoy_clearance_m", "zoc")
+
+
+def vessel_from_args(args: argparse.Namespace, base: Any = None) -> Any:
+    """The vessel of the command line: ``base`` (default VesselProfile()) with the options given."""
+    from dataclasses import replace
+
     from usvmission.vessel import VesselProfile
 
-    base = VesselProfile()
+    given = {k: getattr(args, k) for k in _VESSEL_OPTIONS if getattr(args, k, None) is not None}
     try:
-        return VesselProfile(
-            draft_m=base.draft_m if args.draft_m is None else args.draft_m,
-            under_keel_m=base.under_keel_m if args.under_keel_m is None else args.under_keel_m,
-            hazard_clearance_m=base.hazard_clearance_m if args.hazard_clearance_m is None else args.hazard_clearance_m,
-        )
+        return replace(base or VesselProfile(), **given)
     except ValueError as exc:
         raise UsvMissionError(str(exc)) from None
+
+
+def policy_from_args(args: argparse.Namespace, base: Any = None) -> Any:
+    """The area policy: ``base`` (default AreaPolicy()) with the ``--area KIND=ACTION`` pairs."""
+    from dataclasses import asdict
+
+    from usvmission.charts.rules import AreaPolicy
+
+    values: dict[str, object] = dict(asdict(base)) if base is not None else {}
+    for pair in getattr(args, "area", []) or []:
+        kind, sep, action = pair.partition("=")
+        if not sep:
+            raise UsvMissionError(f"--area {pair!r} must be KIND=ACTION, e.g. entry_restricted=closed")
+        values[kind.strip()] = float(action) if kind.strip().endswith("_factor") and _is_number(action) else action.strip()
+    try:
+        return AreaPolicy.from_mapping(values)
+    except ValueError as exc:
+        raise UsvMissionError(f"--area: {exc}") from None
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
 
 
 def print_json(data: Any) -> None:
@@ -79,7 +118,8 @@ def model_from_args(args: argparse.Namespace, square: int = 0) -> tuple[Any, dic
     t0 = time.perf_counter()
     chart = read_chart(args.charts)
     t1 = time.perf_counter()
-    model = build_model(chart, vessel_from_args(args), side, getattr(args, "bbox", None), square=square)
+    model = build_model(chart, vessel_from_args(args), side, getattr(args, "bbox", None), square=square,
+                        policy=policy_from_args(args))
     t2 = time.perf_counter()
     return model, {"chart": t1 - t0, "grid": t2 - t1}
 

@@ -3,10 +3,20 @@
 from __future__ import annotations
 
 import argparse
+import sys
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
-from usvmission.cli.common import add_vessel_args, latlon, model_from_args, print_json
+from usvmission.cli.common import (
+    add_vessel_args,
+    add_vessel_options,
+    latlon,
+    model_from_args,
+    policy_from_args,
+    print_json,
+    vessel_from_args,
+)
 from usvmission.errors import UsvMissionError
 from usvmission.mission.files import (
     build_mission,
@@ -23,6 +33,7 @@ def cmd_route(args: argparse.Namespace) -> int:
     from usvmission.cli.progress import compile_notice
     from usvmission.output.plot import route_picture
     from usvmission.output.route_geojson import write_route_geojson
+    from usvmission.routing.passage import passage
     from usvmission.routing.route import plan_route
 
     compile_notice()
@@ -47,6 +58,7 @@ def cmd_route(args: argparse.Namespace) -> int:
         "method": args.method,
         "waypoints": [[round(lat, 8), round(lon, 8)] for lat, lon in route.waypoints_latlon],
         "turns": [t.as_dict() for t in route.turns],
+        "passage": passage(model, route.xy, route.turns).as_dict(),
         "timings_s": timings,
     }
     if args.json:
@@ -54,6 +66,8 @@ def cmd_route(args: argparse.Namespace) -> int:
     else:
         print(f"{data['distance_nmi']:.3f} nmi, {data['waypoint_count']} waypoints, "
               f"{data['turning_times']} turns, {data['potential_hazards']} potential hazards")
+        for warning in data["passage"]["warnings"]:  # type: ignore[index]
+            print(f"warning: {warning}", file=sys.stderr)
         for lat, lon in route.waypoints_latlon:
             print(f"  {lat:.7f}, {lon:.7f}")
         if args.output:
@@ -70,6 +84,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
     from usvmission.spec import load_spec
 
     spec = load_spec(args.spec)
+    spec = replace(spec, vessel=vessel_from_args(args, spec.vessel), areas=policy_from_args(args, spec.areas))
     update, close = bar_callback()
     try:
         result = plan(spec, progress=update)
@@ -88,6 +103,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
         print(f"order: {' > '.join(report['order'])}")
         print(f"distance {report['distance_nmi']:.2f} nmi, {report['waypoint_count']} waypoints, solver {report['solver']}"
               + (f" (paper's ACO alone: {report['aco_length']:.2f})" if report["aco_length"] is not None else ""))
+        for warning in report["passage"]["warnings"]:
+            print(f"warning: {warning}", file=sys.stderr)
         for path in report["files"].values():
             print(f"wrote {path}")
     return 0
@@ -144,6 +161,7 @@ def add_commands(sub: Any) -> None:
     plan.add_argument("spec", help="mission spec (TOML), e.g. missions/paper.toml")
     plan.add_argument("-o", "--output", help="output folder (default: beside the spec, named after it)")
     plan.add_argument("--json", action="store_true", help="print the result as JSON on stdout")
+    add_vessel_options(plan)
     plan.set_defaults(handler=cmd_plan)
 
     export = sub.add_parser("export", help="convert a spec or mission file to .plan, .waypoints or .geojson")

@@ -9,12 +9,21 @@ must be crossed by N's boundary, since a hex is connected).
 Grid weight, eq. (2): ``w = 1 + n**2 / 4`` for a navigable cell with ``n``
 unnavigable neighbours among its six (cells off the grid count as
 unnavigable), 1.0 with none, and no weight (infinite) for an unnavigable cell.
+
+Beyond the paper, two layers from the chart rules: a *penalty level* per cell
+(0 none, 1 caution, 2 avoid: the cell's centre lies in such an area), which
+multiplies the weight by the area policy's factor, and a *lane* per cell (0
+none, else 1 + the index of a traffic-lane part), whose direction of traffic
+the search and the smoothing respect. The search reads one byte per cell, the
+*cost class* ``n + 9 * level``, and a table of its weights.
 """
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 import numpy.typing as npt
@@ -43,24 +52,62 @@ class EnvironmentModel:
         ``(nrows, ncols)`` bool.
     blocked_neighbours
         ``(nrows, ncols)`` uint8, the ``n`` of eq. (2).
+    penalty
+        ``(nrows, ncols)`` uint8 penalty level (0 none, 1 caution, 2 avoid), or None for none at all.
+    factors
+        Weight multiplier of each penalty level.
+    lane
+        ``(nrows, ncols)`` uint8, 0 outside traffic lanes, else 1 + index into ``lane_dirs``; or None.
+    lane_dirs
+        ``(k, 2)`` unit vectors of the direction of traffic of each lane in the grid's plane.
     """
 
     grid: Grid
     navigable: npt.NDArray[np.bool_]
     blocked_neighbours: npt.NDArray[np.uint8]
     timings_s: dict[str, float] = field(default_factory=dict, compare=False)
+    penalty: npt.NDArray[np.uint8] | None = field(default=None, compare=False)
+    factors: tuple[float, float, float] = (1.0, 2.0, 10.0)
+    lane: npt.NDArray[np.uint8] | None = field(default=None, compare=False)
+    lane_dirs: npt.NDArray[np.float64] = field(default_factory=lambda: np.zeros((1, 2)), compare=False)
+
+    @cached_property
+    def cost_class(self) -> npt.NDArray[np.uint8]:
+        """One byte per cell for the search: ``n + 9 * penalty level``."""
+        if self.penalty is None:
+            return self.blocked_neighbours
+        return (self.blocked_neighbours + np.uint8(9) * self.penalty).astype(np.uint8)
+
+    @cached_property
+    def cost_table(self) -> npt.NDArray[np.float64]:
+        """Weight of each cost class."""
+        return np.concatenate([WEIGHT_TABLE * f for f in self.factors])
+
+    @cached_property
+    def lanes(self) -> npt.NDArray[np.uint8]:
+        """The lane layer (all zero when there is none: a 1x1 array the kernels broadcast as 'no lanes')."""
+        return self.lane if self.lane is not None else np.zeros((1, 1), dtype=np.uint8)
+
+    @property
+    def directional(self) -> bool:
+        """Whether any cell lies in a traffic lane (so a path and its reverse may differ)."""
+        return self.lane is not None and bool(self.lane.any())
 
     @property
     def weight(self) -> npt.NDArray[np.float64]:
-        """Eq. (2) weight per cell, ``inf`` where unnavigable."""
-        w = WEIGHT_TABLE[self.blocked_neighbours]
+        """Weight per cell (eq. 2 times any area penalty), ``inf`` where unnavigable."""
+        w = self.cost_table[self.cost_class]
         return np.where(self.navigable, w, np.inf)
 
     def weight_at(self, row: int, col: int) -> float:
         """Weight of one cell (``inf`` if unnavigable or off the grid)."""
         if not (0 <= row < self.grid.nrows and 0 <= col < self.grid.ncols) or not self.navigable[row, col]:
             return float("inf")
-        return float(WEIGHT_TABLE[self.blocked_neighbours[row, col]])
+        return float(self.cost_table[self.cost_class[row, col]])
+
+    def weights_at(self, rows: npt.NDArray[np.int64], cols: npt.NDArray[np.int64]) -> npt.NDArray[np.float64]:
+        """Weights of navigable cells, vectorised."""
+        return self.cost_table[self.cost_class[rows, cols]]
 
 
 def label_cells(grid: Grid, water: shapely.Geometry) -> npt.NDArray[np.bool_]:
@@ -93,11 +140,46 @@ def count_blocked_neighbours(grid: Grid, navigable: npt.NDArray[np.bool_], squar
     return count
 
 
+def _centres_in(grid: Grid, geom: shapely.Geometry) -> npt.NDArray[np.bool_]:
+    clipped = shapely.clip_by_rect(geom, *_pad(grid.bounds(), grid.side * 2))
+    return fill_centres(grid, clipped)
+
+
+def penalty_levels(grid: Grid, area: NavigableArea) -> npt.NDArray[np.uint8] | None:
+    """Penalty level per cell from the areas the policy avoids (2) or passes with caution (1)."""
+    level = {"caution": 1, "avoid": 2}
+    found = [(level[a.action], a.geometry) for a in area.areas if a.action in level]
+    if not found:
+        return None
+    out = np.zeros(grid.shape, dtype=np.uint8)
+    for lv, geom in sorted(found, key=lambda item: item[0]):
+        out[_centres_in(grid, geom)] = lv
+    return out
+
+
+def lane_layer(grid: Grid, area: NavigableArea) -> tuple[npt.NDArray[np.uint8] | None, npt.NDArray[np.float64]]:
+    """Lane index per cell (1-based) and the lanes' directions of traffic as plane unit vectors."""
+    if not area.lanes:
+        return None, np.zeros((1, 2))
+    out = np.zeros(grid.shape, dtype=np.uint8)
+    dirs = [(0.0, 0.0)]
+    for k, lane in enumerate(area.lanes[:254]):
+        a = math.radians(lane.orient_deg)
+        dirs.append((math.sin(a), math.cos(a)))  # degrees true: x east, y north
+        out[_centres_in(grid, lane.geometry)] = k + 1
+    return out, np.array(dirs, dtype=np.float64)
+
+
 def build_environment(area: NavigableArea, grid: Grid, square_neighbours: int = 8) -> EnvironmentModel:
-    """Label every cell of ``grid`` against ``area`` and weight it by eq. (2)."""
+    """Label every cell of ``grid`` against ``area``, weight it by eq. (2) and lay the penalties and lanes."""
     t0 = time.perf_counter()
     navigable = label_cells(grid, area.water)
     t1 = time.perf_counter()
     blocked = count_blocked_neighbours(grid, navigable, square_neighbours)
     t2 = time.perf_counter()
-    return EnvironmentModel(grid, navigable, blocked, {"label": t1 - t0, "weight": t2 - t1})
+    penalty = penalty_levels(grid, area)
+    lane, dirs = lane_layer(grid, area)
+    t3 = time.perf_counter()
+    factors = (1.0, area.policy.caution_factor, area.policy.avoid_factor)
+    return EnvironmentModel(grid, navigable, blocked, {"label": t1 - t0, "weight": t2 - t1, "areas": t3 - t2},
+                            penalty, factors, lane, dirs)

@@ -16,6 +16,7 @@ import shapely
 
 from usvmission.charts.navigable import NavigableArea, navigable_area
 from usvmission.charts.reader import Chart
+from usvmission.charts.rules import AreaPolicy
 from usvmission.errors import BlockedPointError, GridError, OutsideChartError
 from usvmission.geo import LocalFrame
 from usvmission.grid.costs import EnvironmentModel, Grid, build_environment
@@ -72,18 +73,41 @@ class Model:
         return row, col
 
     def why_blocked(self, lon: float, lat: float) -> str:
-        """Why a point is unnavigable: land, shallow, hazard clearance, coverage or cell edge."""
+        """
+        Why a point is unnavigable, naming the feature where one is to blame.
+
+        In order: outside the coverage, on land, inside a closed area (class, name, restriction), on or
+        within the clearance of an obstacle (the nearest: class, name, rule, key attributes), in water
+        shallower than required, within the clearance of land or the safety contour, or only its grid
+        cell touching unnavigable area.
+        """
         x, y = self.frame.to_xy(lon, lat)
         p = shapely.Point(float(x), float(y))
-        if not shapely.covers(self.area.coverage, p):
+        area = self.area
+        c = self.vessel.hazard_clearance_m
+        if not shapely.covers(area.coverage, p):
             return "outside the chart coverage"
-        if shapely.covers(self.area.land, p):
+        if shapely.covers(area.land, p):
             return "on land"
-        if shapely.covers(self.area.hazards, p):
-            return f"within the {self.vessel.hazard_clearance_m:g} m clearance of a charted hazard"
-        if not shapely.covers(self.area.water, p):
+        for a in area.areas:
+            if a.action == "closed" and shapely.covers(a.geometry, p):
+                return f"inside {a.describe()}"
+        per_m = 1.0 if self.frame.kind == "tmerc" else 1.0 / 111_320.0  # plane units per metre
+        near = [f for f in area.features if shapely.dwithin(f.geometry, p, self._clearance_for(f.rule) * per_m)]
+        if near:
+            f = min(near, key=lambda f: float(shapely.distance(f.geometry, p)))
+            d = float(shapely.distance(f.geometry, p)) / per_m
+            where = "on" if d == 0 else f"{d:.0f} m from"
+            return f"{where} {f.describe()}, inside the {self._clearance_for(f.rule):g} m clearance"
+        if not shapely.covers(area.deep, p):
             return f"charted depth is less than {self.vessel.required_depth_m:g} m (draft + under-keel clearance)"
+        if not shapely.covers(area.water, p):
+            return f"within the {c:g} m clearance of land, the safety contour or a closed area"
         return "its grid cell touches unnavigable area (use a smaller hex side)"
+
+    def _clearance_for(self, rule: str) -> float:
+        v = self.vessel
+        return max(v.buoy_clearance_m if rule == "floating mark" else v.hazard_clearance_m, 1.0)
 
 
 def frame_for(bbox_lonlat: tuple[float, float, float, float], hex_side: HexSide) -> LocalFrame:
@@ -98,6 +122,7 @@ def build_model(
     hex_side: HexSide,
     bbox_lonlat: tuple[float, float, float, float] | None = None,
     square: int = 0,
+    policy: AreaPolicy = AreaPolicy(),
 ) -> Model:
     """
     Navigable area, grid and environment model for a chart.
@@ -109,6 +134,8 @@ def build_model(
     square
         0 for the paper's hex grid; 4 or 8 for a square grid of equal cell area
         (weights counted over 4 or 8 neighbours).
+    policy
+        What to do in areas with special conditions.
 
     Raises
     ------
@@ -121,7 +148,7 @@ def build_model(
             raise GridError(f"bbox {bbox_lonlat} must be W,S,E,N with W < E and S < N")
     box = bbox_lonlat or tuple(float(v) for v in shapely.bounds(chart.coverage()))
     frame = frame_for(box, hex_side)  # type: ignore[arg-type]
-    area = navigable_area(chart, vessel, frame, bbox_lonlat)
+    area = navigable_area(chart, vessel, frame, bbox_lonlat, policy)
     t1 = time.perf_counter()
     bounds = tuple(float(v) for v in shapely.bounds(area.coverage))
     if not np.all(np.isfinite(bounds)):

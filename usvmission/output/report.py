@@ -10,6 +10,7 @@ import numpy as np
 
 from usvmission.atomic import write_text
 from usvmission.output.route_geojson import route_features
+from usvmission.routing.passage import passage
 from usvmission.planner import PlanResult, hazards_near
 
 
@@ -34,6 +35,7 @@ def plan_report(result: PlanResult) -> dict[str, Any]:
         "waypoint_count": len(result.route.lonlat),
         "potential_hazards": hazards_near(result),
         "turns": [t.as_dict() for t in result.route.turns],
+        "passage": passage(result.model, result.route.xy, result.route.turns).as_dict(),
         "legs": legs,
         "matrix": {"names": names, "distance_nmi": _matrix(net.distance_nmi), "sailing_cost": _matrix(net.sailing_cost)},
         "timings_s": {**result.timings_s, **{f"network.{k}": v for k, v in net.timings_s.items()}},

@@ -11,7 +11,8 @@ miles and its sailing cost. Two ways to get all pairs, chosen by count:
 The searches run on all cores (the kernels release the GIL). The sailing cost
 ``G(u,v) = D w(v)`` of the reverse direction differs from the forward one only
 by ``w(start) - w(goal)``, so each pair is searched once and the reverse path
-is the same cells backwards.
+is the same cells backwards - unless the model has traffic lanes, whose
+direction makes the two ways differ: then every ordered pair is searched.
 """
 
 from __future__ import annotations
@@ -27,7 +28,6 @@ import numpy as np
 import numpy.typing as npt
 
 from usvmission.errors import NoPathError
-from usvmission.grid.costs import WEIGHT_TABLE
 from usvmission.grid.model import Model
 from usvmission.routing.route import Route, reversed_route, route_from_path
 from usvmission.routing.search import GridPath, astar, one_to_many
@@ -90,7 +90,8 @@ def build_network(
     cells = [model.check_point(p.name, p.lat_deg, p.lon_deg) for p in points]
     n = len(points)
     chosen = strategy if strategy != "auto" else ("pairwise" if n <= crossover else "one_to_all")
-    pairs = [(i, j) for i in range(n) for j in range(i + 1, n)]
+    directed = model.env.directional
+    pairs = [(i, j) for i in range(n) for j in range(n) if (j != i if directed else j > i)]
     workers = workers or os.cpu_count() or 1
     found: dict[tuple[int, int], GridPath | None] = {}
     if chosen == "pairwise":
@@ -107,20 +108,23 @@ def build_network(
                     progress(k + 1, len(pairs))
     else:
         def run_src(i: int) -> list[tuple[tuple[int, int], GridPath | None]]:
-            targets = list(range(i + 1, n))
+            targets = [j for j in range(n) if (j != i if directed else j > i)]
             got = one_to_many(model.env, cells[i], [cells[j] for j in targets])
             return [((i, j), p) for j, p in zip(targets, got)]
+        sources = range(n) if directed else range(n - 1)
         with ThreadPoolExecutor(workers) as pool:
-            for k, results in enumerate(pool.map(run_src, range(n - 1))):
+            for k, results in enumerate(pool.map(run_src, sources)):
                 found.update(results)
                 if progress:
-                    progress(k + 1, n - 1)
+                    progress(k + 1, len(sources))
     t1 = time.perf_counter()
     reach = np.eye(n, dtype=bool)
     for (i, j), path in found.items():
-        reach[i, j] = reach[j, i] = path is not None
+        reach[i, j] = path is not None
+        if not directed:
+            reach[j, i] = reach[i, j]
     for i in range(n):
-        if reach[i].sum() == 1 and n > 1:
+        if n > 1 and (reach[i].sum() == 1 or reach[:, i].sum() == 1):
             raise NoPathError(points[0].name if i else points[1].name, points[i].name,
                               "it cannot be reached from any other point (a closed basin?)")
     dist = np.full((n, n), np.inf)
@@ -128,14 +132,16 @@ def build_network(
     np.fill_diagonal(dist, 0.0)
     np.fill_diagonal(cost, 0.0)
     routes: dict[tuple[int, int], Route] = {}
-    w = [float(WEIGHT_TABLE[model.env.blocked_neighbours[c]]) for c in cells]
+    w = [model.env.weight_at(*c) for c in cells]
     for (i, j), path in found.items():
         if path is None:
             continue
         fwd = route_from_path(model, path, (points[i].lat_deg, points[i].lon_deg),
                               (points[j].lat_deg, points[j].lon_deg), "guided", names=(points[i].name, points[j].name))
-        back = reversed_route(model, fwd, _reverse(path, w[i], w[j]))
-        for a, b, r in ((i, j, fwd), (j, i, back)):
+        legs = [(i, j, fwd)]
+        if not directed:
+            legs.append((j, i, reversed_route(model, fwd, _reverse(path, w[i], w[j]))))
+        for a, b, r in legs:
             routes[(a, b)] = r
             dist[a, b] = r.metrics.distance_nmi
             cost[a, b] = r.search.cost

@@ -5,6 +5,7 @@ with the metrics of the paper's Table 2.
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field, replace
 
@@ -12,7 +13,7 @@ import numpy as np
 import numpy.typing as npt
 
 from usvmission.geo import METRES_PER_NMI, LocalFrame, geodesic_length_m, metric_frame
-from usvmission.grid.costs import SQUARE8, WEIGHT_TABLE, EnvironmentModel
+from usvmission.grid.costs import SQUARE8, EnvironmentModel
 from usvmission.grid.hexgrid import EVEN_ROW_NEIGHBOURS, ODD_ROW_NEIGHBOURS, HexGrid
 from usvmission.grid.model import Model
 from usvmission.grid.raster import segment_cells
@@ -24,7 +25,7 @@ from usvmission.routing.smooth import (
     refine,
     smooth_paper,
 )
-from usvmission.routing.turns import Turn, turns_along
+from usvmission.routing.turns import Turn, turn_at, turns_along
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -159,25 +160,54 @@ def _turn_frame(model: Model, lonlat: FloatArray) -> LocalFrame:
 
 
 def route_turns(model: Model, checker: Checker, xy: FloatArray, lonlat: FloatArray) -> tuple[RouteTurn, ...]:
-    """Turn geometry at every interior waypoint, each arc checked against the environment model."""
+    """
+    Turn geometry at every interior waypoint, each arc checked against the environment model.
+
+    An arc that leaves navigable water (or is less safe than its legs) is repaired by tightening it
+    toward the minimum turn radius; one that is still unsafe at the minimum keeps ``arc_safe`` false, is
+    not exported as turn data, and is reported by :func:`unsafe_turns`.
+    """
     frame = _turn_frame(model, lonlat)
     pts_m = np.column_stack(frame.to_xy(lonlat[:, 0], lonlat[:, 1]))
-    out = []
-    for turn in turns_along(pts_m, model.vessel):
-        k = turn.index
-        limit = max(checker.max_weight(xy[k - 1], xy[k]), checker.max_weight(xy[k], xy[k + 1]))
+    rmin = model.vessel.min_turn_radius_m
+
+    def safe(turn: Turn, limit: float) -> bool:
         arc_m = turn.arc(tolerance_m=0.5)
         alon, alat = frame.to_lonlat(arc_m[:, 0], arc_m[:, 1])
         ax, ay = model.frame.to_xy(alon, alat)
         arc = np.column_stack([ax, ay])
-        safe = all(checker.ok(arc[i], arc[i + 1], limit) for i in range(len(arc) - 1))
+        return all(checker.ok(arc[i], arc[i + 1], limit) for i in range(len(arc) - 1))
+
+    out = []
+    for turn in turns_along(pts_m, model.vessel):
+        k = turn.index
+        limit = max(checker.max_weight(xy[k - 1], xy[k]), checker.max_weight(xy[k], xy[k + 1]))
+        ok = safe(turn, limit)
+        if not ok and turn.turn_radius_m > rmin:
+            half = math.radians(turn.leg_angle_deg) / 2
+            for scale in (0.7, 0.5, 0.35, 0.25, 0.0):
+                radius = max(rmin, turn.turn_radius_m * scale)
+                tighter = turn_at(pts_m[k - 1], pts_m[k], pts_m[k + 1], model.vessel, k,
+                                  min(turn.tangent_length_m, radius / math.tan(half)) if half > 0 else 0.0)
+                if tighter is not None and tighter.feasible and safe(tighter, limit):
+                    turn, ok = tighter, True
+                    break
+                if radius == rmin:
+                    break
         clon, clat = frame.to_lonlat([turn.centre_xy[0], turn.entry_xy[0], turn.exit_xy[0]],
                                      [turn.centre_xy[1], turn.entry_xy[1], turn.exit_xy[1]])
         out.append(RouteTurn(
             turn, k, float(lonlat[k, 1]), float(lonlat[k, 0]), float(clat[0]), float(clon[0]),
-            float(clat[1]), float(clon[1]), float(clat[2]), float(clon[2]), safe, frame,
+            float(clat[1]), float(clon[1]), float(clat[2]), float(clon[2]), ok, frame,
         ))
     return tuple(out)
+
+
+def unsafe_turns(turns: tuple[RouteTurn, ...]) -> list[str]:
+    """One line per turn whose arc could not be made safe."""
+    return [f"the turn at waypoint {t.waypoint_index} ({t.lat_deg:.6f}, {t.lon_deg:.6f}) has no safe arc even at the "
+            f"minimum radius {t.turn.turn_radius_m:g} m: it is not given to the vehicle as turn data"
+            for t in turns if not t.arc_safe]
 
 
 def plan_route(
@@ -218,7 +248,7 @@ def route_from_path(
     sx, sy = model.frame.to_xy(start_latlon[1], start_latlon[0])
     gx, gy = model.frame.to_xy(goal_latlon[1], goal_latlon[0])
     pts = raw_points(env, path.rows, path.cols, np.array([sx, sy]), np.array([gx, gy]))
-    weights = WEIGHT_TABLE[env.blocked_neighbours[path.rows, path.cols]]
+    weights = env.weights_at(path.rows, path.cols)
     checker = Checker(env)
     if smooth and len(pts) > 2:
         idx = smooth_paper(checker, pts, weights)

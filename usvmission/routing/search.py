@@ -41,7 +41,7 @@ import numpy as np
 import numpy.typing as npt
 
 from usvmission.errors import NoPathError
-from usvmission.grid.costs import SQUARE4, SQUARE8, WEIGHT_TABLE, EnvironmentModel
+from usvmission.grid.costs import SQUARE4, SQUARE8, EnvironmentModel
 from usvmission.grid.hexgrid import EVEN_ROW_NEIGHBOURS, ODD_ROW_NEIGHBOURS, HexGrid
 from usvmission.grid.raster import col_step, col_x0, grid_params, row_y
 
@@ -158,20 +158,31 @@ def _pop(hf: npt.NDArray[np.float64], hh: npt.NDArray[np.float64], hn: npt.NDArr
     return n
 
 
+@numba.njit(cache=True, inline="always")
+def against_lane(k: int, lane_dirs: npt.NDArray[np.float64], dx: float, dy: float) -> bool:
+    """Whether a move (dx, dy) in lane ``k`` (0: none) runs more than 90 degrees against its traffic."""
+    if k == 0:
+        return False
+    return dx * lane_dirs[k, 0] + dy * lane_dirs[k, 1] < -1e-9 * (abs(dx) + abs(dy))
+
+
 @numba.njit(cache=True, nogil=True)
 def search_kernel(
     nav: npt.NDArray[np.bool_], ncls: npt.NDArray[np.uint8], wtable: npt.NDArray[np.float64],
     offs: npt.NDArray[np.int64], stepc: npt.NDArray[np.float64], kind: int, x0: float, y0: float, s: float,
     src: int, targets: npt.NDArray[np.int64], mode: int,
     g: npt.NDArray[np.float64], parent: npt.NDArray[np.int64], stamp: npt.NDArray[np.int64], qid: int,
+    lane: npt.NDArray[np.uint8], lane_dirs: npt.NDArray[np.float64],
 ) -> tuple[int, int, int]:
     """
     Best-first search from ``src``; stops when every target is closed (all cells if none).
 
-    ``stamp[v] == 2 qid`` marks v seen (g, parent valid), ``2 qid + 1`` closed.
-    Returns (traversed, extended, targets reached).
+    ``stamp[v] == 2 qid`` marks v seen (g, parent valid), ``2 qid + 1`` closed. A step into or out of
+    a traffic-lane cell more than 90 degrees against the lane's direction is not taken (``lane`` of
+    shape (1, 1) means no lanes). Returns (traversed, extended, targets reached).
     """
     nrows, ncols = nav.shape
+    has_lanes = lane.shape[0] == nrows and lane.shape[1] == ncols
     ntar = targets.size
     gr = targets[0] // ncols if ntar == 1 else 0
     gc = targets[0] % ncols if ntar == 1 else 0
@@ -221,6 +232,8 @@ def search_kernel(
         uc = u % ncols
         par = ur & 1
         gu = g[u]
+        ux = col_x0(kind, x0, s, ur) + dxk * uc
+        uy = row_y(kind, y0, s, ur)
         for k in range(k_count):
             vr = ur + offs[par, k, 0]
             vc = uc + offs[par, k, 1]
@@ -231,14 +244,18 @@ def search_kernel(
             v = vr * ncols + vc
             if stamp[v] == closed_tag:
                 continue
+            vx = col_x0(kind, x0, s, vr) + dxk * vc
+            vy = row_y(kind, y0, s, vr)
+            if has_lanes and (lane[ur, uc] > 0 or lane[vr, vc] > 0):
+                if against_lane(lane[ur, uc], lane_dirs, vx - ux, vy - uy) or \
+                        against_lane(lane[vr, vc], lane_dirs, vx - ux, vy - uy):
+                    continue
             gv = gu + stepc[k] * wtable[ncls[vr, vc]]
             if stamp[v] == open_tag and gv >= g[v]:
                 continue
             g[v] = gv
             parent[v] = u
             stamp[v] = open_tag
-            vx = col_x0(kind, x0, s, vr) + dxk * vc
-            vy = row_y(kind, y0, s, vr)
             hv = _heuristic(h_mode, vr, vc, gr, gc, ax, ay, vx, vy, gx, gy)
             traversed += 1
             if n == hf.size:
@@ -313,8 +330,8 @@ def run_search(env: EnvironmentModel, src: int, targets: IntArray, method: Metho
     offs, stepc = _neighbour_tables(env, method)
     kind, x0, y0, s, _, _ = grid_params(env.grid)
     return search_kernel(
-        env.navigable, env.blocked_neighbours, WEIGHT_TABLE, offs, stepc, kind, x0, y0, s,
-        src, targets, _MODES[method], ws.g, ws.parent, ws.stamp, ws.next_query(),
+        env.navigable, env.cost_class, env.cost_table, offs, stepc, kind, x0, y0, s,
+        src, targets, _MODES[method], ws.g, ws.parent, ws.stamp, ws.next_query(), env.lanes, env.lane_dirs,
     )
 
 

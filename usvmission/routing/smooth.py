@@ -25,8 +25,9 @@ import numba
 import numpy as np
 import numpy.typing as npt
 
-from usvmission.grid.costs import WEIGHT_TABLE, EnvironmentModel
+from usvmission.grid.costs import EnvironmentModel
 from usvmission.grid.raster import grid_params, segment_cells_kernel
+from usvmission.routing.search import against_lane
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
@@ -58,15 +59,24 @@ class SmoothParams:
 def segment_max_weight(
     nav: npt.NDArray[np.bool_], ncls: npt.NDArray[np.uint8], wtable: FloatArray,
     kind: int, x0: float, y0: float, s: float, x1: float, y1: float, x2: float, y2: float,
+    lane: npt.NDArray[np.uint8], lane_dirs: FloatArray,
 ) -> float:
-    """Highest weight among the cells a segment touches; inf if any is unnavigable or off the grid."""
+    """
+    Highest weight among the cells a segment touches.
+
+    inf if any is unnavigable or off the grid, or is a traffic-lane cell the segment runs
+    against (more than 90 degrees off the lane's direction).
+    """
     nrows, ncols = nav.shape
+    has_lanes = lane.shape[0] == nrows and lane.shape[1] == ncols
     rows, cols = segment_cells_kernel(kind, x0, y0, s, x1, y1, x2, y2, TOUCH_TOL)
     worst = 0.0
     for k in range(rows.size):
         r = rows[k]
         c = cols[k]
         if r < 0 or r >= nrows or c < 0 or c >= ncols or not nav[r, c]:
+            return np.inf
+        if has_lanes and against_lane(lane[r, c], lane_dirs, x2 - x1, y2 - y1):
             return np.inf
         w = wtable[ncls[r, c]]
         if w > worst:
@@ -85,8 +95,8 @@ class Checker:
         """Highest weight a segment touches (inf if it touches unnavigable cells)."""
         kind, x0, y0, s, _, _ = self.params
         return float(segment_max_weight(
-            self.env.navigable, self.env.blocked_neighbours, WEIGHT_TABLE, kind, x0, y0, s,
-            float(p[0]), float(p[1]), float(q[0]), float(q[1]),
+            self.env.navigable, self.env.cost_class, self.env.cost_table, kind, x0, y0, s,
+            float(p[0]), float(p[1]), float(q[0]), float(q[1]), self.env.lanes, self.env.lane_dirs,
         ))
 
     def ok(self, p: FloatArray, q: FloatArray, limit: float) -> bool:
