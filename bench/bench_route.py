@@ -177,12 +177,11 @@ def optimality(side_m: float = 10.0) -> None:
 
 def graph_of(env):  # type: ignore[no-untyped-def]
     """The same hex graph as an explicit list of directed arcs (u, v, D*w(v))."""
-    from usvmission.grid.costs import WEIGHT_TABLE
     from usvmission.grid.hexgrid import EVEN_ROW_NEIGHBOURS, ODD_ROW_NEIGHBOURS
 
     nrows, ncols = env.grid.shape
     idx = np.arange(nrows * ncols).reshape(nrows, ncols)
-    w = WEIGHT_TABLE[env.blocked_neighbours]
+    w = env.cost_table[env.cost_class]
     us, vs, ws = [], [], []
     for parity, table in ((0, EVEN_ROW_NEIGHBOURS), (1, ODD_ROW_NEIGHBOURS)):
         rows = np.arange(parity, nrows, 2)

@@ -82,7 +82,7 @@ def test_task_in_a_closed_basin_is_named() -> None:
     from shapely.geometry import Point as P
     from shapely.geometry import box
 
-    from usvmission.charts.reader import Chart
+    from usvmission.charts.chart import Chart
     from usvmission.errors import NoPathError
     from usvmission.grid.model import build_model
     from usvmission.routing.network import Point, build_network

@@ -48,6 +48,11 @@ def test_unknown_keys_are_named_with_the_nearest_known_key(tmp_path: Path, old: 
     ("dwell_s = 30", "dwell_s = -5", "[task 3] `dwell_s` must be >= 0"),
     ("[tour]", "[mission]\nitem_limt = 100\n[tour]", "[mission] unknown key `item_limt` (did you mean `item_limit`?)"),
     ("[tour]", "[mission]\nitem_limit = 1\n[tour]", "[mission] item_limit must be at least 3"),
+    ("[tour]", "[areas]\nentry_restricted = \"shut\"\n[tour]", "[areas] area policy entry_restricted must be one of"),
+    ("[tour]", "[areas]\nmilitery = \"closed\"\n[tour]", "[areas] unknown area policy key `militery` (did you mean 'military'?)"),
+    ("[tour]", "[areas]\navoid_factor = 0.5\n[tour]", "[areas] area policy avoid_factor must be a number >= 1"),
+    ("draft_m = 1.2", "draft_m = 1.2\nair_draft_m = -3", "[vessel] air_draft_m must be a finite length >= 0"),
+    ("draft_m = 1.2", "draft_m = 1.2\nzoc = 1", "[vessel] `zoc` must be true or false"),
 ])
 def test_bad_values_name_the_file_table_and_key(tmp_path: Path, old: str, new: str, needle: str) -> None:
     path = edited(tmp_path, old, new)
@@ -61,3 +66,12 @@ def test_bad_values_name_the_file_table_and_key(tmp_path: Path, old: str, new: s
 def test_the_committed_spec_loads_with_its_dwell() -> None:
     spec = load_spec(ROOT / "missions" / "paper.toml")
     assert [t.dwell_s for t in spec.tasks if t.name in ("3", "8")] == [30.0, 30.0] and spec.seed == 0
+
+
+def test_areas_and_new_vessel_keys_load(tmp_path: Path) -> None:
+    path = edited(tmp_path, "cruise_speed_mps = 2.5",
+                  'cruise_speed_mps = 2.5\nair_draft_m = 4.5\nzoc = true\n[areas]\nmilitary = "closed"\ncaution_factor = 3')
+    spec = load_spec(path)
+    assert spec.vessel.air_draft_m == 4.5 and spec.vessel.zoc is True
+    assert spec.areas.military == "closed" and spec.areas.caution_factor == 3.0
+    assert spec.areas.entry_prohibited == "closed"  # the rest keep their defaults

@@ -13,7 +13,8 @@ from __future__ import annotations
 
 from importlib.metadata import PackageNotFoundError, version
 
-from usvmission.charts.reader import Chart, read_chart
+from usvmission.charts.chart import Chart
+from usvmission.charts.reader import read_chart
 from usvmission.errors import UsvMissionError
 from usvmission.grid.hexgrid import HexGrid
 from usvmission.grid.model import Model, build_model

@@ -109,3 +109,11 @@ def geodesic_length_m(lon: npt.ArrayLike, lat: npt.ArrayLike) -> float:
 def geodesic_distance_m(lon1: float, lat1: float, lon2: float, lat2: float) -> float:
     """Distance between two lon/lat points along the WGS84 ellipsoid, in metres."""
     return float(_GEOD.inv(lon1, lat1, lon2, lat2)[2])
+
+
+def geodesic_area_km2(geom: shapely.Geometry) -> float:
+    """Area of a lon/lat polygon (or multipolygon) on the WGS84 ellipsoid, in square kilometres."""
+    if shapely.is_empty(geom):
+        return 0.0
+    area, _ = _GEOD.geometry_area_perimeter(geom)
+    return abs(float(area)) / 1e6

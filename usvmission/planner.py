@@ -13,9 +13,10 @@ from dataclasses import dataclass, field
 import numpy as np
 import numpy.typing as npt
 
+from usvmission.charts.chart import Chart
 from usvmission.charts.reader import read_chart
 from usvmission.geo import METRES_PER_NMI, geodesic_length_m
-from usvmission.grid.model import Model, build_model
+from usvmission.grid.model import Model, build_for_points
 from usvmission.routing.network import CostNetwork, Point, build_network
 from usvmission.routing.route import Route, RouteTurn, potential_hazards, route_turns
 from usvmission.routing.smooth import Checker
@@ -83,21 +84,32 @@ def join_legs(model: Model, network: CostNetwork, order: tuple[int, ...]) -> Joi
     return JoinedRoute(lonlat, xy, stops, turns, tuple(legs))
 
 
-def plan(spec: MissionSpec, progress: Callable[[str, int, int], None] | None = None) -> PlanResult:
+def plan(spec: MissionSpec, progress: Callable[[str, int, int], None] | None = None,
+         chart: Chart | None = None) -> PlanResult:
     """
     Plan a mission spec end to end.
+
+    The grid covers the spec's ``bbox``, or else the points' box with a margin grown until every
+    point can be reached (:func:`~usvmission.grid.model.build_for_points`). ``chart`` is the spec's
+    charts already read (else they are read here).
 
     Raises
     ------
     ChartError, BlockedPointError, NoPathError, TourError
     """
     t0 = time.perf_counter()
-    chart = read_chart(spec.charts)
+    chart = chart or read_chart(spec.charts)
     t1 = time.perf_counter()
-    model = build_model(chart, spec.vessel, spec.hex_side, spec.bbox, policy=spec.areas)
-    t2 = time.perf_counter()
     net_progress = (lambda k, n: progress("network", k, n)) if progress else None
-    network = build_network(model, spec.points, progress=net_progress)
+    stage: dict[str, float] = {}
+
+    def attempt(model: Model) -> CostNetwork:
+        stage["network"] = time.perf_counter()
+        return build_network(model, spec.points, progress=net_progress)
+
+    model, network = build_for_points(chart, spec.vessel, spec.hex_side, [(p.lat_deg, p.lon_deg) for p in spec.points],
+                                      attempt, spec.bbox, policy=spec.areas)
+    t2 = stage["network"]
     t3 = time.perf_counter()
     matrix = network.distance_nmi if spec.cost == "distance" else network.sailing_cost
     goal = len(spec.points) - 1

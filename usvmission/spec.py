@@ -157,7 +157,8 @@ def load_spec(path: str | Path) -> MissionSpec:
     try:
         if "zoc" in vt and not isinstance(vt["zoc"], bool):
             raise r.fail("[vessel] ", f"`zoc` must be true or false, got {vt['zoc']!r}")
-        vessel = VesselProfile(**{k: vt[k] if k == "zoc" else r.number(vt, "vessel", k) for k in vt})
+        values: dict[str, Any] = {k: vt[k] if k == "zoc" else r.number(vt, "vessel", k) for k in vt}
+        vessel = VesselProfile(**values)
     except ValueError as exc:
         raise r.fail("[vessel] ", str(exc)) from None
     areas_table = data.get("areas", {})

@@ -188,3 +188,49 @@ def test_shoal_soundings_are_dangers() -> None:
     geoms, f = _raw("US5WA22M", "SOUNDG")
     z = shapely.get_coordinates(np.asarray(geoms), include_z=True)[:, 2]
     assert len(found) == int((z < 2.5).sum()) > 0
+
+
+def test_zoc_allowance_shrinks_the_water_and_the_report_lists_the_zones() -> None:
+    from dataclasses import replace
+
+    from usvmission.routing.passage import passage
+
+    a, b = (38.99242, -76.3934), (38.998703, -76.388878)
+    box = (a[1] - 0.03, a[0] - 0.03, b[1] + 0.03, b[0] + 0.03)
+    plain = build_model(_chart("US4MD81M"), _vessel(), parse_hex_side("25 m"), box)
+    zoc = build_model(_chart("US4MD81M"), replace(_vessel(), zoc=True), parse_hex_side("25 m"), box)
+    assert zoc.area.water.area < plain.area.water.area
+    assert shapely.covers(shapely.buffer(plain.area.water, 1e-6), zoc.area.water)
+    route = plan_route(plain, a, b)
+    found = passage(plain, route.xy)
+    assert sum(found.zoc_m.values()) == pytest.approx(route.length_m, rel=0.01)
+    # the zones crossed are judged from M_QUAL as GDAL reads it
+    geoms, f = _raw("US4MD81M", "M_QUAL")
+    crossed = shapely.intersects(shapely.LineString(route.lonlat), geoms)
+    names = {"1": "A1", "2": "A2", "3": "B", "4": "C", "5": "D", "6": "U"}
+    assert set(found.zoc_m) == {names[str(int(c))] for c in np.asarray(f["CATZOC"])[crossed]}
+
+
+def test_safe_turn_arcs_lie_in_navigable_water() -> None:
+    """Every arc marked safe stays in the water polygon (judged on geometry, not on grid cells)."""
+    rng = np.random.default_rng(7)
+    model = build_model(_chart("US5WA22M"), _vessel(), parse_hex_side("15 m"), (-122.47, 47.25, -122.38, 47.30))
+    water = model.area.water
+    shapely.prepare(water)
+    rr, cc = np.nonzero(model.env.navigable)
+    checked = 0
+    for _ in range(40):
+        i, j = rng.integers(0, rr.size, 2)
+        lon, lat = model.frame.to_lonlat(*model.grid.centre(np.array([rr[i], rr[j]]), np.array([cc[i], cc[j]])))
+        try:
+            route = plan_route(model, (lat[0], lon[0]), (lat[1], lon[1]))
+        except NoPathError:
+            continue
+        for t in route.turns:
+            if t.arc_safe:
+                arc = t.turn.arc(0.5)
+                alon, alat = t.frame.to_lonlat(arc[:, 0], arc[:, 1])
+                x, y = model.frame.to_xy(alon, alat)
+                assert shapely.covers(shapely.buffer(water, 0.5), shapely.LineString(np.column_stack([x, y])))
+                checked += 1
+    assert checked > 10

@@ -135,3 +135,23 @@ def test_every_error_class_is_exercised() -> None:
     covered = {k for k, _, _ in OFFLINE} | {errors.MissionRejected, errors.MissionVerifyError, errors.VehicleRefused,
                                             errors.MonitorError}
     assert leaves <= covered, sorted(c.__name__ for c in leaves - covered)
+
+
+@pytest.mark.parametrize("extra, needle", [
+    (["--air-draft-m", "-3"], "air_draft_m must be a finite length >= 0"),
+    (["--area", "militery=closed"], "unknown area policy key `militery` (did you mean 'military'?)"),
+    (["--area", "military"], "--area 'military' must be KIND=ACTION"),
+    (["--area", "military=shut"], "area policy military must be one of closed, avoid, caution, allow"),
+])
+def test_bad_vessel_and_area_options(capsys, extra: list[str], needle: str) -> None:  # type: ignore[no-untyped-def]
+    line = run(capsys, ["route", str(DEMO_CHART), "--from", "21.83,112.663", "--to", "21.664787,112.753098", *extra])
+    assert needle in line, line
+
+
+def test_start_inside_a_closed_area_names_it(capsys) -> None:  # type: ignore[no-untyped-def]
+    from tests.conftest import shared_cell
+
+    cell = shared_cell("US4MD81M.000")
+    line = run(capsys, ["route", str(cell), "--from", "38.660976,-76.473828", "--to", "38.66158,-76.464669",
+                        "--bbox", "-76.50,38.64,-76.44,38.68", "--area", "military=closed", "--area", "entry_restricted=closed"])
+    assert "start (38.660976, -76.473828) is not navigable: inside MIPARE 'Naval Research Laboratory" in line, line

@@ -32,7 +32,7 @@ import numpy as np
 import numpy.typing as npt
 import shapely
 
-from usvmission.charts.reader import Chart, ChartLayer
+from usvmission.charts.chart import Chart, ChartLayer
 from usvmission.charts.rules import (
     ZOC_ACCURACY,
     AreaFeature,
@@ -51,6 +51,8 @@ from usvmission.vessel import VesselProfile
 
 HAZARD_CLASSES = ("UWTROC", "WRECKS", "OBSTRN")
 _MIN_POINT_BUFFER_M = 1.0
+#: Precision (m) of the overlay that joins depth areas of several cells along their seams.
+SEAM_GRID_M = 1e-3
 
 
 @dataclass(frozen=True)
@@ -102,9 +104,12 @@ def _deep_water(chart: Chart, vessel: VesselProfile, to_m: object, coverage: sha
     need = vessel.required_depth_m
     layers = (chart.layer("DEPARE"), chart.layer("DRGARE"))
     project = to_m  # a LocalFrame.geometry_to_xy
+    # cells quilted together meet along seams: snap-round to 1 mm so no sliver of a gap opens between them
+    grid_size = SEAM_GRID_M if len(chart.cells) > 1 else None
     if not vessel.zoc:
         deep = np.concatenate([_deep(layer, need) for layer in layers])
-        return shapely.intersection(shapely.union_all(shapely.make_valid(project(deep))), coverage)  # type: ignore[operator]
+        merged = shapely.union_all(shapely.make_valid(project(deep)), grid_size=grid_size)  # type: ignore[operator]
+        return shapely.intersection(merged, coverage, grid_size=grid_size)
     zones = zoc_zones(chart)
     parts = []
     assessed = shapely.union_all(project(np.array([g for _, g in zones], dtype=object))) if zones else shapely.Polygon()  # type: ignore[operator]

@@ -32,7 +32,7 @@ from typing import Literal
 import numpy as np
 import shapely
 
-from usvmission.charts.reader import (
+from usvmission.charts.chart import (
     FLOATING_CLASSES,
     OVERHEAD_CLASSES,
     STRUCTURE_CLASSES,

@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import shapely
 
+from usvmission.charts.chart import Chart
 from usvmission.charts.navigable import navigable_area
-from usvmission.charts.reader import Chart
 from usvmission.geo import LocalFrame
 from usvmission.vessel import VesselProfile
 

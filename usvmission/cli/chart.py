@@ -8,7 +8,14 @@ import warnings
 from pathlib import Path
 from typing import Any
 
-from usvmission.cli.common import add_vessel_args, bbox, model_from_args, print_json
+from usvmission.cli.common import (
+    add_chart_options,
+    add_vessel_args,
+    bbox,
+    chart_from_args,
+    model_from_args,
+    print_json,
+)
 from usvmission.cli.progress import big_output_warning, compile_notice
 from usvmission.errors import UsvMissionError
 from usvmission.output.grid_geojson import GEOJSON_BYTES_PER_CELL
@@ -18,19 +25,21 @@ def cmd_chart_info(args: argparse.Namespace) -> int:
     """``usvmission chart info PATH...``."""
     import shapely
 
-    from usvmission.charts.reader import read_chart
+    from usvmission.geo import geodesic_area_km2
 
-    chart = read_chart(args.paths)
+    chart = chart_from_args(args, args.paths)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         coverage = chart.coverage()
     info: dict[str, Any] = {
         "sources": [c.path for c in chart.cells],
         "cells": [
-            {"name": c.name, "driver": c.driver, "producer": c.producer, "edition": c.edition,
-             "update": c.update, "issue_date": c.issue_date}
-            for c in chart.cells
+            {"name": c.name, "band": c.band, "scale": c.scale, "edition": c.edition, "update": c.update,
+             "issue_date": c.issue_date, "coverage_km2": c.coverage_km2, "source": c.path, "driver": c.driver,
+             "producer": c.producer, "governs_km2": round(geodesic_area_km2(r), 3) if k < len(chart.regions) else None}
+            for k, (c, r) in enumerate(zip(chart.cells, chart.regions or [None] * len(chart.cells)))
         ],
+        "notes": list(chart.notes),
         "layers": chart.counts(),
         "bbox": [round(v, 7) for v in chart.bbox()],
         "coverage_bbox": [round(float(v), 7) for v in shapely.bounds(coverage)],
@@ -40,8 +49,12 @@ def cmd_chart_info(args: argparse.Namespace) -> int:
         print_json(info)
         return 0
     for cell in info["cells"]:
-        print(f"{cell['name']}  driver {cell['driver']}  producer {cell['producer']}  "
-              f"edition {cell['edition']}  update {cell['update']}  issued {cell['issue_date']}")
+        band = f"band {cell['band']}" if cell["band"] else "band ?"
+        scale = f"1:{cell['scale']:,}" if cell["scale"] else "scale ?"
+        print(f"{cell['name']}  {band}  {scale}  edition {cell['edition']}  update {cell['update'] or 0}  "
+              f"issued {cell['issue_date'] or '?'}  coverage {cell['coverage_km2']:.1f} km2"
+              + (f" (governs {cell['governs_km2']:.1f})" if cell["governs_km2"] is not None and len(info["cells"]) > 1 else "")
+              + f"  producer {cell['producer'] or '?'}  {cell['source']}")
     print("bbox (W,S,E,N):", ", ".join(f"{v:.5f}" for v in info["bbox"]))
     print("coverage (W,S,E,N):", ", ".join(f"{v:.5f}" for v in info["coverage_bbox"]))
     for name, count in info["layers"].items():
@@ -88,9 +101,11 @@ def cmd_grid(args: argparse.Namespace) -> int:
 def add_commands(sub: Any) -> None:
     """Register the chart and grid subcommands."""
     chart = sub.add_parser("chart", help="inspect charts").add_subparsers(dest="chart_command", required=True)
-    info = chart.add_parser("info", help="layers, feature counts, bbox and edition of chart sources")
-    info.add_argument("paths", nargs="+", metavar="CHART", help="S-57 cells (.000), folders of cells, GeoPackage or GeoJSON")
+    info = chart.add_parser("info", help="the cells (band, scale, edition, update, coverage), layers and extent")
+    info.add_argument("paths", nargs="+", metavar="CHART",
+                      help="S-57 cells (.000), exchange sets (a folder with CATALOG.031), folders of cells, GeoPackage or GeoJSON")
     info.add_argument("--json", action="store_true", help="print the result as JSON on stdout")
+    add_chart_options(info)
     info.set_defaults(handler=cmd_chart_info)
 
     grid = sub.add_parser("grid", help="build the hex environment model and write it as GeoJSON/PNG")

@@ -57,9 +57,30 @@ def add_vessel_options(p: argparse.ArgumentParser) -> None:
 
 
 def add_vessel_args(p: argparse.ArgumentParser) -> None:
-    """--hex-side and the vessel options."""
+    """--hex-side, the chart options and the vessel options."""
     p.add_argument("--hex-side", default="50 m", help='hex side, "50 m" or "0.002 deg" (default 50 m)')
+    add_chart_options(p)
     add_vessel_options(p)
+
+
+def add_chart_options(p: argparse.ArgumentParser) -> None:
+    """--allow-update-gap, --max-chart-age-years."""
+    p.add_argument("--allow-update-gap", action="store_true",
+                   help="plan with the updates before a missing update file (GDAL stops at the gap) instead of refusing")
+    p.add_argument("--max-chart-age-years", type=float, default=2.0,
+                   help="warn about cells issued longer ago than this (default 2)")
+
+
+def chart_from_args(args: argparse.Namespace, paths: Any = None) -> Any:
+    """Read the charts a command names (quilted by scale), printing the catalogue's notes as warnings."""
+    from usvmission.charts.reader import read_chart
+    from usvmission.cli.progress import warn
+
+    chart = read_chart(args.charts if paths is None else paths, allow_update_gap=getattr(args, "allow_update_gap", False),
+                       max_age_years=getattr(args, "max_chart_age_years", 2.0))
+    for note in chart.notes:
+        warn(note)
+    return chart
 
 
 _VESSEL_OPTIONS = ("draft_m", "under_keel_m", "hazard_clearance_m", "air_draft_m", "buoy_clearance_m", "zoc")
@@ -110,13 +131,12 @@ def print_json(data: Any) -> None:
 
 
 def model_from_args(args: argparse.Namespace, square: int = 0) -> tuple[Any, dict[str, float]]:
-    from usvmission.charts.reader import read_chart
     from usvmission.grid.model import build_model
     from usvmission.units import parse_hex_side
 
     side = parse_hex_side(args.hex_side)
     t0 = time.perf_counter()
-    chart = read_chart(args.charts)
+    chart = chart_from_args(args)
     t1 = time.perf_counter()
     model = build_model(chart, vessel_from_args(args), side, getattr(args, "bbox", None), square=square,
                         policy=policy_from_args(args))

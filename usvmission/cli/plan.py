@@ -4,15 +4,18 @@ from __future__ import annotations
 
 import argparse
 import sys
+import time
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 from usvmission.cli.common import (
+    add_chart_options,
     add_vessel_args,
     add_vessel_options,
+    bbox,
+    chart_from_args,
     latlon,
-    model_from_args,
     policy_from_args,
     print_json,
     vessel_from_args,
@@ -31,16 +34,25 @@ from usvmission.tour.solve import AUTO_EXACT_MAX_TASKS, MATRIX_FORMAT
 def cmd_route(args: argparse.Namespace) -> int:
     """``usvmission route CHART... --from LAT,LON --to LAT,LON``."""
     from usvmission.cli.progress import compile_notice
+    from usvmission.grid.model import Model, build_for_points
     from usvmission.output.plot import route_picture
     from usvmission.output.route_geojson import write_route_geojson
     from usvmission.routing.passage import passage
-    from usvmission.routing.route import plan_route
+    from usvmission.routing.route import Route, plan_route
+    from usvmission.units import parse_hex_side
 
     compile_notice()
     square = {"square4": 4, "square8": 8}.get(args.method, 0)
-    model, timings = model_from_args(args, square=square)
-    route = plan_route(model, args.from_, args.to, args.method, smooth=not args.no_smooth)
-    timings.update(route.timings_s)
+    t0 = time.perf_counter()
+    chart = chart_from_args(args)
+    t1 = time.perf_counter()
+
+    def attempt(m: Model) -> Route:
+        return plan_route(m, args.from_, args.to, args.method, smooth=not args.no_smooth)
+
+    model, route = build_for_points(chart, vessel_from_args(args), parse_hex_side(args.hex_side), [args.from_, args.to],
+                                    attempt, args.bbox, square, policy_from_args(args))
+    timings = {"chart": t1 - t0, "grid": sum(model.timings_s.values()), **route.timings_s}
     if args.output:
         out = Path(args.output)
         stem = out.with_suffix("") if out.suffix.lower() in (".geojson", ".png", ".json") else out
@@ -66,7 +78,7 @@ def cmd_route(args: argparse.Namespace) -> int:
     else:
         print(f"{data['distance_nmi']:.3f} nmi, {data['waypoint_count']} waypoints, "
               f"{data['turning_times']} turns, {data['potential_hazards']} potential hazards")
-        for warning in data["passage"]["warnings"]:  # type: ignore[index]
+        for warning in data["passage"]["warnings"]:
             print(f"warning: {warning}", file=sys.stderr)
         for lat, lon in route.waypoints_latlon:
             print(f"  {lat:.7f}, {lon:.7f}")
@@ -85,9 +97,10 @@ def cmd_plan(args: argparse.Namespace) -> int:
 
     spec = load_spec(args.spec)
     spec = replace(spec, vessel=vessel_from_args(args, spec.vessel), areas=policy_from_args(args, spec.areas))
+    chart = chart_from_args(args, spec.charts)
     update, close = bar_callback()
     try:
-        result = plan(spec, progress=update)
+        result = plan(spec, progress=update, chart=chart)
     finally:
         close()
     out_dir = Path(args.output) if args.output else Path(args.spec).parent / spec.name
@@ -150,6 +163,8 @@ def add_commands(sub: Any) -> None:
     route.add_argument("--from", dest="from_", type=latlon, required=True, metavar="LAT,LON", help="start, decimal degrees (negative: south/west)")
     route.add_argument("--to", type=latlon, required=True, metavar="LAT,LON", help="goal, decimal degrees")
     add_vessel_args(route)
+    route.add_argument("--bbox", type=bbox, default=None,
+                       help="W,S,E,N in lon/lat to grid (default: the two points' box, grown until a path is found)")
     route.add_argument("--method", choices=["guided", "improved", "hex", "square4", "square8", "dijkstra"], default="guided",
                        help="guided (default: h = D with the paper's guidance value as tie-breaker), improved (the paper's h = D p), ...")
     route.add_argument("--no-smooth", action="store_true", help="return the raw cell path (no smoothing or turns)")
@@ -161,6 +176,7 @@ def add_commands(sub: Any) -> None:
     plan.add_argument("spec", help="mission spec (TOML), e.g. missions/paper.toml")
     plan.add_argument("-o", "--output", help="output folder (default: beside the spec, named after it)")
     plan.add_argument("--json", action="store_true", help="print the result as JSON on stdout")
+    add_chart_options(plan)
     add_vessel_options(plan)
     plan.set_defaults(handler=cmd_plan)
 

@@ -9,15 +9,22 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from typing import TypeVar
 
 import numpy as np
 import shapely
 
+from usvmission.charts.chart import Chart
 from usvmission.charts.navigable import NavigableArea, navigable_area
-from usvmission.charts.reader import Chart
 from usvmission.charts.rules import AreaPolicy
-from usvmission.errors import BlockedPointError, GridError, OutsideChartError
+from usvmission.errors import (
+    BlockedPointError,
+    GridError,
+    NoPathError,
+    OutsideChartError,
+)
 from usvmission.geo import LocalFrame
 from usvmission.grid.costs import EnvironmentModel, Grid, build_environment
 from usvmission.grid.hexgrid import HexGrid
@@ -108,6 +115,67 @@ class Model:
     def _clearance_for(self, rule: str) -> float:
         v = self.vessel
         return max(v.buoy_clearance_m if rule == "floating mark" else v.hazard_clearance_m, 1.0)
+
+
+T = TypeVar("T")
+#: Least margin kept round the job's points when the grid covers only what the job needs.
+MIN_MARGIN_M = 2000.0
+
+
+def points_box(points_latlon: Sequence[tuple[float, float]], margin_m: float) -> tuple[float, float, float, float]:
+    """The points' (W, S, E, N) box grown by ``margin_m`` on every side."""
+    lats = [p[0] for p in points_latlon]
+    lons = [p[1] for p in points_latlon]
+    dlat = margin_m / 111_320.0
+    dlon = dlat / max(math.cos(math.radians(sum(lats) / len(lats))), 0.05)
+    return min(lons) - dlon, min(lats) - dlat, max(lons) + dlon, max(lats) + dlat
+
+
+def build_for_points(
+    chart: Chart,
+    vessel: VesselProfile,
+    hex_side: HexSide,
+    points_latlon: Sequence[tuple[float, float]],
+    attempt: Callable[[Model], T],
+    bbox_lonlat: tuple[float, float, float, float] | None = None,
+    square: int = 0,
+    policy: AreaPolicy = AreaPolicy(),
+) -> tuple[Model, T]:
+    """
+    A model covering what a job needs, and the job's result on it.
+
+    With ``bbox_lonlat`` the grid covers that box. Without, it covers the points' box plus a margin
+    (half the box's larger span, at least 2 km and 20 cells), and the margin triples each time
+    ``attempt`` finds no path, until the box holds the whole coverage; so a folder with an overview
+    cell still plans a harbour route at harbour resolution.
+
+    Raises
+    ------
+    NoPathError
+        No path even on the whole coverage; and whatever ``attempt`` or :func:`build_model` raise.
+    """
+    if bbox_lonlat is not None:
+        model = build_model(chart, vessel, hex_side, bbox_lonlat, square, policy)
+        return model, attempt(model)
+    cw, cs, ce, cn = (float(v) for v in shapely.bounds(chart.coverage()))
+    lats = [p[0] for p in points_latlon]
+    lons = [p[1] for p in points_latlon]
+    span_m = max(max(lats) - min(lats), (max(lons) - min(lons)) * math.cos(math.radians(sum(lats) / len(lats)))) * 111_320.0
+    side_m = hex_side.value * (111_320.0 if hex_side.unit == "deg" else 1.0)
+    margin = max(MIN_MARGIN_M, 0.5 * span_m, 20 * side_m)
+    while True:
+        w, s, e, n = points_box(points_latlon, margin)
+        whole = w <= cw and s <= cs and e >= ce and n >= cn
+        box = (max(w, cw), max(s, cs), min(e, ce), min(n, cn))
+        if not (box[0] < box[2] and box[1] < box[3]):
+            box, whole = (cw, cs, ce, cn), True
+        model = build_model(chart, vessel, hex_side, box, square, policy)
+        try:
+            return model, attempt(model)
+        except NoPathError:
+            if whole:
+                raise
+            margin *= 3.0
 
 
 def frame_for(bbox_lonlat: tuple[float, float, float, float], hex_side: HexSide) -> LocalFrame:

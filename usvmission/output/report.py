@@ -10,8 +10,8 @@ import numpy as np
 
 from usvmission.atomic import write_text
 from usvmission.output.route_geojson import route_features
-from usvmission.routing.passage import passage
 from usvmission.planner import PlanResult, hazards_near
+from usvmission.routing.passage import passage
 
 
 def plan_report(result: PlanResult) -> dict[str, Any]:

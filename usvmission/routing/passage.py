@@ -98,8 +98,8 @@ def passage(model: Model, xy: FloatArray, turns: tuple[RouteTurn, ...] = ()) -> 
         if metres > 0 and accuracy > clearance:
             warnings.append(f"{metres:.0f} m of the route lie in zone of confidence {name} (positions +-{accuracy:g} m), "
                             f"coarser than the {clearance:g} m clearance kept")
-    for a in passed:
-        if a.action in ("avoid", "caution", "closed"):
-            warnings.append(f"runs {a.inside_m:.0f} m inside {a.text}")
+    for found in passed:
+        if found.action in ("avoid", "caution", "closed"):
+            warnings.append(f"runs {found.inside_m:.0f} m inside {found.text}")
     warnings.extend(unsafe_turns(turns))
     return Passage(tuple(passed), dict(sorted(zoc.items())), tuple(warnings))

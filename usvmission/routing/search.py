@@ -163,7 +163,7 @@ def against_lane(k: int, lane_dirs: npt.NDArray[np.float64], dx: float, dy: floa
     """Whether a move (dx, dy) in lane ``k`` (0: none) runs more than 90 degrees against its traffic."""
     if k == 0:
         return False
-    return dx * lane_dirs[k, 0] + dy * lane_dirs[k, 1] < -1e-9 * (abs(dx) + abs(dy))
+    return bool(dx * lane_dirs[k, 0] + dy * lane_dirs[k, 1] < -1e-9 * (abs(dx) + abs(dy)))
 
 
 @numba.njit(cache=True, nogil=True)
