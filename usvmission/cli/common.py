@@ -53,7 +53,9 @@ def add_vessel_options(p: argparse.ArgumentParser) -> None:
                    help="add each zone of confidence's depth uncertainty (M_QUAL CATZOC) to the under-keel allowance")
     p.add_argument("--area", action="append", default=[], metavar="KIND=ACTION",
                    help="area policy, e.g. entry_restricted=closed or military=allow (actions: closed, avoid, "
-                        "caution, allow; repeatable)")
+                        "caution, allow; repeatable; default: entry prohibited, areas to be avoided, separation zones "
+                        "and unsurveyed areas closed, entry restricted, military and safety zones avoided, caution "
+                        "areas, fishing, marine farms and log ponds caution)")
 
 
 def add_vessel_args(p: argparse.ArgumentParser) -> None:

@@ -34,14 +34,73 @@ def _plt() -> Any:
     return plt
 
 
+def _polygons(geom: shapely.Geometry) -> npt.NDArray[np.object_]:
+    """Every polygon inside a geometry, however deeply nested in collections."""
+    parts = np.asarray([geom], dtype=object)
+    while True:
+        multi = shapely.get_type_id(parts) >= 4
+        if not multi.any():
+            break
+        parts = np.concatenate([parts[~multi], shapely.get_parts(parts[multi])])
+    out: npt.NDArray[np.object_] = parts[shapely.get_type_id(parts) == 3]
+    return out
+
+
 def _draw_geometry(ax: Any, geom: shapely.Geometry, **style: Any) -> None:
     from matplotlib.collections import PolyCollection
 
-    polys = shapely.get_parts(np.asarray([geom], dtype=object))
-    polys = polys[shapely.get_type_id(polys) == 3]
-    rings = [shapely.get_coordinates(shapely.get_exterior_ring(p)) for p in polys]
+    rings = [shapely.get_coordinates(shapely.get_exterior_ring(p)) for p in _polygons(geom)]
     if rings:
         ax.add_collection(PolyCollection(rings, **style))
+
+
+_AREA_STYLE: dict[str, dict[str, Any]] = {
+    "closed": {"facecolors": (0.8, 0.1, 0.1, 0.12), "edgecolors": (0.75, 0.05, 0.05, 1), "linewidths": 0.9, "hatch": "xx"},
+    "avoid": {"facecolors": "none", "edgecolors": (0.95, 0.5, 0.0, 1), "linewidths": 0.9, "linestyles": "--"},
+    "caution": {"facecolors": "none", "edgecolors": (0.85, 0.75, 0.0, 1), "linewidths": 0.7, "linestyles": ":"},
+}
+
+
+def _chart_rules(ax: Any, model: Model) -> list[Any]:
+    """Areas with special conditions by action, traffic lanes with their direction, cells' governing regions."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    extra: list[Any] = []
+    for action, style in _AREA_STYLE.items():
+        found = [a.geometry for a in model.area.areas if a.action == action]
+        if found:
+            _draw_geometry(ax, shapely.union_all(found), **style)
+            extra.append(Patch(facecolor=style["facecolors"], edgecolor=style["edgecolors"], hatch=style.get("hatch"),
+                               label=f"{action} area ({'not navigable' if action == 'closed' else 'weights raised'})"))
+    for lane in model.area.lanes:
+        _draw_geometry(ax, lane.geometry, facecolors="none", edgecolors=(0.5, 0.1, 0.6, 1), linewidths=0.9)
+        cx, cy = shapely.get_coordinates(shapely.point_on_surface(lane.geometry))[0]
+        b = shapely.bounds(lane.geometry)
+        length = 0.15 * max(b[2] - b[0], b[3] - b[1])
+        dx, dy = np.sin(np.radians(lane.orient_deg)) * length, np.cos(np.radians(lane.orient_deg)) * length
+        ax.annotate("", xy=(cx + dx, cy + dy), xytext=(cx, cy), arrowprops={"arrowstyle": "-|>", "color": (0.5, 0.1, 0.6)})
+    if model.area.lanes:
+        extra.append(Line2D([], [], color=(0.5, 0.1, 0.6), marker=">", label="traffic lane (arrow: direction of traffic)"))
+    chart = model.chart
+    if len(chart.regions) > 1:
+        palette = {1: (0.3, 0.3, 0.3), 2: (0.4, 0.2, 0.6), 3: (0.1, 0.4, 0.7), 4: (0.0, 0.55, 0.45), 5: (0.6, 0.35, 0.0),
+                   6: (0.7, 0.1, 0.4)}
+        window = shapely.box(*model.grid.bounds())
+        for info, region in zip(chart.cells, chart.regions):
+            plane = shapely.intersection(model.frame.geometry_to_xy(region), window)
+            if shapely.is_empty(plane):
+                continue
+            colour = palette.get(info.band, (0.2, 0.2, 0.2))
+            for poly in _polygons(plane):
+                ring = shapely.get_coordinates(shapely.get_exterior_ring(poly))
+                ax.plot(ring[:, 0], ring[:, 1], "-.", color=colour, linewidth=1.2)
+            px, py = shapely.get_coordinates(shapely.point_on_surface(plane))[0]
+            label = f"{info.name.removesuffix('.000')}: band {info.band or '?'}" + (f", 1:{info.scale:,}" if info.scale else "")
+            ax.annotate(label, (px, py), fontsize=7, color=colour, ha="center",
+                        bbox={"boxstyle": "round", "fc": (1, 1, 1, 0.7), "ec": colour, "lw": 0.5})
+        extra.append(Line2D([], [], color=(0.2, 0.2, 0.2), linestyle="-.", label="where each cell governs (band, scale)"))
+    return extra
 
 
 def _colours(weight: npt.NDArray[np.float64], navigable: npt.NDArray[np.bool_]) -> npt.NDArray[np.float64]:
@@ -64,13 +123,12 @@ def _cells(ax: Any, model: Model) -> None:
     """
     from matplotlib.collections import PolyCollection
 
-    from usvmission.grid.costs import WEIGHT_TABLE
-
     grid, env = model.grid, model.env
+    table = env.cost_table
     if grid.size <= _MAX_POLYGONS:
         rows, cols = np.indices(grid.shape)
         cx, cy = grid.centre(rows.ravel(), cols.ravel())
-        colours = _colours(WEIGHT_TABLE[env.blocked_neighbours.ravel()], env.navigable.ravel())
+        colours = _colours(table[env.cost_class.ravel()], env.navigable.ravel())
         off = grid.vertex_offsets()
         verts = np.stack([cx[:, None] + off[None, :, 0], cy[:, None] + off[None, :, 1]], axis=-1)
         ax.add_collection(PolyCollection(list(verts), facecolors=colours, edgecolors=(0.6, 0.65, 0.7, 0.5),
@@ -87,15 +145,16 @@ def _cells(ax: Any, model: Model) -> None:
     inside = (r >= 0) & (r < grid.nrows) & (c >= 0) & (c < grid.ncols)
     image = np.zeros((nx * ny, 4))
     ri, ci = r[inside], c[inside]
-    image[inside] = _colours(WEIGHT_TABLE[env.blocked_neighbours[ri, ci]], env.navigable[ri, ci])
+    image[inside] = _colours(table[env.cost_class[ri, ci]], env.navigable[ri, ci])
     ax.imshow(image.reshape(ny, nx, 4), extent=(x0, x1, y0, y1), origin="upper", interpolation="nearest", zorder=0)
 
 
-def _chart_layers(ax: Any, model: Model) -> None:
-    """Cells (dark unnavigable, shaded by weight), the chart's land, hazard clearances."""
+def _chart_layers(ax: Any, model: Model) -> list[Any]:
+    """Cells (dark unnavigable, shaded by weight), the chart's land, obstacles, areas, lanes, cell regions."""
     _cells(ax, model)
     _draw_geometry(ax, model.area.land, facecolors=(0.85, 0.75, 0.55, 0.85), edgecolors=(0.4, 0.3, 0.2, 1), linewidths=0.5)
-    _draw_geometry(ax, model.area.hazards, facecolors="none", edgecolors=(0.8, 0.1, 0.1, 1), linewidths=0.6)
+    _draw_geometry(ax, model.area.hazards, facecolors=(0.8, 0.1, 0.1, 0.6), edgecolors=(0.8, 0.1, 0.1, 1), linewidths=0.6)
+    return _chart_rules(ax, model)
 
 
 def _nice_length_m(span_m: float) -> float:
@@ -131,7 +190,8 @@ def _legend(ax: Any, extra: Sequence[Any] = ()) -> None:
     handles = [Patch(facecolor=(0.82, 0.9, 1.0), edgecolor=(0.6, 0.65, 0.7), label="navigable cell (darker: higher eq. 2 weight)"),
                Patch(facecolor=(0.08, 0.08, 0.1), label="unnavigable cell"),
                Patch(facecolor=(0.85, 0.75, 0.55), edgecolor=(0.4, 0.3, 0.2), label="charted land"),
-               Patch(facecolor="none", edgecolor=(0.8, 0.1, 0.1), label="hazard clearance"), *extra]
+               Patch(facecolor=(0.8, 0.1, 0.1, 0.6), edgecolor=(0.8, 0.1, 0.1), label="obstacle (kept clear by the hazard clearance)"),
+               *extra]
     ax.legend(handles=handles, loc="upper left", fontsize=7, framealpha=0.9)
 
 
@@ -153,9 +213,10 @@ def grid_picture(model: Model, path: str | Path) -> None:
     plt = _plt()
     fig, ax = plt.subplots(figsize=(9, 9))
     env = model.env
-    _chart_layers(ax, model)
+    extra = _chart_layers(ax, model)
     nav = int(env.navigable.sum())
-    _finish(fig, ax, model, path, f"{model.grid.size} cells, {nav} navigable; dark = unnavigable, shade = weight (eq. 2)")
+    _finish(fig, ax, model, path, f"{model.grid.size} cells, {nav} navigable; dark = unnavigable, shade = weight (eq. 2)",
+            extra)
 
 
 def route_picture(
@@ -173,8 +234,8 @@ def route_picture(
 
     plt = _plt()
     fig, ax = plt.subplots(figsize=(9, 9))
-    _chart_layers(ax, model)
-    extra = [Line2D([], [], color=(0.85, 0.1, 0.1), linewidth=1.6, marker=".", label="smoothed route (waypoints)")]
+    extra = _chart_layers(ax, model)
+    extra.append(Line2D([], [], color=(0.85, 0.1, 0.1), linewidth=1.6, marker=".", label="smoothed route (waypoints)"))
     if raw_xy:
         extra.append(Line2D([], [], color=(0.1, 0.5, 0.1), linestyle=":", label="raw cell path (A*)"))
     if fences:
