@@ -132,16 +132,20 @@ def optimality(side_m: float = 10.0) -> None:
     v = VesselProfile()
     ratios, paper_only = [], []
     rng = np.random.default_rng(1)
-    for name in ("US5WA22M.000", "US5AK3MM.000", "GB5X01SW.000", "US5OH10M.000", "US4MD81M.000"):
+    names = [n for n in sys.argv[2:] if n.endswith(".000")] or \
+        ["US5WA22M.000", "US5AK3MM.000", "GB5X01SW.000", "US5OH10M.000", "US4MD81M.000"]
+    for name in names:
         chart = read_chart(cell(name))
         full = build_model(chart, v, HexSide(60, "m"))
         done = 0
-        for a, b in far_pairs(full.env, 40, seed=int(rng.integers(1 << 30)), min_frac=0.02):
+        skipped: dict[str, int] = {}
+        for a, b in far_pairs(full.env, 120, seed=int(rng.integers(1 << 30)), min_frac=0.02):
             if done >= 5:
                 break
             (alon, alat), (blon, blat) = (full.frame.to_lonlat(*full.grid.centre(*c)) for c in (a, b))
             d = math.hypot(float(alon - blon) * math.cos(math.radians(float(alat))), float(alat - blat)) * 111e3
             if not 1500 < d < 5000:
+                skipped["length"] = skipped.get("length", 0) + 1
                 continue
             pad = 0.6 * d / 111e3
             box = (min(alon, blon) - pad / math.cos(math.radians(float(alat))), min(alat, blat) - pad,
@@ -150,17 +154,20 @@ def optimality(side_m: float = 10.0) -> None:
                 m = build_model(chart, v, HexSide(side_m, "m"), tuple(float(x) for x in box))  # type: ignore[arg-type]
                 r = plan_route(m, (float(alat), float(alon)), (float(blat), float(blon)))
                 rp = plan_route(m, (float(alat), float(alon)), (float(blat), float(blon)), smooth_params=SmoothParams(refine=False))
-            except Exception:
+            except Exception as exc:
+                skipped[type(exc).__name__] = skipped.get(type(exc).__name__, 0) + 1
                 continue
             p, q = r.xy[0], r.xy[-1]
             window = shapely.box(*shapely.bounds(m.area.coverage))
             water = shapely.intersection(m.area.water, shapely.buffer(window, -1.0))
             part = next((g for g in shapely.get_parts(water) if shapely.covers(g, shapely.Point(p))), None)
             if part is None or not shapely.covers(part, shapely.Point(q)):
+                skipped["window"] = skipped.get("window", 0) + 1
                 continue
             t0 = time.perf_counter()
             best, nodes = exact_shortest(part, p, q)
             if not math.isfinite(best) or nodes > 2500:
+                skipped["vis-graph"] = skipped.get("vis-graph", 0) + 1
                 continue
             ours = float(np.hypot(*np.diff(r.xy, axis=0).T).sum())
             theirs = float(np.hypot(*np.diff(rp.xy, axis=0).T).sum())
@@ -169,6 +176,8 @@ def optimality(side_m: float = 10.0) -> None:
             done += 1
             print(f"  {name} {d / 1000:5.2f} km  optimum {best:8.1f} m ({nodes} vis-graph nodes, {time.perf_counter() - t0:4.1f} s)"
                   f"  ours {ours / best:.4f}  paper smoothing only {theirs / best:.4f}")
+        if done < 5:
+            print(f"  {name}: {done} pairs; candidates skipped: {skipped}")
     r = np.array(ratios)
     pr = np.array(paper_only)
     print(f"pairs {len(r)}: ours mean {r.mean():.4f} worst {r.max():.4f} (targets mean <= 1.01, worst <= 1.05); "
@@ -252,7 +261,7 @@ def speed() -> None:
 
 
 if __name__ == "__main__":
-    parts = sys.argv[1:] or ["table2", "optimality", "speed"]
+    parts = [a for a in sys.argv[1:] if not a.endswith(".000")] or ["table2", "optimality", "speed"]
     for part in parts:
         if part.startswith("optimality="):
             optimality(float(part.split("=")[1]))
