@@ -68,3 +68,21 @@ def test_segment_clipping_a_corner_is_rejected() -> None:
     p = top + np.array([-50.0, 0.0])
     q = top + np.array([50.0, 0.0])
     assert checker.max_weight(p, q) == np.inf
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 10_000), st.floats(0, 1), st.floats(0, 1), st.floats(0, 1), st.floats(0, 1))
+def test_run_skipping_segment_test_equals_brute_force(map_seed: int, u1: float, v1: float, u2: float, v2: float) -> None:
+    """The segment test that skips clear runs gives the max weight of every touched cell, exactly."""
+    _, env = random_env(map_seed)
+    x0, y0, x1, y1 = env.grid.bounds()
+    p = np.array([x0 + u1 * (x1 - x0), y0 + v1 * (y1 - y0)])
+    q = np.array([x0 + u2 * (x1 - x0), y0 + v2 * (y1 - y0)])
+    r, c = segment_cells(env.grid, *p, *q)
+    inside = (r >= 0) & (r < env.grid.nrows) & (c >= 0) & (c < env.grid.ncols)
+    if not inside.all() or not env.navigable[r, c].all():
+        expected = np.inf
+    else:
+        expected = float(env.cost_table[env.cost_class[r, c]].max())
+    assert Checker(env).max_weight(p, q) == expected
+    assert env.clear_runs.any()  # the skipping is exercised

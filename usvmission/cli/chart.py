@@ -89,6 +89,7 @@ def cmd_grid(args: argparse.Namespace) -> int:
         "cols": model.grid.ncols,
         "navigable": int(model.env.navigable.sum()),
         "hex_side": args.hex_side,
+        "model_bytes_per_cell": round(model.env.model_bytes_per_cell, 2),
         "timings_s": {**timings, **{f"grid.{k}": v for k, v in model.timings_s.items()}},
     }
     if args.json:

@@ -31,7 +31,12 @@ import shapely
 
 from usvmission.charts.navigable import NavigableArea
 from usvmission.grid.hexgrid import EVEN_ROW_NEIGHBOURS, ODD_ROW_NEIGHBOURS, HexGrid
-from usvmission.grid.raster import fill_centres, mark_segments, ring_segments
+from usvmission.grid.raster import (
+    clear_runs_kernel,
+    fill_centres,
+    mark_segments,
+    ring_segments,
+)
 from usvmission.grid.squaregrid import SquareGrid
 
 Grid = HexGrid | SquareGrid
@@ -87,6 +92,21 @@ class EnvironmentModel:
     def lanes(self) -> npt.NDArray[np.uint8]:
         """The lane layer (all zero when there is none: a 1x1 array the kernels broadcast as 'no lanes')."""
         return self.lane if self.lane is not None else np.zeros((1, 1), dtype=np.uint8)
+
+    @cached_property
+    def clear_runs(self) -> npt.NDArray[np.uint8]:
+        """Per cell, the run of clear cells (navigable, cost class 0, no lane) from it rightwards (<= 255)."""
+        out = np.empty(self.navigable.shape, dtype=np.uint8)
+        clear_runs_kernel(self.navigable, self.cost_class, self.lanes, out)
+        return out
+
+    @property
+    def model_bytes_per_cell(self) -> float:
+        """Bytes per cell of the model's layers (each distinct array once; clear runs once computed)."""
+        arrays = {id(a): a for a in (self.navigable, self.blocked_neighbours, self.penalty, self.lane,
+                                    self.__dict__.get("cost_class"), self.__dict__.get("clear_runs"))
+                  if a is not None and a.size == self.navigable.size}
+        return sum(a.nbytes for a in arrays.values()) / max(self.navigable.size, 1)
 
     @property
     def directional(self) -> bool:

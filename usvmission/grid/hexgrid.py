@@ -39,7 +39,8 @@ from usvmission.geo import LocalFrame
 IntArray = npt.NDArray[np.int64]
 FloatArray = npt.NDArray[np.float64]
 SQRT3 = math.sqrt(3.0)
-MAX_CELLS = 50_000_000
+#: Hard cap on the cell count (int32 search stamps); the practical limit is memory (grid.memory).
+MAX_CELLS = 2_000_000_000
 
 #: The six cube directions (dx, dy, dz), counter-clockwise from east.
 CUBE_DIRECTIONS = np.array(

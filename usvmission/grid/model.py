@@ -28,6 +28,7 @@ from usvmission.errors import (
 from usvmission.geo import LocalFrame
 from usvmission.grid.costs import EnvironmentModel, Grid, build_environment
 from usvmission.grid.hexgrid import HexGrid
+from usvmission.grid.memory import check_memory
 from usvmission.grid.squaregrid import EQUAL_AREA_FACTOR, SquareGrid
 from usvmission.units import HexSide
 from usvmission.vessel import VesselProfile
@@ -226,6 +227,7 @@ def build_model(
         grid = SquareGrid.covering(bounds, hex_side.value * EQUAL_AREA_FACTOR, frame)  # type: ignore[arg-type]
     else:
         grid = HexGrid.covering(bounds, hex_side.value, frame)  # type: ignore[arg-type]
+    check_memory(grid.size)
     env = build_environment(area, grid, square or 8)
     timings = {"area": t1 - t0, **env.timings_s}
     return Model(chart, vessel, area, env, timings)

@@ -178,6 +178,100 @@ def segment_cells_kernel(
     return rows[:n], cols[:n]
 
 
+@numba.njit(cache=True, inline="always")
+def against_lane(k: int, lane_dirs: FloatArray, dx: float, dy: float) -> bool:
+    """Whether a move (dx, dy) in lane ``k`` (0: none) runs more than 90 degrees against its traffic."""
+    if k == 0:
+        return False
+    return bool(dx * lane_dirs[k, 0] + dy * lane_dirs[k, 1] < -1e-9 * (abs(dx) + abs(dy)))
+
+
+@numba.njit(cache=True, nogil=True)
+def clear_runs_kernel(nav: npt.NDArray[np.bool_], ncls: npt.NDArray[np.uint8], lane: npt.NDArray[np.uint8],
+                      out: npt.NDArray[np.uint8]) -> None:
+    """
+    ``out[i, j]``: how many cells from (i, j) rightwards in row i are *clear* (navigable, cost class 0, no
+    lane), capped at 255; 0 where (i, j) itself is not clear. Segment scans skip clear runs untested.
+    """
+    nrows, ncols = nav.shape
+    has_lanes = lane.shape[0] == nrows and lane.shape[1] == ncols
+    for i in range(nrows):
+        run = 0
+        for j in range(ncols - 1, -1, -1):
+            clear = nav[i, j] and ncls[i, j] == 0 and (not has_lanes or lane[i, j] == 0)
+            run = min(run + 1, 255) if clear else 0
+            out[i, j] = run
+
+
+@numba.njit(cache=True, nogil=True)
+def segment_worst_kernel(
+    nav: npt.NDArray[np.bool_], ncls: npt.NDArray[np.uint8], wtable: FloatArray, runs: npt.NDArray[np.uint8],
+    lane: npt.NDArray[np.uint8], lane_dirs: FloatArray,
+    kind: int, x0: float, y0: float, s: float, x1: float, y1: float, x2: float, y2: float, tol: float, limit: float,
+) -> float:
+    """
+    Highest weight among the cells a segment touches (as :func:`segment_cells_kernel` finds them).
+
+    inf if one is unnavigable, off the grid or a lane cell the segment runs against. Stops early once the
+    weight found exceeds ``limit``. Clear cells (weight ``wtable[0]``) are skipped by their runs
+    without the exact touch test, so a test costs the rows it spans plus the cells that are not clear.
+    """
+    nrows, ncols = nav.shape
+    has_lanes = lane.shape[0] == nrows and lane.shape[1] == ncols
+    half_h = s if kind == 0 else 0.5 * s
+    half_w = SQRT3 / 2 * s if kind == 0 else 0.5 * s
+    pitch = _row_pitch(kind, s)
+    top = _row_top(kind, s)
+    dx = col_step(kind, s)
+    ylo = min(y1, y2)
+    yhi = max(y1, y2)
+    i_lo = int(math.floor((y0 - top - yhi - half_h) / pitch)) - 1
+    i_hi = int(math.ceil((y0 - top - ylo + half_h) / pitch)) + 1
+    worst = 0.0
+    base = wtable[0]
+    for i in range(i_lo, i_hi + 1):
+        cy = row_y(kind, y0, s, i)
+        blo = cy - half_h
+        bhi = cy + half_h
+        if yhi < blo or ylo > bhi:
+            continue
+        if y1 == y2:
+            xa, xb = min(x1, x2), max(x1, x2)
+        else:
+            t_a = (blo - y1) / (y2 - y1)
+            t_b = (bhi - y1) / (y2 - y1)
+            ta = max(0.0, min(t_a, t_b))
+            tb = min(1.0, max(t_a, t_b))
+            xa = x1 + ta * (x2 - x1)
+            xb = x1 + tb * (x2 - x1)
+            if xa > xb:
+                xa, xb = xb, xa
+        cx0 = col_x0(kind, x0, s, i)
+        j_lo = int(math.floor((xa - half_w - cx0) / dx))
+        j_hi = int(math.ceil((xb + half_w - cx0) / dx))
+        j = j_lo
+        while j <= j_hi:
+            inside = 0 <= i < nrows and 0 <= j < ncols
+            if inside and runs[i, j] > 0:
+                if base > worst:
+                    worst = base  # skipped clear cells may or may not be touched: either way weight base
+                j += runs[i, j]
+                continue
+            cx = cx0 + dx * j
+            if _hits(kind, s, cx, cy, x1, y1, x2, y2, tol):
+                if not inside or not nav[i, j]:
+                    return np.inf
+                if has_lanes and against_lane(lane[i, j], lane_dirs, x2 - x1, y2 - y1):
+                    return np.inf
+                w = float(wtable[ncls[i, j]])
+                if w > worst:
+                    worst = w
+                    if worst > limit:
+                        return worst
+            j += 1
+    return worst
+
+
 @numba.njit(cache=True)
 def mark_segments_kernel(
     mask: npt.NDArray[np.bool_], kind: int, x0: float, y0: float, s: float, segs: FloatArray, tol: float

@@ -43,9 +43,11 @@ import numpy.typing as npt
 from usvmission.errors import NoPathError
 from usvmission.grid.costs import SQUARE4, SQUARE8, EnvironmentModel
 from usvmission.grid.hexgrid import EVEN_ROW_NEIGHBOURS, ODD_ROW_NEIGHBOURS, HexGrid
-from usvmission.grid.raster import col_step, col_x0, grid_params, row_y
+from usvmission.grid.raster import against_lane, col_step, col_x0, grid_params, row_y
 
 Method = Literal["guided", "improved", "hex", "dijkstra", "square4", "square8"]
+#: ``parent`` of the search's source.
+ROOT = 255
 _MODES = {"dijkstra": 0, "hex": 1, "improved": 2, "square4": 3, "square8": 4, "guided": 5}
 IntArray = npt.NDArray[np.int64]
 
@@ -158,28 +160,22 @@ def _pop(hf: npt.NDArray[np.float64], hh: npt.NDArray[np.float64], hn: npt.NDArr
     return n
 
 
-@numba.njit(cache=True, inline="always")
-def against_lane(k: int, lane_dirs: npt.NDArray[np.float64], dx: float, dy: float) -> bool:
-    """Whether a move (dx, dy) in lane ``k`` (0: none) runs more than 90 degrees against its traffic."""
-    if k == 0:
-        return False
-    return bool(dx * lane_dirs[k, 0] + dy * lane_dirs[k, 1] < -1e-9 * (abs(dx) + abs(dy)))
-
-
 @numba.njit(cache=True, nogil=True)
 def search_kernel(
     nav: npt.NDArray[np.bool_], ncls: npt.NDArray[np.uint8], wtable: npt.NDArray[np.float64],
     offs: npt.NDArray[np.int64], stepc: npt.NDArray[np.float64], kind: int, x0: float, y0: float, s: float,
     src: int, targets: npt.NDArray[np.int64], mode: int,
-    g: npt.NDArray[np.float64], parent: npt.NDArray[np.int64], stamp: npt.NDArray[np.int64], qid: int,
-    lane: npt.NDArray[np.uint8], lane_dirs: npt.NDArray[np.float64],
+    g: npt.NDArray[np.float64], parent: npt.NDArray[np.uint8], stamp: npt.NDArray[np.int32], qid: int,
+    lane: npt.NDArray[np.uint8], lane_dirs: npt.NDArray[np.float64], reverse: bool = False,
 ) -> tuple[int, int, int]:
     """
     Best-first search from ``src``; stops when every target is closed (all cells if none).
 
-    ``stamp[v] == 2 qid`` marks v seen (g, parent valid), ``2 qid + 1`` closed. A step into or out of
+    ``stamp[v] == 2 qid`` marks v seen (g, parent valid), ``2 qid + 1`` closed; ``parent[v]`` is the
+    neighbour index k of the step that reached v (``ROOT`` at the source). A step into or out of
     a traffic-lane cell more than 90 degrees against the lane's direction is not taken (``lane`` of
-    shape (1, 1) means no lanes). Returns (traversed, extended, targets reached).
+    shape (1, 1) means no lanes; with ``reverse`` the search runs from the goal back, so each step is judged
+    as the boat will sail it, the other way). Returns (traversed, extended, targets reached).
     """
     nrows, ncols = nav.shape
     has_lanes = lane.shape[0] == nrows and lane.shape[1] == ncols
@@ -207,7 +203,7 @@ def search_kernel(
     hh = np.empty(cap, dtype=np.float64)
     hn = np.empty(cap, dtype=np.int64)
     g[src] = 0.0
-    parent[src] = -1
+    parent[src] = ROOT
     stamp[src] = open_tag
     h0 = _heuristic(h_mode, sr, sc, gr, gc, ax, ay, sx, sy, gx, gy)
     n = _push(hf, hh, hn, 0, h0, _tie(h_mode, h0, ax, ay, sx, sy, gx, gy), src)
@@ -247,14 +243,14 @@ def search_kernel(
             vx = col_x0(kind, x0, s, vr) + dxk * vc
             vy = row_y(kind, y0, s, vr)
             if has_lanes and (lane[ur, uc] > 0 or lane[vr, vc] > 0):
-                if against_lane(lane[ur, uc], lane_dirs, vx - ux, vy - uy) or \
-                        against_lane(lane[vr, vc], lane_dirs, vx - ux, vy - uy):
+                mx, my = (ux - vx, uy - vy) if reverse else (vx - ux, vy - uy)
+                if against_lane(lane[ur, uc], lane_dirs, mx, my) or against_lane(lane[vr, vc], lane_dirs, mx, my):
                     continue
             gv = gu + stepc[k] * wtable[ncls[vr, vc]]
             if stamp[v] == open_tag and gv >= g[v]:
                 continue
             g[v] = gv
-            parent[v] = u
+            parent[v] = k
             stamp[v] = open_tag
             hv = _heuristic(h_mode, vr, vc, gr, gc, ax, ay, vx, vy, gx, gy)
             traversed += 1
@@ -271,27 +267,41 @@ def search_kernel(
 
 
 @numba.njit(cache=True, nogil=True)
-def _trace(parent: npt.NDArray[np.int64], node: int) -> npt.NDArray[np.int64]:
-    n = 0
+def _trace(parent: npt.NDArray[np.uint8], node: int, offs: npt.NDArray[np.int64], ncols: int) -> npt.NDArray[np.int64]:
+    """Cells from the source to ``node``, following the parent steps back (the row step of k is parity-free)."""
+    n = 1
     v = node
-    while v >= 0:
+    while parent[v] != ROOT:
+        k = parent[v]
+        ur = v // ncols - offs[0, k, 0]
+        v = ur * ncols + v % ncols - offs[ur & 1, k, 1]
         n += 1
-        v = parent[v]
     out = np.empty(n, dtype=np.int64)
     v = node
     for i in range(n - 1, -1, -1):
         out[i] = v
-        v = parent[v]
+        if i:
+            k = parent[v]
+            ur = v // ncols - offs[0, k, 0]
+            v = ur * ncols + v % ncols - offs[ur & 1, k, 1]
     return out
 
 
 class Workspace:
-    """Reusable search state for one grid size (one per thread)."""
+    """
+    Reusable search state for one grid size (one per thread): 13 bytes a cell.
+
+    ``g`` (float64) and ``parent`` (uint8 step index) are allocated but never cleared, ``stamp`` (int32)
+    is zero-filled lazily by the operating system; only the pages a search touches become resident, so a
+    first query costs what it explores, not the grid.
+    """
+
+    BYTES_PER_CELL = 13
 
     def __init__(self, size: int) -> None:
         self.g = np.empty(size, dtype=np.float64)
-        self.parent = np.empty(size, dtype=np.int64)
-        self.stamp = np.zeros(size, dtype=np.int64)
+        self.parent = np.empty(size, dtype=np.uint8)
+        self.stamp = np.zeros(size, dtype=np.int32)
         self.qid = 0
 
     def next_query(self) -> int:
@@ -326,13 +336,27 @@ def _neighbour_tables(env: EnvironmentModel, method: Method) -> tuple[npt.NDArra
     return np.ascontiguousarray(offs), np.ones(6, dtype=np.float64)
 
 
-def run_search(env: EnvironmentModel, src: int, targets: IntArray, method: Method, ws: Workspace) -> tuple[int, int, int]:
+def run_search(env: EnvironmentModel, src: int, targets: IntArray, method: Method, ws: Workspace,
+               reverse: bool = False) -> tuple[int, int, int]:
     offs, stepc = _neighbour_tables(env, method)
     kind, x0, y0, s, _, _ = grid_params(env.grid)
     return search_kernel(
         env.navigable, env.cost_class, env.cost_table, offs, stepc, kind, x0, y0, s,
-        src, targets, _MODES[method], ws.g, ws.parent, ws.stamp, ws.next_query(), env.lanes, env.lane_dirs,
+        src, targets, _MODES[method], ws.g, ws.parent, ws.stamp, ws.next_query(), env.lanes, env.lane_dirs, reverse,
     )
+
+
+def search_backwards(env: EnvironmentModel, start: tuple[int, int], goal: tuple[int, int], method: Method) -> bool:
+    """
+    Whether to search from the goal back to the start: when the goal lies deeper in penalised areas.
+
+    A* pays for expensive cells where it meets them; met near its end (a goal inside an avoided area)
+    they make it expand nearly every cell that is cheaper to reach, met at its beginning they do not. The
+    path found is the same: the two directions' costs differ by ``w(goal) - w(start)`` on every path.
+    """
+    if method != "guided" or env.penalty is None:
+        return False
+    return bool(env.penalty[goal] > env.penalty[start])
 
 
 def astar(
@@ -357,13 +381,23 @@ def astar(
     ws = _workspace(env.grid.size)
     src = start[0] * ncols + start[1]
     dst = goal[0] * ncols + goal[1]
+    backwards = search_backwards(env, start, goal, method)
     t0 = time.perf_counter()
-    traversed, extended, reached = run_search(env, src, np.array([dst], dtype=np.int64), method, ws)
+    if backwards:
+        traversed, extended, reached = run_search(env, dst, np.array([src], dtype=np.int64), method, ws, reverse=True)
+    else:
+        traversed, extended, reached = run_search(env, src, np.array([dst], dtype=np.int64), method, ws)
     elapsed = time.perf_counter() - t0
     if not reached:
         raise NoPathError(names[0], names[1], f"no navigable path ({extended} cells explored: a closed basin?)")
-    nodes = _trace(ws.parent, dst)
-    return GridPath(nodes // ncols, nodes % ncols, float(ws.g[dst]), traversed, extended, elapsed)
+    offs, _ = _neighbour_tables(env, method)
+    if backwards:
+        nodes = _trace(ws.parent, src, offs, ncols)[::-1].copy()
+        cost = float(ws.g[src]) - env.weight_at(*start) + env.weight_at(*goal)
+    else:
+        nodes = _trace(ws.parent, dst, offs, ncols)
+        cost = float(ws.g[dst])
+    return GridPath(nodes // ncols, nodes % ncols, cost, traversed, extended, elapsed)
 
 
 def one_to_many(
@@ -381,6 +415,7 @@ def one_to_many(
     t0 = time.perf_counter()
     qid_before = ws.qid
     traversed, extended, _ = run_search(env, src, tar, "dijkstra", ws)
+    offs, _ = _neighbour_tables(env, "dijkstra")
     elapsed = time.perf_counter() - t0
     closed = 2 * (qid_before + 1) + 1
     out: list[GridPath | None] = []
@@ -388,6 +423,6 @@ def one_to_many(
         if ws.stamp[t] != closed:
             out.append(None)
             continue
-        nodes = _trace(ws.parent, int(t))
+        nodes = _trace(ws.parent, int(t), offs, ncols)
         out.append(GridPath(nodes // ncols, nodes % ncols, float(ws.g[t]), traversed, extended, elapsed))
     return out

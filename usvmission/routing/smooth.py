@@ -21,13 +21,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numba
 import numpy as np
 import numpy.typing as npt
 
 from usvmission.grid.costs import EnvironmentModel
-from usvmission.grid.raster import grid_params, segment_cells_kernel
-from usvmission.routing.search import against_lane
+from usvmission.grid.raster import grid_params, segment_worst_kernel
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
@@ -55,35 +53,6 @@ class SmoothParams:
     lookahead: int = 64
 
 
-@numba.njit(cache=True, nogil=True)
-def segment_max_weight(
-    nav: npt.NDArray[np.bool_], ncls: npt.NDArray[np.uint8], wtable: FloatArray,
-    kind: int, x0: float, y0: float, s: float, x1: float, y1: float, x2: float, y2: float,
-    lane: npt.NDArray[np.uint8], lane_dirs: FloatArray,
-) -> float:
-    """
-    Highest weight among the cells a segment touches.
-
-    inf if any is unnavigable or off the grid, or is a traffic-lane cell the segment runs
-    against (more than 90 degrees off the lane's direction).
-    """
-    nrows, ncols = nav.shape
-    has_lanes = lane.shape[0] == nrows and lane.shape[1] == ncols
-    rows, cols = segment_cells_kernel(kind, x0, y0, s, x1, y1, x2, y2, TOUCH_TOL)
-    worst = 0.0
-    for k in range(rows.size):
-        r = rows[k]
-        c = cols[k]
-        if r < 0 or r >= nrows or c < 0 or c >= ncols or not nav[r, c]:
-            return np.inf
-        if has_lanes and against_lane(lane[r, c], lane_dirs, x2 - x1, y2 - y1):
-            return np.inf
-        w = wtable[ncls[r, c]]
-        if w > worst:
-            worst = w
-    return worst
-
-
 class Checker:
     """Segment checks against one environment model."""
 
@@ -91,17 +60,18 @@ class Checker:
         self.env = env
         self.params = grid_params(env.grid)
 
-    def max_weight(self, p: FloatArray, q: FloatArray) -> float:
-        """Highest weight a segment touches (inf if it touches unnavigable cells)."""
+    def max_weight(self, p: FloatArray, q: FloatArray, limit: float = np.inf) -> float:
+        """Highest weight a segment touches (inf if it touches unnavigable cells; may stop early above ``limit``)."""
         kind, x0, y0, s, _, _ = self.params
-        return float(segment_max_weight(
-            self.env.navigable, self.env.cost_class, self.env.cost_table, kind, x0, y0, s,
-            float(p[0]), float(p[1]), float(q[0]), float(q[1]), self.env.lanes, self.env.lane_dirs,
+        env = self.env
+        return float(segment_worst_kernel(
+            env.navigable, env.cost_class, env.cost_table, env.clear_runs, env.lanes, env.lane_dirs, kind, x0, y0, s,
+            float(p[0]), float(p[1]), float(q[0]), float(q[1]), TOUCH_TOL, limit,
         ))
 
     def ok(self, p: FloatArray, q: FloatArray, limit: float) -> bool:
         """Whether a segment is clear and no less safe than ``limit`` (a weight)."""
-        return self.max_weight(p, q) <= limit + 1e-12
+        return self.max_weight(p, q, limit + 1e-12) <= limit + 1e-12
 
 
 def raw_points(env: EnvironmentModel, rows: IntArray, cols: IntArray, start_xy: FloatArray, goal_xy: FloatArray) -> FloatArray:
