@@ -139,7 +139,7 @@ def optimality(side_m: float = 10.0) -> None:
         full = build_model(chart, v, HexSide(60, "m"))
         done = 0
         skipped: dict[str, int] = {}
-        for a, b in far_pairs(full.env, 120, seed=int(rng.integers(1 << 30)), min_frac=0.02):
+        for a, b in far_pairs(full.env, 120, seed=int(rng.integers(1 << 30)), min_frac=0.02, max_apart=5000 / 90):
             if done >= 5:
                 break
             (alon, alat), (blon, blat) = (full.frame.to_lonlat(*full.grid.centre(*c)) for c in (a, b))
@@ -210,60 +210,195 @@ def graph_of(env):  # type: ignore[no-untyped-def]
     return np.concatenate(us), np.concatenate(vs), np.concatenate(ws)
 
 
+SPEED_VESSEL = {"draft_m": 2.0, "hazard_clearance_m": 20.0}
+
+
+def detour_pairs(k: int) -> list[tuple[tuple[float, float], tuple[float, float], float]]:
+    """k pairs on US5WA22M whose path must go round land: (start, goal, path length / straight distance)."""
+    chart = read_chart(cell("US5WA22M.000"))
+    v = VesselProfile(**SPEED_VESSEL)  # type: ignore[arg-type]
+    probe = build_model(chart, v, HexSide(40, "m"))
+    out: list[tuple[tuple[float, float], tuple[float, float], float]] = []
+    for a, b in far_pairs(probe.env, 400, seed=11, min_frac=0.3):
+        (alon, alat), (blon, blat) = (probe.frame.to_lonlat(*probe.grid.centre(*c)) for c in (a, b))
+        pa, pb = (float(alat), float(alon)), (float(blat), float(blon))
+        try:
+            r = plan_route(probe, pa, pb)
+        except Exception:
+            continue
+        straight = float(np.hypot(*(r.xy[-1] - r.xy[0])))
+        ratio = float(np.hypot(*np.diff(r.xy, axis=0).T).sum()) / straight
+        if ratio >= 1.15:
+            out.append((pa, pb, ratio))
+        if len(out) == k:
+            break
+    return out
+
+
+def speed_child(side_m: float, pairs_text: str) -> None:
+    """One fresh process: build the model, the first query of the first pair, then every pair warm."""
+    import json
+    import resource
+
+    t0 = time.perf_counter()
+    chart = read_chart(cell("US5WA22M.000"))
+    model = build_model(chart, VesselProfile(**SPEED_VESSEL), HexSide(side_m, "m"),  # type: ignore[arg-type]
+                        tuple(float(x) for x in shapely.bounds(chart.coverage())))  # type: ignore[arg-type]
+    build_s = time.perf_counter() - t0
+    pairs = json.loads(pairs_text)
+    first = plan_route(model, tuple(pairs[0][0]), tuple(pairs[0][1]))
+    out = {"cells": model.grid.size, "build_s": build_s, "first_search": first.timings_s["search"],
+           "first_smooth": first.timings_s["smooth"], "warm": [],
+           "model_bytes_per_cell": model.env.model_bytes_per_cell}
+    for a, b, _ in pairs:
+        runs = [plan_route(model, tuple(a), tuple(b)) for _ in range(3)]
+        out["warm"].append([min(r.timings_s["search"] for r in runs), min(r.timings_s["smooth"] for r in runs),
+                            runs[0].search.extended])
+    out["rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    print(json.dumps(out))
+
+
 def speed() -> None:
+    """Query time on pairs that must go round land, first (fresh process) and warm, 1e6 to 1e8 cells."""
+    import json
+    import subprocess
+
     from scipy.sparse import csr_matrix
     from scipy.sparse.csgraph import dijkstra
 
-    print(f"\n== search time per query on US5WA22M (far pairs, median of 5), {cpu_note()} ==")
+    print(f"\n== route queries on US5WA22M, pairs that must go round land (draft 2 m, clearance 20 m), {cpu_note()} ==")
+    pairs = detour_pairs(5)
+    for a, b, ratio in pairs:
+        print(f"  pair {a[0]:.5f},{a[1]:.5f} -> {b[0]:.5f},{b[1]:.5f}: path / straight line {ratio:.2f}")
     chart = read_chart(cell("US5WA22M.000"))
-    v = VesselProfile(hazard_clearance_m=10)
-    probe = build_model(chart, v, HexSide(100, "m"))
-    print(f"{'cells':>10} {'guided ms':>10} {'improved ms':>12} {'hex h=D ms':>11} {'networkx ms':>12} {'ratio':>7} "
-          f"{'scipy ms':>9} {'(+CSR s)':>9} {'ratio':>7}")
-    for n in (1e5, 1e6, 1e7):
+    v = VesselProfile(**SPEED_VESSEL)  # type: ignore[arg-type]
+    probe = build_model(chart, v, HexSide(100, "m"), tuple(float(x) for x in shapely.bounds(chart.coverage())))  # type: ignore[arg-type]
+    print(f"{'cells':>11} {'build s':>8} {'first search+smooth s':>22} {'warm search ms (worst)':>23} {'warm smooth ms (worst)':>23}"
+          f" {'expanded':>9} {'B/cell model':>12} {'RSS MB':>7}")
+    for n in (1e6, 1e7, 1e8):
         side = side_for_cells(probe.area, n)
-        m = build_model(chart, v, HexSide(side, "m"))
-        pairs = far_pairs(m.env, 5, seed=2, min_frac=0.6)
-        astar(m.env, *pairs[0])
-        t_gui = np.median([timed(astar, m.env, a, b, "guided")[0] for a, b in pairs])
-        t_imp = np.median([timed(astar, m.env, a, b, "improved")[0] for a, b in pairs])
-        t_hex = np.median([timed(astar, m.env, a, b, "hex")[0] for a, b in pairs])
-        nx_ms, nx_ratio, sp_ms, csr_s, sp_ratio = "skipped", "", "skipped", "", ""
-        if m.grid.size <= 2e6:
-            t0 = time.perf_counter()
-            u, vv, w = graph_of(m.env)
-            g = csr_matrix((w, (u, vv)), shape=(m.grid.size, m.grid.size))
-            csr_s = f"{time.perf_counter() - t0:.2f}"
-            a, b = pairs[0]
-            src = a[0] * m.grid.ncols + a[1]
-            t_sp, dist = timed(lambda: dijkstra(g, indices=src), repeat=1)
-            ref = astar(m.env, a, b, "guided")
-            assert abs(dist[b[0] * m.grid.ncols + b[1]] - ref.cost) < 1e-6 * ref.cost
-            sp_ms, sp_ratio = f"{t_sp * 1e3:.1f}", f"{t_sp / t_gui:.1f}x"
-        if m.grid.size <= 2e5:
+        use = pairs if n < 1e8 else pairs[:3]
+        firsts, warm_search, warm_smooth, expanded, info = [], [], [], [], {}
+        for k in range(len(use)):  # a fresh process per pair: its first query is the one a user meets
+            order = use[k:] + use[:k]
+            out = subprocess.run([sys.executable, __file__, "--speed-child", str(side), json.dumps(order)],
+                                 capture_output=True, text=True, cwd=ROOT, check=True)
+            info = json.loads(out.stdout.strip().splitlines()[-1])
+            firsts.append(info["first_search"] + info["first_smooth"])
+            warm_search.append(info["warm"][0][0])
+            warm_smooth.append(info["warm"][0][1])
+            expanded.append(info["warm"][0][2])
+        print(f"{info['cells']:>11,d} {info['build_s']:>8.1f} {np.mean(firsts):>10.3f} (worst {max(firsts):.3f})"
+              f" {np.mean(warm_search) * 1e3:>13.1f} ({max(warm_search) * 1e3:6.1f}) {np.mean(warm_smooth) * 1e3:>13.1f}"
+              f" ({max(warm_smooth) * 1e3:6.1f}) {int(np.mean(expanded)):>9,d} {info['model_bytes_per_cell']:>12.1f}"
+              f" {info['rss_mb']:>7.0f}")
+    print("baselines in this process on the same graph and pairs (ratio: their time / ours, warm):")
+    for n, tools in ((1e5, ("networkx", "scipy")), (1e6, ("scipy",))):
+        m = build_model(chart, v, HexSide(side_for_cells(probe.area, n), "m"),
+                        tuple(float(x) for x in shapely.bounds(chart.coverage())))  # type: ignore[arg-type]
+        cells = [(m.cell_of_lonlat(a[1], a[0]), m.cell_of_lonlat(b[1], b[0])) for a, b, _ in pairs]
+        cells = [(ca, cb) for ca, cb in cells if m.env.navigable[ca] and m.env.navigable[cb]]
+        ours = np.median([timed(astar, m.env, ca, cb)[0] for ca, cb in cells])
+        u, vv, w = graph_of(m.env)
+        g = csr_matrix((w, (u, vv)), shape=(m.grid.size, m.grid.size))
+        ncols = m.grid.ncols
+        line = f"  {m.grid.size:>9,d} cells: guided A* {ours * 1e3:.2f} ms"
+        if "scipy" in tools:
+            t_sp = np.median([timed(lambda: dijkstra(g, indices=ca[0] * ncols + ca[1]), repeat=1)[0] for ca, _ in cells[:3]])
+            line += f"; scipy csgraph.dijkstra {t_sp * 1e3:.1f} ms ({t_sp / ours:.0f}x)"
+        if "networkx" in tools:
             import networkx as nx
 
-            u, vv, w = graph_of(m.env)
+            from usvmission.grid.hexgrid import offset_distance
+
             G = nx.DiGraph()
             G.add_weighted_edges_from(zip(u.tolist(), vv.tolist(), w.tolist()))
-            ncols = m.grid.ncols
-            from usvmission.grid.hexgrid import offset_distance
 
             def h(x: int, y: int) -> float:
                 return float(offset_distance(x // ncols, x % ncols, y // ncols, y % ncols))
 
-            a, b = pairs[0]
-            t_nx, _ = timed(lambda: nx.astar_path(G, a[0] * ncols + a[1], b[0] * ncols + b[1], heuristic=h), repeat=1)
-            nx_ms, nx_ratio = f"{t_nx * 1e3:.1f}", f"{t_nx / t_gui:.0f}x"
-        print(f"{m.grid.size:>10} {t_gui * 1e3:>10.2f} {t_imp * 1e3:>12.2f} {t_hex * 1e3:>11.2f} {nx_ms:>12} {nx_ratio:>7} "
-              f"{sp_ms:>9} {csr_s:>9} {sp_ratio:>7}")
-    print("targets: <= 30 ms per query at 1e6 cells, <= 0.3 s at 1e7 (ratios: their time / ours)")
+            t_nx = np.median([timed(lambda: nx.astar_path(G, ca[0] * ncols + ca[1], cb[0] * ncols + cb[1], heuristic=h),
+                                    repeat=1)[0] for ca, cb in cells[:3]])
+            line += f"; networkx astar_path {t_nx * 1e3:.1f} ms ({t_nx / ours:.0f}x)"
+        print(line)
+    print("targets (issue 17): first search + smoothing <= 0.2 s at 1e7; 1e8 within 3 GB and 30 s; <= 16 B/cell")
+
+
+def previous_smooth_paper(checker, pts, weights):  # type: ignore[no-untyped-def]
+    """The paper's greedy as the previous release ran it: a Python loop, one segment test per step."""
+    n = len(pts)
+    if n <= 2:
+        return np.arange(n, dtype=np.int64)
+    keep, a, j = [0], 0, 2
+    while j < n:
+        if checker.ok(pts[a], pts[j], float(weights[a : j + 1].max())):
+            j += 1
+            continue
+        a = j - 1
+        keep.append(a)
+        j = a + 2
+    keep.append(n - 1)
+    return np.asarray(keep, dtype=np.int64)
+
+
+def plan22() -> None:
+    """The 22-point plan of issue 17 on US5WA22M at about 1e6 and 1e7 cells: network search, smoothing, pictures."""
+    import tempfile
+
+    from usvmission.output.report import write_plan_outputs
+    from usvmission.planner import plan
+    from usvmission.routing.network import Point, build_network
+    from usvmission.spec import MissionSpec
+
+    print(f"\n== 22-point plan on US5WA22M (draft 2 m, clearance 20 m, default area policy), {cpu_note()} ==")
+    path = cell("US5WA22M.000")
+    chart = read_chart(path)
+    vessel = VesselProfile(draft_m=2.0, hazard_clearance_m=20.0)
+    probe = build_model(chart, vessel, HexSide(60, "m"))
+    pairs = far_pairs(probe.env, 11, seed=5, min_frac=0.3)
+    cells = [c for pair in pairs for c in pair]
+    pts = []
+    for k, (r, c) in enumerate(cells):
+        lon, lat = probe.frame.to_lonlat(*probe.grid.centre(r, c))
+        pts.append(Point(f"p{k}", float(lat), float(lon)))
+    box = tuple(float(v) for v in shapely.bounds(chart.coverage()))
+    print("(smooth: every leg smoothed, refined, its turns and metrics; 'previous' runs the paper's greedy as a Python loop"
+          " testing every touched cell, in the same run)")
+    print(f"{'cells':>10} {'search s':>9} {'smooth s':>9} {'previous s':>11} {'ratio':>6} {'pictures s':>11} {'legs':>5} {'nmi':>7}")
+    for n in (1e6, 1e7):
+        side = side_for_cells(probe.area, n)
+        spec = MissionSpec("plan22", (path,), vessel, HexSide(side, "m"), pts[0], pts[-1], tuple(pts[1:-1]), bbox=box)  # type: ignore[arg-type]
+        result = plan(spec, chart=chart)
+        net = result.network.timings_s
+        env = result.model.env
+        import usvmission.routing.route as route_module
+
+        new_smooth = route_module.smooth_paper
+        runs, blocks = env.clear_runs, env.clear_blocks
+        env.__dict__["clear_runs"] = np.zeros_like(runs)  # the previous test: every touched cell tested
+        env.__dict__["clear_blocks"] = np.zeros_like(blocks)
+        route_module.smooth_paper = previous_smooth_paper  # type: ignore[assignment]
+        try:
+            old = build_network(result.model, list(spec.points)).timings_s
+        finally:
+            route_module.smooth_paper = new_smooth
+            env.__dict__["clear_runs"], env.__dict__["clear_blocks"] = runs, blocks
+        with tempfile.TemporaryDirectory() as tmp:
+            t0 = time.perf_counter()
+            write_plan_outputs(result, tmp)
+            pictures = time.perf_counter() - t0
+        print(f"{result.model.grid.size:>10} {net['search']:>9.2f} {net['smooth']:>9.2f} {old['smooth']:>11.2f} "
+              f"{old['smooth'] / net['smooth']:>5.1f}x {pictures:>11.2f} {len(result.network.routes):>5} {result.route.distance_nmi:>7.2f}")
+    print("targets: the 1e7 network in <= 3 s, its pictures in <= 5 s")
 
 
 if __name__ == "__main__":
+    if len(sys.argv) > 1 and sys.argv[1] == "--speed-child":
+        speed_child(float(sys.argv[2]), sys.argv[3])
+        sys.exit(0)
     parts = [a for a in sys.argv[1:] if not a.endswith(".000")] or ["table2", "optimality", "speed"]
     for part in parts:
         if part.startswith("optimality="):
             optimality(float(part.split("=")[1]))
             continue
-        {"table2": table2, "optimality": optimality, "speed": speed}[part]()
+        {"table2": table2, "optimality": optimality, "speed": speed, "plan22": plan22}[part]()

@@ -46,8 +46,8 @@ def reachable(env, start: tuple[int, int]) -> np.ndarray:  # type: ignore[no-unt
     return (ws.stamp == 2 * ws.qid + 1).reshape(env.grid.shape)
 
 
-def far_pairs(env, k: int, seed: int = 0, min_frac: float = 0.5) -> list[tuple[tuple[int, int], tuple[int, int]]]:  # type: ignore[no-untyped-def]
-    """k pairs of cells in the largest water body, at least ``min_frac`` of its extent apart."""
+def far_pairs(env, k: int, seed: int = 0, min_frac: float = 0.5, max_apart: float = math.inf) -> list[tuple[tuple[int, int], tuple[int, int]]]:  # type: ignore[no-untyped-def]
+    """k pairs of cells in the largest water body, at least ``min_frac`` of its extent and at most ``max_apart`` cells apart."""
     rng = np.random.default_rng(seed)
     nav = np.argwhere(env.navigable)
     best = None
@@ -63,7 +63,8 @@ def far_pairs(env, k: int, seed: int = 0, min_frac: float = 0.5) -> list[tuple[t
     while len(out) < k and tries < 10000:
         tries += 1
         i, j = rng.integers(len(cells), size=2)
-        if np.abs(cells[i] - cells[j]).max() >= min_frac * span:
+        apart = np.abs(cells[i] - cells[j]).max()
+        if min_frac * span <= apart <= max_apart:
             out.append((tuple(int(v) for v in cells[i]), tuple(int(v) for v in cells[j])))
     return out
 

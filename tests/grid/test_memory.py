@@ -12,7 +12,7 @@ import sys
 import pytest
 
 from tests.conftest import DEMO_CHART, ROOT, shared_cell
-from usvmission.grid.memory import BYTES_PER_CELL, parse_bytes, memory_allowance
+from usvmission.grid.memory import BYTES_PER_CELL, memory_allowance, parse_bytes
 
 
 def _run(args: list[str], env: dict[str, str] | None = None, cap_bytes: int | None = None) -> subprocess.CompletedProcess[str]:

@@ -73,8 +73,8 @@ def test_segment_clipping_a_corner_is_rejected() -> None:
 @settings(max_examples=60, deadline=None)
 @given(st.integers(0, 10_000), st.floats(0, 1), st.floats(0, 1), st.floats(0, 1), st.floats(0, 1))
 def test_run_skipping_segment_test_equals_brute_force(map_seed: int, u1: float, v1: float, u2: float, v2: float) -> None:
-    """The segment test that skips clear runs gives the max weight of every touched cell, exactly."""
-    _, env = random_env(map_seed)
+    """The segment test that skips clear blocks and runs gives the max weight of every touched cell, exactly."""
+    _, env = random_env(map_seed, side=0.5)
     x0, y0, x1, y1 = env.grid.bounds()
     p = np.array([x0 + u1 * (x1 - x0), y0 + v1 * (y1 - y0)])
     q = np.array([x0 + u2 * (x1 - x0), y0 + v2 * (y1 - y0)])
@@ -85,4 +85,32 @@ def test_run_skipping_segment_test_equals_brute_force(map_seed: int, u1: float, 
     else:
         expected = float(env.cost_table[env.cost_class[r, c]].max())
     assert Checker(env).max_weight(p, q) == expected
-    assert env.clear_runs.any()  # the skipping is exercised
+    assert env.clear_runs.any() and env.clear_blocks.any()  # the skipping is exercised
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.integers(0, 10_000), st.integers(0, 10_000))
+def test_compiled_paper_smoothing_equals_the_python_loop(map_seed: int, pair_seed: int) -> None:
+    """The compiled greedy keeps exactly the waypoints the paper's loop (written out here) keeps."""
+    _, env = random_env(map_seed, side=0.5)
+    a, b = random_navigable_cells(env, pair_seed)
+    try:
+        path = astar(env, a, b)
+    except NoPathError:
+        return
+    cx, cy = env.grid.centre(path.rows, path.cols)
+    pts = np.column_stack([cx, cy])
+    weights = env.weights_at(path.rows, path.cols)
+    checker = Checker(env)
+    keep, start, j = [0], 0, 2
+    while j < len(pts):
+        if checker.ok(pts[start], pts[j], float(weights[start : j + 1].max())):
+            j += 1
+            continue
+        start = j - 1
+        keep.append(start)
+        j = start + 2
+    if len(pts) > 1:
+        keep.append(len(pts) - 1)
+    expected = keep if len(pts) > 2 else list(range(len(pts)))
+    assert smooth_paper(checker, pts, weights).tolist() == expected

@@ -30,6 +30,7 @@ import numpy.typing as npt
 import shapely
 
 from usvmission.charts.navigable import NavigableArea
+from usvmission.grid import raster
 from usvmission.grid.hexgrid import EVEN_ROW_NEIGHBOURS, ODD_ROW_NEIGHBOURS, HexGrid
 from usvmission.grid.raster import (
     clear_runs_kernel,
@@ -99,6 +100,11 @@ class EnvironmentModel:
         out = np.empty(self.navigable.shape, dtype=np.uint8)
         clear_runs_kernel(self.navigable, self.cost_class, self.lanes, out)
         return out
+
+    @cached_property
+    def clear_blocks(self) -> npt.NDArray[np.bool_]:
+        """Per 16 x 16 block of cells, whether all are clear (see :func:`~usvmission.grid.raster.clear_blocks`)."""
+        return raster.clear_blocks(self.clear_runs)
 
     @property
     def model_bytes_per_cell(self) -> float:

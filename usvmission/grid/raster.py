@@ -203,18 +203,51 @@ def clear_runs_kernel(nav: npt.NDArray[np.bool_], ncls: npt.NDArray[np.uint8], l
             out[i, j] = run
 
 
+#: Rows and columns of a block of :func:`clear_blocks`.
+BLOCK = 16
+
+
+def clear_blocks(runs: npt.NDArray[np.uint8]) -> npt.NDArray[np.bool_]:
+    """Per BLOCK x BLOCK block of cells (the last ones cut at the grid's edge), whether every cell is clear."""
+    nrows, ncols = runs.shape
+    starts = np.arange(0, ncols, BLOCK)
+    need = np.minimum(BLOCK, ncols - starts).astype(np.uint8)
+    row_ok = runs[:, starts] >= need[None, :]
+    nb = -(-nrows // BLOCK)
+    padded = np.ones((nb * BLOCK, starts.size), dtype=bool)
+    padded[:nrows] = row_ok
+    out: npt.NDArray[np.bool_] = np.asarray(padded.reshape(nb, BLOCK, starts.size).all(axis=1))
+    return out
+
+
+@numba.njit(cache=True, inline="always")
+def _x_extent(x1: float, y1: float, x2: float, y2: float, blo: float, bhi: float) -> tuple[float, float]:
+    """The x-range of the segment inside the band blo <= y <= bhi."""
+    if y1 == y2:
+        return min(x1, x2), max(x1, x2)
+    t_a = (blo - y1) / (y2 - y1)
+    t_b = (bhi - y1) / (y2 - y1)
+    ta = max(0.0, min(t_a, t_b))
+    tb = min(1.0, max(t_a, t_b))
+    xa = x1 + ta * (x2 - x1)
+    xb = x1 + tb * (x2 - x1)
+    return (xa, xb) if xa <= xb else (xb, xa)
+
+
 @numba.njit(cache=True, nogil=True)
 def segment_worst_kernel(
     nav: npt.NDArray[np.bool_], ncls: npt.NDArray[np.uint8], wtable: FloatArray, runs: npt.NDArray[np.uint8],
-    lane: npt.NDArray[np.uint8], lane_dirs: FloatArray,
+    blocks: npt.NDArray[np.bool_], lane: npt.NDArray[np.uint8], lane_dirs: FloatArray,
     kind: int, x0: float, y0: float, s: float, x1: float, y1: float, x2: float, y2: float, tol: float, limit: float,
 ) -> float:
     """
     Highest weight among the cells a segment touches (as :func:`segment_cells_kernel` finds them).
 
     inf if one is unnavigable, off the grid or a lane cell the segment runs against. Stops early once the
-    weight found exceeds ``limit``. Clear cells (weight ``wtable[0]``) are skipped by their runs
-    without the exact touch test, so a test costs the rows it spans plus the cells that are not clear.
+    weight found exceeds ``limit``. Clear cells (weight ``wtable[0]``) are never tested one by one: a
+    band of BLOCK rows whose cells near the segment all lie in clear blocks is passed at once, and within
+    a row a run of clear cells is skipped, so a test costs the blocks it crosses plus the cells that are
+    not clear.
     """
     nrows, ncols = nav.shape
     has_lanes = lane.shape[0] == nrows and lane.shape[1] == ncols
@@ -229,23 +262,38 @@ def segment_worst_kernel(
     i_hi = int(math.ceil((y0 - top - ylo + half_h) / pitch)) + 1
     worst = 0.0
     base = wtable[0]
-    for i in range(i_lo, i_hi + 1):
+    cmin = min(col_x0(kind, x0, s, 0), col_x0(kind, x0, s, 1))
+    cmax = max(col_x0(kind, x0, s, 0), col_x0(kind, x0, s, 1))
+    i = i_lo
+    while i <= i_hi:
+        if i >= 0 and i % BLOCK == 0 and i + BLOCK - 1 <= min(i_hi, nrows - 1):
+            band_lo = row_y(kind, y0, s, i + BLOCK - 1) - half_h
+            band_hi = row_y(kind, y0, s, i) + half_h
+            if yhi < band_lo or ylo > band_hi:
+                i += BLOCK
+                continue
+            xa, xb = _x_extent(x1, y1, x2, y2, band_lo, band_hi)
+            ja = int(math.floor((xa - half_w - cmax) / dx))
+            jb = int(math.ceil((xb + half_w - cmin) / dx))
+            if 0 <= ja and jb < ncols:
+                all_clear = True
+                bi = i // BLOCK
+                for bj in range(ja // BLOCK, jb // BLOCK + 1):
+                    if not blocks[bi, bj]:
+                        all_clear = False
+                        break
+                if all_clear:
+                    if base > worst:
+                        worst = base
+                    i += BLOCK
+                    continue
         cy = row_y(kind, y0, s, i)
         blo = cy - half_h
         bhi = cy + half_h
         if yhi < blo or ylo > bhi:
+            i += 1
             continue
-        if y1 == y2:
-            xa, xb = min(x1, x2), max(x1, x2)
-        else:
-            t_a = (blo - y1) / (y2 - y1)
-            t_b = (bhi - y1) / (y2 - y1)
-            ta = max(0.0, min(t_a, t_b))
-            tb = min(1.0, max(t_a, t_b))
-            xa = x1 + ta * (x2 - x1)
-            xb = x1 + tb * (x2 - x1)
-            if xa > xb:
-                xa, xb = xb, xa
+        xa, xb = _x_extent(x1, y1, x2, y2, blo, bhi)
         cx0 = col_x0(kind, x0, s, i)
         j_lo = int(math.floor((xa - half_w - cx0) / dx))
         j_hi = int(math.ceil((xb + half_w - cx0) / dx))
@@ -269,6 +317,7 @@ def segment_worst_kernel(
                     if worst > limit:
                         return worst
             j += 1
+        i += 1
     return worst
 
 

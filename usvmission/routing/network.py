@@ -133,17 +133,23 @@ def build_network(
     np.fill_diagonal(cost, 0.0)
     routes: dict[tuple[int, int], Route] = {}
     w = [model.env.weight_at(*c) for c in cells]
-    for (i, j), path in found.items():
-        if path is None:
-            continue
+    _ = model.env.clear_blocks  # build the shared lookup layers once, before the threads
+
+    def smooth(item: tuple[tuple[int, int], GridPath]) -> list[tuple[int, int, Route]]:
+        (i, j), path = item
         fwd = route_from_path(model, path, (points[i].lat_deg, points[i].lon_deg),
                               (points[j].lat_deg, points[j].lon_deg), "guided", names=(points[i].name, points[j].name))
         legs = [(i, j, fwd)]
         if not directed:
             legs.append((j, i, reversed_route(model, fwd, _reverse(path, w[i], w[j]))))
-        for a, b, r in legs:
-            routes[(a, b)] = r
-            dist[a, b] = r.metrics.distance_nmi
-            cost[a, b] = r.search.cost
+        return legs
+
+    todo = [(pair, path) for pair, path in found.items() if path is not None]
+    with ThreadPoolExecutor(workers) as pool:  # the smoothing kernels release the GIL too
+        smoothed = [leg for legs in pool.map(smooth, todo) for leg in legs]
+    for a, b, r in smoothed:
+        routes[(a, b)] = r
+        dist[a, b] = r.metrics.distance_nmi
+        cost[a, b] = r.search.cost
     t2 = time.perf_counter()
     return CostNetwork(tuple(points), dist, cost, routes, chosen, {"search": t1 - t0, "smooth": t2 - t1})

@@ -128,15 +128,25 @@ def heading_changes(xy: FloatArray, tol_rad: float = 1e-6) -> int:
 
 
 def potential_hazards(env: EnvironmentModel, xy: FloatArray) -> int:
-    """Unnavigable cells within one cell of the path (the cells it crosses and their neighbours)."""
+    """
+    Unnavigable cells within one cell of the path (the cells it crosses and their neighbours).
+
+    Cells off the grid count as unnavigable. Costs the path's cells, not the grid's.
+    """
     grid = env.grid
     nrows, ncols = grid.shape
-    near = np.zeros((nrows + 2, ncols + 2), dtype=bool)  # padded: off-grid neighbours count as unnavigable
+    found_r, found_c = [], []
     for p, q in zip(xy[:-1], xy[1:]):
         rows, cols = segment_cells(grid, p[0], p[1], q[0], q[1])
         keep = (rows >= -1) & (rows <= nrows) & (cols >= -1) & (cols <= ncols)
         rows, cols = rows[keep], cols[keep]
-        near[rows + 1, cols + 1] = True
+        found_r.append(rows)
+        found_c.append(cols)
+        if isinstance(grid, HexGrid):  # only a touched cell with an unnavigable neighbour (eq. 2 n > 0) adds one
+            on = (rows >= 0) & (rows < nrows) & (cols >= 0) & (cols < ncols)
+            near = ~on
+            near[on] = env.blocked_neighbours[rows[on], cols[on]] > 0
+            rows, cols = rows[near], cols[near]
         for parity in (0, 1):
             sel = (rows & 1) == parity
             if isinstance(grid, HexGrid):
@@ -144,12 +154,18 @@ def potential_hazards(env: EnvironmentModel, xy: FloatArray) -> int:
             else:
                 offs = SQUARE8
             for dr, dc in offs:
-                r2 = np.clip(rows[sel] + dr + 1, 0, nrows + 1)
-                c2 = np.clip(cols[sel] + dc + 1, 0, ncols + 1)
-                near[r2, c2] = True
-    blocked = np.ones((nrows + 2, ncols + 2), dtype=bool)
-    blocked[1:-1, 1:-1] = ~env.navigable
-    return int((near & blocked).sum())
+                found_r.append(np.clip(rows[sel] + dr, -1, nrows))
+                found_c.append(np.clip(cols[sel] + dc, -1, ncols))
+    if not found_r:
+        return 0
+    r = np.concatenate(found_r)
+    c = np.concatenate(found_c)
+    key = np.unique((r + 1) * (ncols + 2) + (c + 1))  # padded index: off-grid neighbours stay distinct
+    r, c = key // (ncols + 2) - 1, key % (ncols + 2) - 1
+    on = (r >= 0) & (r < nrows) & (c >= 0) & (c < ncols)
+    blocked = ~on
+    blocked[on] = ~env.navigable[r[on], c[on]]
+    return int(blocked.sum())
 
 
 def _turn_frame(model: Model, lonlat: FloatArray) -> LocalFrame:

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 import numpy.typing as npt
 
@@ -65,8 +66,8 @@ class Checker:
         kind, x0, y0, s, _, _ = self.params
         env = self.env
         return float(segment_worst_kernel(
-            env.navigable, env.cost_class, env.cost_table, env.clear_runs, env.lanes, env.lane_dirs, kind, x0, y0, s,
-            float(p[0]), float(p[1]), float(q[0]), float(q[1]), TOUCH_TOL, limit,
+            env.navigable, env.cost_class, env.cost_table, env.clear_runs, env.clear_blocks, env.lanes, env.lane_dirs,
+            kind, x0, y0, s, float(p[0]), float(p[1]), float(q[0]), float(q[1]), TOUCH_TOL, limit,
         ))
 
     def ok(self, p: FloatArray, q: FloatArray, limit: float) -> bool:
@@ -83,27 +84,53 @@ def raw_points(env: EnvironmentModel, rows: IntArray, cols: IntArray, start_xy: 
     return pts
 
 
+@numba.njit(cache=True, nogil=True)
+def smooth_paper_kernel(
+    nav: npt.NDArray[np.bool_], ncls: npt.NDArray[np.uint8], wtable: FloatArray, runs: npt.NDArray[np.uint8],
+    blocks: npt.NDArray[np.bool_], lane: npt.NDArray[np.uint8], lane_dirs: FloatArray,
+    kind: int, x0: float, y0: float, s: float, pts: FloatArray, weights: FloatArray,
+) -> IntArray:
+    """The paper's greedy smoothing, compiled: the limit of each test is a running maximum."""
+    n = pts.shape[0]
+    keep = np.empty(n, dtype=np.int64)
+    keep[0] = 0
+    m = 1
+    a = 0
+    j = 2
+    limit = max(weights[0], weights[1])
+    while j < n:
+        if weights[j] > limit:
+            limit = weights[j]
+        worst = segment_worst_kernel(nav, ncls, wtable, runs, blocks, lane, lane_dirs, kind, x0, y0, s,
+                                     pts[a, 0], pts[a, 1], pts[j, 0], pts[j, 1], TOUCH_TOL, limit + 1e-12)
+        if worst <= limit + 1e-12:
+            j += 1
+            continue
+        a = j - 1
+        keep[m] = a
+        m += 1
+        j = a + 2
+        limit = max(weights[a], weights[a + 1]) if a + 1 < n else weights[a]
+    keep[m] = n - 1
+    return keep[: m + 1].copy()
+
+
 def smooth_paper(checker: Checker, pts: FloatArray, weights: FloatArray) -> IntArray:
     """
     The paper's smoothing: indices into ``pts`` of the waypoints kept.
 
-    ``weights[k]`` is the eq. (2) weight of the cell of ``pts[k]``.
+    From node a, drop a+1, a+2, ... while the segment from a to j touches only navigable cells no
+    riskier than the stretch a..j it replaces (its highest eq. (2) weight); then continue from j - 1.
+    ``weights[k]`` is the weight of the cell of ``pts[k]``.
     """
     n = len(pts)
     if n <= 2:
         return np.arange(n, dtype=np.int64)
-    keep = [0]
-    a = 0
-    j = 2
-    while j < n:
-        if checker.ok(pts[a], pts[j], float(weights[a : j + 1].max())):
-            j += 1
-            continue
-        a = j - 1
-        keep.append(a)
-        j = a + 2
-    keep.append(n - 1)
-    return np.asarray(keep, dtype=np.int64)
+    env = checker.env
+    kind, x0, y0, s, _, _ = checker.params
+    return smooth_paper_kernel(env.navigable, env.cost_class, env.cost_table, env.clear_runs, env.clear_blocks,
+                               env.lanes, env.lane_dirs, kind, x0, y0, s, np.ascontiguousarray(pts, dtype=np.float64),
+                               np.ascontiguousarray(weights, dtype=np.float64))
 
 
 def _shortcut(checker: Checker, pts: FloatArray, weights: FloatArray, idx: IntArray, lookahead: int) -> IntArray:
