@@ -1,7 +1,8 @@
 """
 The whole planning job: spec -> model -> cost network -> order -> joined route.
 
-``plan(spec)`` returns a :class:`PlanResult` bundling every stage's value.
+``plan(spec)`` returns a :class:`PlanResult` bundling every stage's value, with the route checked
+against the chart as any hand-drawn route would be (:func:`~usvmission.routing.check.check_route`).
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from usvmission.charts.chart import Chart
 from usvmission.charts.reader import read_chart
 from usvmission.geo import METRES_PER_NMI, geodesic_length_m
 from usvmission.grid.model import Model, build_for_points
+from usvmission.routing.check import CheckReport, check_route
 from usvmission.routing.network import CostNetwork, Point, build_network
 from usvmission.routing.route import Route, RouteTurn, potential_hazards, route_turns
 from usvmission.routing.smooth import Checker
@@ -59,6 +61,7 @@ class PlanResult:
     route: JoinedRoute
     aco: Tour | None
     timings_s: dict[str, float] = field(default_factory=dict)
+    check: CheckReport | None = None
 
     @property
     def order_names(self) -> list[str]:
@@ -120,8 +123,10 @@ def plan(spec: MissionSpec, progress: Callable[[str, int, int], None] | None = N
     t4 = time.perf_counter()
     route = join_legs(model, network, tour.order)
     t5 = time.perf_counter()
-    timings = {"chart": t1 - t0, "grid": t2 - t1, "network": t3 - t2, "tour": t4 - t3, "join": t5 - t4}
-    return PlanResult(spec, model, network, tour, route, aco, timings)
+    report = check_route(chart, spec.vessel, route.waypoints_latlon, policy=spec.areas)
+    t6 = time.perf_counter()
+    timings = {"chart": t1 - t0, "grid": t2 - t1, "network": t3 - t2, "tour": t4 - t3, "join": t5 - t4, "check": t6 - t5}
+    return PlanResult(spec, model, network, tour, route, aco, timings, report)
 
 
 def hazards_near(result: PlanResult) -> int:

@@ -1,5 +1,6 @@
 """
-Reading electronic navigational charts: the only module that touches GDAL.
+Reading electronic navigational charts: the only module that touches GDAL (it also writes the
+GeoPackage outputs of big grids, :func:`write_vector_layer`).
 
 S-57 ENC cells (``.000`` with their ``.001``... updates, which GDAL applies on
 open) and any OGR vector source whose layers are named after S-57 object
@@ -17,6 +18,7 @@ from collections.abc import Iterable, Mapping
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -206,3 +208,24 @@ def _whole(text: str) -> int:
         return int(float(text))
     except ValueError:
         return 0
+
+
+def write_vector_layer(
+    path: Path, layer: str, wkb: npt.NDArray[np.object_], fields: Mapping[str, npt.NDArray[Any]], append: bool = False,
+) -> None:
+    """
+    Write (or append) features to a GeoPackage layer in lon/lat: GDAL's writing lives here too.
+
+    Raises
+    ------
+    ChartReadError
+        GDAL cannot write the file.
+    """
+    import pyogrio.errors
+    import pyogrio.raw
+
+    try:
+        pyogrio.raw.write(str(path), wkb, list(fields.values()), list(fields), layer=layer, driver="GPKG",
+                          geometry_type="Polygon", crs="EPSG:4326", append=append)
+    except (pyogrio.errors.DataSourceError, pyogrio.errors.DataLayerError, RuntimeError) as exc:
+        raise ChartReadError(str(path), f"cannot write: {str(exc).splitlines()[0]}") from None

@@ -64,21 +64,29 @@ def cmd_chart_info(args: argparse.Namespace) -> int:
 
 def cmd_grid(args: argparse.Namespace) -> int:
     """``usvmission grid CHART... --bbox W,S,E,N --hex-side S -o OUT``."""
+    from usvmission.cli.progress import bar_callback
     from usvmission.output.grid_geojson import write_grid_geojson
+    from usvmission.output.grid_gpkg import write_grid_gpkg
     from usvmission.output.plot import grid_picture
 
     for out in args.output or []:  # check every output name before writing any
-        if Path(out).suffix.lower() not in (".png", ".geojson", ".json"):
-            raise UsvMissionError(f"output {out}: use a .geojson or .png file name")
+        if Path(out).suffix.lower() not in (".png", ".geojson", ".json", ".gpkg"):
+            raise UsvMissionError(f"output {out}: use a .png, .geojson or .gpkg file name")
     compile_notice()
     model, timings = model_from_args(args)
     t0 = time.perf_counter()
     for out in args.output or []:
         if Path(out).suffix.lower() == ".png":
             grid_picture(model, out)
+        elif Path(out).suffix.lower() == ".gpkg":
+            update, close = bar_callback()
+            try:
+                write_grid_gpkg(model, out, lambda k, n: update("cells", k, n))
+            finally:
+                close()
         else:
             big_output_warning(out, model.grid.size * GEOJSON_BYTES_PER_CELL,
-                               "use --bbox for a smaller area or a larger --hex-side")
+                               "write a .gpkg instead (written in chunks, indexed), or use --bbox or a larger --hex-side")
             write_grid_geojson(model, out)
         if not args.json:
             print(f"wrote {out}")
@@ -113,6 +121,7 @@ def add_commands(sub: Any) -> None:
     grid.add_argument("charts", nargs="+", metavar="CHART", help="chart files or folders")
     grid.add_argument("--bbox", type=bbox, default=None, help="W,S,E,N in lon/lat (default: chart coverage)")
     add_vessel_args(grid)
-    grid.add_argument("-o", "--output", action="append", help="OUT.geojson and/or OUT.png (repeatable)")
+    grid.add_argument("-o", "--output", action="append",
+                      help="OUT.png (a picture), OUT.geojson or OUT.gpkg (every cell; GeoPackage for big grids); repeatable")
     grid.add_argument("--json", action="store_true", help="print the result as JSON on stdout")
     grid.set_defaults(handler=cmd_grid)

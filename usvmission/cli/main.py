@@ -14,6 +14,7 @@ from collections.abc import Sequence
 
 from usvmission.cli import bridge as cli_bridge
 from usvmission.cli import chart as cli_chart
+from usvmission.cli import check as cli_check
 from usvmission.cli import demo as cli_demo
 from usvmission.cli import plan as cli_plan
 from usvmission.cli import vehicle as cli_vehicle
@@ -55,6 +56,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     cli_chart.add_commands(sub)
     cli_plan.add_commands(sub)
+    cli_check.add_commands(sub)
     cli_vehicle.add_commands(sub)
     cli_bridge.add_commands(sub)
     cli_demo.add_commands(sub)

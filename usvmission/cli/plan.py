@@ -118,6 +118,9 @@ def cmd_plan(args: argparse.Namespace) -> int:
               + (f" (paper's ACO alone: {report['aco_length']:.2f})" if report["aco_length"] is not None else ""))
         for warning in report["passage"]["warnings"]:
             print(f"warning: {warning}", file=sys.stderr)
+        if result.check is not None:
+            for finding in result.check.alarms:
+                print(f"warning: check found {finding.line()}", file=sys.stderr)
         for path in report["files"].values():
             print(f"wrote {path}")
     return 0

@@ -19,14 +19,15 @@ GLOBAL_FRAMES = frozenset({MavFrame.GLOBAL, MavFrame.GLOBAL_RELATIVE_ALT, MavFra
 #: Commands each mission type may hold.
 COMMANDS = {
     MissionType.MISSION: frozenset({MavCmd.NAV_WAYPOINT, MavCmd.NAV_LOITER_UNLIM, MavCmd.NAV_LOITER_TURNS,
-                                    MavCmd.NAV_LOITER_TIME, MavCmd.NAV_RETURN_TO_LAUNCH, MavCmd.DO_CHANGE_SPEED}),
+                                    MavCmd.NAV_LOITER_TIME, MavCmd.NAV_RETURN_TO_LAUNCH, MavCmd.DO_CHANGE_SPEED,
+                                    MavCmd.DO_JUMP}),
     MissionType.FENCE: frozenset({MavCmd.NAV_FENCE_RETURN_POINT, MavCmd.NAV_FENCE_POLYGON_VERTEX_INCLUSION,
                                   MavCmd.NAV_FENCE_POLYGON_VERTEX_EXCLUSION, MavCmd.NAV_FENCE_CIRCLE_INCLUSION,
                                   MavCmd.NAV_FENCE_CIRCLE_EXCLUSION}),
     MissionType.RALLY: frozenset({MavCmd.NAV_RALLY_POINT}),
 }
 #: Commands whose item carries no position (x, y unused).
-NO_POSITION = frozenset({MavCmd.DO_CHANGE_SPEED, MavCmd.NAV_RETURN_TO_LAUNCH})
+NO_POSITION = frozenset({MavCmd.DO_CHANGE_SPEED, MavCmd.NAV_RETURN_TO_LAUNCH, MavCmd.DO_JUMP})
 
 
 def check_item(it: MissionItem, mission_type: MissionType, seq: int) -> None:

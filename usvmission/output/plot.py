@@ -19,6 +19,7 @@ from usvmission.atomic import atomic_path
 
 if TYPE_CHECKING:
     from usvmission.grid.model import Model
+    from usvmission.routing.check import CheckReport
 
 #: Cells drawn one hexagon each up to this count; above it, a raster of ``_RASTER_PX`` pixels a side.
 _MAX_POLYGONS = 20_000
@@ -260,6 +261,57 @@ def route_picture(
         ax.plot([x], [y], "o", color="black", markersize=5)
         ax.annotate(text, (x, y), xytext=(4, 4), textcoords="offset points", fontsize=8, weight="bold")
     _finish(fig, ax, model, path, title, extra)
+
+
+def check_picture(report: CheckReport, path: str | Path, title: str = "") -> None:
+    """The checked route over the chart (land, obstacles, areas, lanes), each alarm marked and numbered."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(9, 9))
+    area = report.area
+    xy = report.route_xy
+    extra: list[Any] = []
+    if area is not None:
+        _draw_geometry(ax, area.coverage, facecolors=(0.08, 0.08, 0.1, 1), edgecolors="none")
+        _draw_geometry(ax, area.deep, facecolors=(0.82, 0.9, 1.0, 1), edgecolors=(0.5, 0.6, 0.8, 1), linewidths=0.3)
+        _draw_geometry(ax, area.land, facecolors=(0.85, 0.75, 0.55, 1), edgecolors=(0.4, 0.3, 0.2, 1), linewidths=0.5)
+        _draw_geometry(ax, area.hazards, facecolors=(0.8, 0.1, 0.1, 0.6), edgecolors=(0.8, 0.1, 0.1, 1), linewidths=0.6)
+        for action, style in _AREA_STYLE.items():
+            found = [a.geometry for a in area.areas if a.action == action]
+            if found:
+                _draw_geometry(ax, shapely.union_all(found), **style)
+                extra.append(Patch(facecolor=style["facecolors"], edgecolor=style["edgecolors"], label=f"{action} area"))
+        for lane in area.lanes:
+            _draw_geometry(ax, lane.geometry, facecolors="none", edgecolors=(0.5, 0.1, 0.6, 1), linewidths=0.9)
+        extra += [Patch(facecolor=(0.82, 0.9, 1.0), label="deep enough (the safety contour's safe side)"),
+                  Patch(facecolor=(0.08, 0.08, 0.1), label="shallower than draft + under-keel"),
+                  Patch(facecolor=(0.85, 0.75, 0.55), label="charted land"),
+                  Patch(facecolor=(0.8, 0.1, 0.1, 0.6), label="obstacle")]
+    ax.plot(xy[:, 0], xy[:, 1], "-", color=(0.1, 0.3, 0.9), linewidth=1.4, marker=".", markersize=4)
+    extra.append(Line2D([], [], color=(0.1, 0.3, 0.9), marker=".", label="route checked"))
+    alarms = report.alarms
+    for k, f in enumerate(alarms, 1):
+        x, y = report.frame.to_xy(f.lon_deg, f.lat_deg)
+        ax.plot([x], [y], "o", markersize=9, markerfacecolor="none", markeredgecolor=(0.9, 0.0, 0.0), markeredgewidth=1.6)
+        ax.annotate(str(k), (float(x), float(y)), xytext=(5, 5), textcoords="offset points", fontsize=8, weight="bold",
+                    color=(0.8, 0.0, 0.0))
+    if alarms:
+        extra.append(Line2D([], [], color=(0.9, 0.0, 0.0), marker="o", markerfacecolor="none", linestyle="",
+                            label="alarm (numbered as in the report)"))
+    pad = max(float(np.ptp(xy[:, 0])), float(np.ptp(xy[:, 1])), 200.0) * 0.15
+    ax.set_xlim(float(xy[:, 0].min()) - pad, float(xy[:, 0].max()) + pad)
+    ax.set_ylim(float(xy[:, 1].min()) - pad, float(xy[:, 1].max()) + pad)
+    ax.set_aspect("equal")
+    ax.set_title(title, fontsize=9)
+    ax.set_xticks([])
+    ax.set_yticks([])
+    ax.set_xlabel("transverse Mercator metres round the route (north up)")
+    ax.legend(handles=extra, loc="upper left", fontsize=7, framealpha=0.9)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=150, bbox_inches="tight", format="png")
+    plt.close(fig)
 
 
 def convergence_picture(path: str | Path, history: Sequence[float], title: str = "ACO convergence",

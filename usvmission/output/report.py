@@ -36,6 +36,7 @@ def plan_report(result: PlanResult) -> dict[str, Any]:
         "potential_hazards": hazards_near(result),
         "turns": [t.as_dict() for t in result.route.turns],
         "passage": passage(result.model, result.route.xy, result.route.turns).as_dict(),
+        "check": result.check.as_dict() if result.check is not None else None,
         "legs": legs,
         "matrix": {"names": names, "distance_nmi": _matrix(net.distance_nmi), "sailing_cost": _matrix(net.sailing_cost)},
         "timings_s": {**result.timings_s, **{f"network.{k}": v for k, v in net.timings_s.items()}},

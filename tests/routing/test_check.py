@@ -1,0 +1,120 @@
+"""Route check: hand-drawn routes on the real cells raise the alarms an ECDIS would; planned routes pass."""
+
+from __future__ import annotations
+
+import functools
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tests.conftest import DEMO_CHART, REAL_CELLS, shared_cell
+from usvmission.charts.reader import read_chart
+from usvmission.cli.main import main
+from usvmission.errors import NoPathError
+from usvmission.grid.model import build_model
+from usvmission.routing.check import check_route
+from usvmission.routing.route import plan_route
+from usvmission.units import parse_hex_side
+from usvmission.vessel import VesselProfile
+
+VESSEL = VesselProfile(draft_m=2.0, under_keel_m=0.5, hazard_clearance_m=20.0, air_draft_m=3.0)
+OPTS = ["--draft-m", "2", "--hazard-clearance-m", "20", "--air-draft-m", "3"]
+
+
+@functools.lru_cache(maxsize=6)
+def _chart(name: str):  # type: ignore[no-untyped-def]
+    return read_chart(shared_cell(name))
+
+
+def qgc_waypoints(path: Path, points: list[tuple[float, float]]) -> Path:
+    """What QGroundControl writes: home at item 0 (frame 0), waypoints relative-altitude, a speed change."""
+    lines = ["QGC WPL 110", f"0\t1\t0\t16\t0\t0\t0\t0\t{points[0][0]:.8f}\t{points[0][1]:.8f}\t0\t1",
+             "1\t0\t3\t178\t1\t2.5\t-1\t0\t0\t0\t0\t1"]
+    for k, (lat, lon) in enumerate(points[1:], 2):
+        lines.append(f"{k}\t0\t3\t16\t0\t0\t0\t0\t{lat:.8f}\t{lon:.8f}\t10\t1")
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def _check_cli(capsys, route: Path, cell: str) -> tuple[int, dict]:  # type: ignore[no-untyped-def, type-arg]
+    code = main(["check", str(route), str(shared_cell(cell)), *OPTS, "--json"])
+    return code, json.loads(capsys.readouterr().out)
+
+
+@pytest.mark.parametrize(("cell", "a", "b", "klass", "level"), [
+    ("US5WA22M.000", (47.29865, -122.49985), (47.311995, -122.522885), "PONTON", "alarm"),  # across a pontoon
+    ("US4MD81M.000", (38.99242, -76.3934), (38.998703, -76.388878), "BRIDGE", "alarm"),    # the Bay Bridge trestle
+    ("US4MD81M.000", (38.660976, -76.473828), (38.66158, -76.464669), "MIPARE", "warning"),  # Naval Research Lab.
+    ("US5WA22M.000", (47.32052, -122.44179), (47.3, -122.475), "TSSLPT", "alarm"),           # against the lane
+])
+def test_hand_drawn_legs_raise_the_expected_finding_and_replanned_pass(capsys, tmp_path: Path, cell: str,  # type: ignore[no-untyped-def]
+                                                                       a: tuple[float, float], b: tuple[float, float],
+                                                                       klass: str, level: str) -> None:
+    route = qgc_waypoints(tmp_path / "hand.waypoints", [a, b])
+    code, data = _check_cli(capsys, route, cell)
+    found = [f for f in data[f"{level}s"] if f["class"] == klass]
+    assert found, data
+    assert found[0]["leg"] == 2 and set(found[0]) >= {"class", "name", "rule", "leg", "lat", "lon", "distance_m"}
+    assert code == (4 if data["alarms"] else 0)
+    if klass == "TSSLPT":
+        assert found[0]["attributes"]["ORIENT"] == 50.0
+    # the same leg planned by `route` passes the check
+    out = tmp_path / "planned"
+    assert main(["route", str(shared_cell(cell)), "--from", f"{a[0]},{a[1]}", "--to", f"{b[0]},{b[1]}", *OPTS,
+                 "--hex-side", "15 m", "--json"]) == 0
+    planned = json.loads(capsys.readouterr().out)["waypoints"]
+    qgc_waypoints(out.with_suffix(".waypoints"), [tuple(p) for p in planned])  # type: ignore[misc]
+    code, data = _check_cli(capsys, out.with_suffix(".waypoints"), cell)
+    assert code == 0 and data["alarms"] == [], data["alarms"]
+
+
+@pytest.mark.parametrize("cell", REAL_CELLS)
+def test_planned_routes_pass_the_check_on_every_real_cell(cell: str) -> None:
+    chart = _chart(cell)
+    model = build_model(chart, VESSEL, parse_hex_side("40 m"))
+    rng = np.random.default_rng(3)
+    rr, cc = np.nonzero(model.env.navigable)
+    done = 0
+    for _ in range(30):
+        i, j = rng.integers(0, rr.size, 2)
+        lon, lat = model.frame.to_lonlat(*model.grid.centre(np.array([rr[i], rr[j]]), np.array([cc[i], cc[j]])))
+        try:
+            route = plan_route(model, (float(lat[0]), float(lon[0])), (float(lat[1]), float(lon[1])))
+        except NoPathError:
+            continue
+        report = check_route(chart, VESSEL, route.waypoints_latlon)
+        assert report.alarms == [], [f.line() for f in report.alarms]
+        done += 1
+        if done == 3:
+            break
+    assert done == 3
+
+
+def test_route_outside_every_chart_is_one_alarm_per_leg(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    route = qgc_waypoints(tmp_path / "far.waypoints", [(10.0, 10.0), (10.01, 10.0), (10.02, 10.01)])
+    code = main(["check", str(route), str(DEMO_CHART), "--json"])
+    data = json.loads(capsys.readouterr().out)
+    assert code == 4 and [f["class"] for f in data["alarms"]] == ["M_COVR", "M_COVR"]
+
+
+def test_bad_route_files_are_one_line_errors(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    empty = tmp_path / "empty.waypoints"
+    empty.write_text("QGC WPL 110\n")
+    assert main(["check", str(empty), str(DEMO_CHART)]) == 1
+    err = capsys.readouterr().err
+    assert "empty.waypoints" in err and err.count("\n") == 1
+    bad = tmp_path / "bad.plan"
+    bad.write_text("{not json")
+    assert main(["check", str(bad), str(DEMO_CHART)]) == 1
+    err = capsys.readouterr().err
+    assert "bad.plan" in err and err.count("\n") == 1
+
+
+def test_report_files_and_picture(tmp_path: Path) -> None:
+    route = qgc_waypoints(tmp_path / "r.waypoints", [(21.83, 112.663), (21.70, 112.736)])  # over land on the demo
+    assert main(["check", str(route), str(DEMO_CHART), "-o", str(tmp_path / "report")]) == 4
+    data = json.loads((tmp_path / "report.json").read_text())
+    assert any(f["class"] == "LNDARE" for f in data["alarms"])
+    assert (tmp_path / "report.png").read_bytes()[:4] == b"\x89PNG"

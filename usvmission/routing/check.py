@@ -1,0 +1,250 @@
+"""
+Checking any route against the chart, as an ECDIS route check does (IEC 61174).
+
+:func:`check_route` follows each leg of a polyline over the quilted chart with the planner's own rules
+(:mod:`usvmission.charts.rules`, the vessel and the area policy) and returns a :class:`CheckReport`:
+
+* **alarms** (unsafe): crossing land, the safety contour, a danger, a structure, a shoal sounding, an
+  overhead obstruction below air draft, a closed area, a traffic lane against its direction, or leaving
+  chart coverage; coming within the clearance of any of them;
+* **warnings**: areas with special conditions passed (metres inside), zones of confidence coarser than
+  the clearance, charts out of date, items the vehicle will not fly as drawn.
+
+Each finding names the S-57 class, the feature's name where charted, the rule, the leg (the item index
+its leg ends at), the closest point and the distance. Distances are metres in a transverse Mercator
+frame round the route; a leg counts as within a clearance when it is more than ``TOLERANCE_M`` inside it.
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+import shapely
+
+from usvmission.charts.chart import Chart
+from usvmission.charts.navigable import NavigableArea, navigable_area
+from usvmission.charts.rules import ZOC_ACCURACY, ZOC_NAMES, AreaPolicy
+from usvmission.errors import OutsideChartError
+from usvmission.geo import LocalFrame, geodesic_length_m, metric_frame
+from usvmission.vessel import VesselProfile
+
+#: A leg must come this much closer than a clearance to raise an alarm (geometry and grids round).
+TOLERANCE_M = 0.5
+#: Shortest stretch (m) against a traffic lane or outside coverage that raises an alarm.
+MIN_STRETCH_M = 1.0
+Level = Literal["alarm", "warning"]
+
+
+@dataclass(frozen=True)
+class Finding:
+    """One alarm or warning on one leg."""
+
+    level: Level
+    object_class: str
+    rule: str
+    leg: int
+    lat_deg: float
+    lon_deg: float
+    distance_m: float
+    name: str = ""
+    attributes: dict[str, object] = field(default_factory=dict)
+
+    def as_dict(self) -> dict[str, object]:
+        """JSON-ready: ``class, name, rule, leg, lat, lon, distance_m`` and the feature's key attributes."""
+        return {"level": self.level, "class": self.object_class, "name": self.name, "rule": self.rule,
+                "leg": self.leg, "lat": round(self.lat_deg, 7), "lon": round(self.lon_deg, 7),
+                "distance_m": round(self.distance_m, 1), "attributes": self.attributes}
+
+    def line(self) -> str:
+        """One line for people."""
+        if not self.object_class:
+            return f"{self.level}: {self.rule}"
+        name = f" {self.name!r}" if self.name else ""
+        return (f"{self.level}: leg {self.leg}: {self.object_class}{name}: {self.rule} at {self.lat_deg:.6f}, "
+                f"{self.lon_deg:.6f} ({self.distance_m:.1f} m)")
+
+
+@dataclass(frozen=True)
+class CheckReport:
+    """The findings of a route check, alarms first."""
+
+    findings: tuple[Finding, ...]
+    legs: int
+    length_m: float
+    frame: LocalFrame
+    area: NavigableArea | None
+    route_xy: np.ndarray
+
+    @property
+    def alarms(self) -> list[Finding]:
+        """The unsafe findings."""
+        return [f for f in self.findings if f.level == "alarm"]
+
+    @property
+    def warnings(self) -> list[Finding]:
+        """The findings to know about."""
+        return [f for f in self.findings if f.level == "warning"]
+
+    def as_dict(self) -> dict[str, object]:
+        """JSON-ready report."""
+        return {"legs": self.legs, "length_m": round(self.length_m, 1), "alarms": [f.as_dict() for f in self.alarms],
+                "warnings": [f.as_dict() for f in self.warnings], "safe": not self.alarms}
+
+
+def _at(frame: LocalFrame, x: float, y: float) -> tuple[float, float]:
+    lon, lat = frame.to_lonlat(x, y)
+    return float(lat), float(lon)
+
+
+def _closest(frame: LocalFrame, leg: shapely.LineString, geom: shapely.Geometry) -> tuple[float, float, float]:
+    """(lat, lon) of the leg's point closest to ``geom``, and the distance."""
+    d = float(shapely.distance(leg, geom))
+    if d == 0:
+        inside = shapely.intersection(leg, geom)
+        x, y = shapely.get_coordinates(inside)[0] if not shapely.is_empty(inside) else shapely.get_coordinates(leg)[0]
+    else:
+        x, y = shapely.get_coordinates(shapely.shortest_line(leg, geom))[0]
+    return (*_at(frame, float(x), float(y)), d)
+
+
+def _against_lane_m(leg_xy: np.ndarray, lane: shapely.Geometry, orient_deg: float) -> tuple[float, shapely.Geometry]:
+    (x1, y1), (x2, y2) = leg_xy
+    course = math.degrees(math.atan2(x2 - x1, y2 - y1)) % 360
+    off = abs((course - orient_deg + 180) % 360 - 180)
+    if off <= 90:
+        return 0.0, shapely.LineString()
+    inside = shapely.intersection(shapely.LineString(leg_xy), lane)
+    return float(shapely.length(inside)), inside
+
+
+def check_route(
+    chart: Chart,
+    vessel: VesselProfile,
+    route_latlon: Sequence[tuple[float, float]],
+    leg_ids: Sequence[int] | None = None,
+    policy: AreaPolicy = AreaPolicy(),
+    notes: Sequence[str] = (),
+    when: dt.date | None = None,
+) -> CheckReport:
+    """
+    Check a polyline (lat, lon) against the chart for a vessel.
+
+    Parameters
+    ----------
+    leg_ids
+        The item index each leg ends at (default 1, 2, ...).
+    notes
+        Route-wide warnings to carry (charts out of date, items not flown as drawn).
+    """
+    pts = [(float(a), float(b)) for a, b in route_latlon]
+    legs = list(leg_ids) if leg_ids is not None else list(range(1, len(pts)))
+    lats = [p[0] for p in pts]
+    lons = [p[1] for p in pts]
+    frame = metric_frame((min(lons) + max(lons)) / 2, (min(lats) + max(lats)) / 2)
+    xs, ys = frame.to_xy(lons, lats)
+    xy = np.column_stack([xs, ys])
+    length = geodesic_length_m(lons, lats)
+    c = vessel.hazard_clearance_m
+    pad = (3 * c + 1000.0) / 111_320.0
+    box = (min(lons) - pad / max(math.cos(math.radians(lats[0])), 0.05), min(lats) - pad,
+           max(lons) + pad / max(math.cos(math.radians(lats[0])), 0.05), max(lats) + pad)
+    findings: list[Finding] = [Finding("warning", "", n, 0, lats[0], lons[0], 0.0) for n in notes]
+    try:
+        area: NavigableArea | None = navigable_area(chart, vessel, frame, box, policy, when)
+    except OutsideChartError:
+        area = None
+    if area is None:
+        for k in range(len(pts) - 1):
+            findings.append(Finding("alarm", "M_COVR", "outside chart coverage", legs[k], *pts[k], 0.0))
+        return CheckReport(tuple(findings), len(pts) - 1, length, frame, None, xy)
+    shallow = shapely.difference(shapely.difference(area.coverage, area.deep), area.land)
+    for g in (area.land, shallow, area.coverage):
+        shapely.prepare(g)
+    tree = shapely.STRtree([f.geometry for f in area.features]) if area.features else None
+    per_m: dict[str, float] = {}
+    for k in range(len(pts) - 1):
+        seg = xy[k : k + 2]
+        leg = shapely.LineString(seg)
+        leg_id = legs[k]
+        outside = shapely.difference(leg, area.coverage)
+        if shapely.length(outside) > MIN_STRETCH_M:
+            lat, lon = _at(frame, *shapely.get_coordinates(outside)[0])
+            findings.append(Finding("alarm", "M_COVR", "outside chart coverage", leg_id, lat, lon, 0.0,
+                                    attributes={"outside_m": round(float(shapely.length(outside)), 1)}))
+        for geom, cls, what in ((area.land, "LNDARE", "land"), (shallow, "DEPARE",
+                                f"the safety contour (charted depth < {vessel.required_depth_m:g} m)")):
+            if shapely.is_empty(geom) or not shapely.dwithin(leg, geom, c - TOLERANCE_M):
+                continue
+            lat, lon, d = _closest(frame, leg, geom)
+            rule = f"crosses {what}" if d == 0 else f"within the {c:g} m clearance of {what}"
+            findings.append(Finding("alarm", cls, rule, leg_id, lat, lon, d))
+        if tree is not None:
+            for idx in tree.query(leg, predicate="dwithin", distance=c):
+                f = area.features[int(idx)]
+                limit = max(vessel.buoy_clearance_m if f.rule == "floating mark" else c, 1.0)
+                d = float(shapely.distance(leg, f.geometry))
+                if d >= limit - TOLERANCE_M:
+                    continue
+                lat, lon, d = _closest(frame, leg, f.geometry)
+                rule = f"crosses a {f.rule}" if d == 0 else f"within the {limit:g} m clearance of a {f.rule}"
+                findings.append(Finding("alarm", f.object_class, rule, leg_id, lat, lon, d, f.name, dict(f.attributes)))
+        for a in area.areas:
+            if not shapely.intersects(leg, a.geometry):
+                if a.action == "closed" and shapely.dwithin(leg, a.geometry, c - TOLERANCE_M):
+                    lat, lon, d = _closest(frame, leg, a.geometry)
+                    findings.append(Finding("alarm", a.object_class, f"within the {c:g} m clearance of a closed area "
+                                            f"({a.kind.replace('_', ' ')})", leg_id, lat, lon, d, a.name,
+                                            {"RESTRN": a.restrn, "CATREA": a.catrea}))
+                continue
+            inside = float(shapely.length(shapely.intersection(leg, a.geometry)))
+            lat, lon, _ = _closest(frame, leg, a.geometry)
+            attrs: dict[str, object] = {"RESTRN": a.restrn, "CATREA": a.catrea, "inside_m": round(inside, 1),
+                                        "action": a.action}
+            if a.action == "closed":
+                findings.append(Finding("alarm", a.object_class, f"enters a closed area ({a.kind.replace('_', ' ')})",
+                                        leg_id, lat, lon, 0.0, a.name, attrs))
+            elif inside > 0:
+                findings.append(Finding("warning", a.object_class, f"passes an area with special conditions "
+                                        f"({a.kind.replace('_', ' ')}, {a.action})", leg_id, lat, lon, 0.0, a.name, attrs))
+        for lane in area.lanes:
+            against, part = _against_lane_m(seg, lane.geometry, lane.orient_deg)
+            if against > MIN_STRETCH_M:
+                lat, lon = _at(frame, *shapely.get_coordinates(part)[0])
+                findings.append(Finding("alarm", "TSSLPT", "runs against the traffic lane", leg_id, lat, lon, 0.0,
+                                        lane.name, {"ORIENT": lane.orient_deg, "against_m": round(against, 1)}))
+        for category, geom in area.zones:
+            if shapely.intersects(leg, geom):
+                name = ZOC_NAMES.get(category, str(category))
+                per_m[name] = per_m.get(name, 0.0) + float(shapely.length(shapely.intersection(leg, geom)))
+    for category, name in ZOC_NAMES.items():
+        metres, accuracy = per_m.get(name, 0.0), ZOC_ACCURACY[category][2]
+        if metres > 0 and accuracy > c:
+            findings.append(Finding("warning", "M_QUAL", f"{metres:.0f} m in zone of confidence {name} (positions "
+                                    f"+-{accuracy:g} m, coarser than the {c:g} m clearance)", 0, lats[0], lons[0], 0.0,
+                                    attributes={"CATZOC": category, "metres": round(metres, 1)}))
+    return CheckReport(tuple(_merge(findings)), len(pts) - 1, length, frame, area, xy)
+
+
+def _merge(findings: list[Finding]) -> list[Finding]:
+    """One finding per leg, class, name and kind of rule (crossing or within): the closest, with the count."""
+    best: dict[tuple[object, ...], Finding] = {}
+    count: dict[tuple[object, ...], int] = {}
+    for f in findings:
+        key: tuple[object, ...] = (f.level, f.leg, f.object_class, f.name, f.rule.split(" ")[0],
+                                   f.rule if not f.object_class else "")
+        count[key] = count.get(key, 0) + 1
+        if key not in best or f.distance_m < best[key].distance_m:
+            best[key] = f
+    out = []
+    for key, f in best.items():
+        if count[key] > 1:
+            f = Finding(f.level, f.object_class, f.rule, f.leg, f.lat_deg, f.lon_deg, f.distance_m, f.name,
+                        {**f.attributes, "features": count[key]})
+        out.append(f)
+    out.sort(key=lambda f: (f.level != "alarm", f.leg, f.distance_m))
+    return out
