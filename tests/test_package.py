@@ -17,6 +17,8 @@ EDGES = {
     "pymavlink": {"vehicle/link.py", "vehicle/router.py", "sim/vehicle.py", "sim/relay.py"},
     "mavsdk": {"vehicle/mavsdk_backend.py"},
     "matplotlib": {"output/plot.py"},
+    "gpxpy": {"mission/formats/gpx.py"},
+    "lxml": {"mission/formats/rtz.py"},
     "argparse": {f"cli/{p.name}" for p in (PKG / "cli").glob("*.py")},
 }
 SUBPACKAGES = {"charts", "grid", "routing", "tour", "mission", "mission/formats", "vehicle", "sim", "output", "cli"}

@@ -127,13 +127,26 @@ def cmd_plan(args: argparse.Namespace) -> int:
 
 
 def cmd_export(args: argparse.Namespace) -> int:
-    """``usvmission export SPEC.toml|NAME.plan|NAME.waypoints --format F -o OUT``."""
-    mission = read_mission_file(args.source)
+    """``usvmission export SPEC.toml|NAME.plan|NAME.waypoints|NAME.gpx|NAME.rtz --format F -o OUT``."""
+    track: list[tuple[float, float]] = []
+    xtd_m = None
+    if Path(args.source).suffix.lower() == ".toml":  # planned here: the GPX gets the path as a track too
+        from usvmission.planner import plan
+        from usvmission.spec import load_spec
+
+        result = plan(load_spec(args.source))
+        mission = build_mission(result)[0]
+        track = result.route.waypoints_latlon
+        xtd_m = result.spec.vessel.hazard_clearance_m
+    else:
+        mission = read_mission_file(args.source)
     out = Path(args.output)
-    files = write_mission_files(mission, out.with_suffix(""), (args.format,))
+    files = write_mission_files(mission, out.with_suffix(""), (args.format,), track, xtd_m)
     held = {"plan": f"{len(mission.items)} mission, {len(mission.fence)} fence, {len(mission.rally)} rally items",
             "waypoints": f"{len(mission.items)} mission items (a .waypoints file holds no fence or rally)",
-            "geojson": f"{len(mission.items)} mission, {len(mission.fence)} fence, {len(mission.rally)} rally items"}
+            "geojson": f"{len(mission.items)} mission, {len(mission.fence)} fence, {len(mission.rally)} rally items",
+            "gpx": f"a route of {len(mission.waypoints()) + 1} points" + (f" and a track of {len(track)}" if track else ""),
+            "rtz": f"an RTZ 1.0 route of {len(mission.waypoints()) + 1} waypoints"}
     for kind, path in files.items():
         what = held.get(kind, f"{len(mission.vehicle_params)} vehicle parameters")
         print(f"wrote {path} ({what})")
@@ -183,9 +196,12 @@ def add_commands(sub: Any) -> None:
     add_vessel_options(plan)
     plan.set_defaults(handler=cmd_plan)
 
-    export = sub.add_parser("export", help="convert a spec or mission file to .plan, .waypoints or .geojson")
-    export.add_argument("source", help="SPEC.toml (planned first), NAME.plan or NAME.waypoints")
-    export.add_argument("--format", choices=["plan", "waypoints", "geojson"], required=True, help="plan (QGroundControl), waypoints (WPL 110), geojson; plan and waypoints also write NAME.param")
+    export = sub.add_parser("export", help="convert a spec or mission file to .plan, .waypoints, .geojson, .gpx or .rtz")
+    export.add_argument("source", help="SPEC.toml (planned first), NAME.plan, NAME.waypoints, NAME.gpx or NAME.rtz")
+    export.add_argument("--format", choices=["plan", "waypoints", "geojson", "gpx", "rtz"], required=True,
+                        help="plan (QGroundControl), waypoints (WPL 110), geojson, gpx (GPX 1.1 route, plus the "
+                             "planned path as a track from a spec), rtz (RTZ 1.0 for ECDIS); plan and waypoints also "
+                             "write NAME.param")
     export.add_argument("-o", "--output", required=True, metavar="OUT", help="output file (its suffix follows --format)")
     export.set_defaults(handler=cmd_export)
 

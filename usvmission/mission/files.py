@@ -36,9 +36,13 @@ def mission_summary(mission: Any, fences: Any) -> dict[str, Any]:
     }
 
 
-def write_mission_files(mission: Any, stem: Path, formats: tuple[str, ...]) -> dict[str, Path]:
+def write_mission_files(mission: Any, stem: Path, formats: tuple[str, ...], track_latlon: Any = (),
+                        xtd_m: float | None = None) -> dict[str, Path]:
     """
-    Write NAME.plan / NAME.waypoints / NAME.geojson as asked, and NAME.param beside a .plan or .waypoints.
+    Write NAME.plan / .waypoints / .geojson / .gpx / .rtz as asked, and NAME.param beside a .plan or .waypoints.
+
+    ``track_latlon`` (the planned path, when known) becomes the GPX ``<trk>``; ``xtd_m`` the RTZ legs'
+    cross-track distances (default: the default vessel's hazard clearance).
 
     Raises
     ------
@@ -50,6 +54,7 @@ def write_mission_files(mission: Any, stem: Path, formats: tuple[str, ...]) -> d
     from usvmission.mission.formats.param import write_params
     from usvmission.mission.formats.qgc_plan import write_plan
     from usvmission.mission.formats.wpl import write_waypoints
+    from usvmission.mission.routepoints import route_points
     from usvmission.mission.validate import check_mission
 
     check_mission(mission)
@@ -64,6 +69,18 @@ def write_mission_files(mission: Any, stem: Path, formats: tuple[str, ...]) -> d
         elif fmt == "geojson":
             out["geojson"] = stem.with_suffix(".geojson")
             write_text(out["geojson"], json.dumps({"type": "FeatureCollection", "features": mission_features(mission)}, indent=1))
+        elif fmt == "gpx":
+            from usvmission.mission.formats.gpx import write_gpx
+
+            out["gpx"] = stem.with_suffix(".gpx")
+            write_gpx(route_points(mission), out["gpx"], stem.name, list(track_latlon))
+        elif fmt == "rtz":
+            from usvmission.mission.formats.rtz import write_rtz
+            from usvmission.vessel import VesselProfile
+
+            out["rtz"] = stem.with_suffix(".rtz")
+            write_rtz(route_points(mission), out["rtz"], stem.name,
+                      VesselProfile().hazard_clearance_m if xtd_m is None else xtd_m)
     if mission.vehicle_params and {"plan", "waypoints"} & set(formats):
         out["param"] = stem.with_suffix(".param")
         write_params(mission.vehicle_params, out["param"],
@@ -78,7 +95,8 @@ def param_file_of(path: str | Path) -> Path:
 
 def read_mission_file(path: str) -> Any:
     """
-    A mission from SPEC.toml (planned), NAME.plan or NAME.waypoints (with NAME.param beside it, if there is one).
+    A mission from SPEC.toml (planned), NAME.plan or NAME.waypoints (with NAME.param beside it, if there is
+    one), or a chart plotter's route: NAME.gpx (its first route, else track) or NAME.rtz (RTZ 1.0-1.2).
 
     Raises
     ------
@@ -104,11 +122,28 @@ def read_mission_file(path: str) -> Any:
         if params.exists():
             mission = replace(mission, vehicle_params=read_params(params))
         return mission
+    if suffix in (".gpx", ".rtz"):
+        from usvmission.mission.routepoints import mission_from_points
+
+        if suffix == ".gpx":
+            from usvmission.mission.formats.gpx import read_gpx
+
+            points = read_gpx(path)
+        else:
+            from usvmission.mission.formats.rtz import read_rtz
+
+            points = read_rtz(path)
+        try:
+            mission = mission_from_points(points)
+        except ValueError as exc:
+            raise UsvMissionError(f"{path}: {exc}") from None
+        check_mission(mission)
+        return mission
     if suffix == ".toml":
         from usvmission.planner import plan
         from usvmission.spec import load_spec
 
         return build_mission(plan(load_spec(path)))[0]
-    raise UsvMissionError(f"{path}: expected a .toml spec, a .plan or a .waypoints file")
+    raise UsvMissionError(f"{path}: expected a .toml spec, a .plan, .waypoints, .gpx or .rtz file")
 
 

@@ -231,10 +231,26 @@ def check_route(
 
 
 def _merge(findings: list[Finding]) -> list[Finding]:
-    """One finding per leg, class, name and kind of rule (crossing or within): the closest, with the count."""
+    """
+    One alarm per leg, class, name and kind of rule (crossing or within): the closest, with the count; one
+    warning per area passed, with the legs and the metres inside summed.
+    """
     best: dict[tuple[object, ...], Finding] = {}
     count: dict[tuple[object, ...], int] = {}
+    passed: dict[tuple[object, ...], Finding] = {}
     for f in findings:
+        if f.level == "warning" and f.rule.startswith("passes"):
+            area_key: tuple[object, ...] = (f.object_class, f.name, f.rule, str(f.attributes.get("RESTRN")))
+            if area_key in passed:
+                old = passed[area_key]
+                attrs = dict(old.attributes)
+                attrs["inside_m"] = round(float(attrs.get("inside_m", 0.0)) + float(f.attributes.get("inside_m", 0.0)), 1)  # type: ignore[arg-type]
+                attrs["legs"] = [*attrs.get("legs", [old.leg]), f.leg]  # type: ignore[misc]
+                passed[area_key] = Finding(old.level, old.object_class, old.rule, old.leg, old.lat_deg, old.lon_deg,
+                                           old.distance_m, old.name, attrs)
+            else:
+                passed[area_key] = f
+            continue
         key: tuple[object, ...] = (f.level, f.leg, f.object_class, f.name, f.rule.split(" ")[0],
                                    f.rule if not f.object_class else "")
         count[key] = count.get(key, 0) + 1
@@ -246,5 +262,6 @@ def _merge(findings: list[Finding]) -> list[Finding]:
             f = Finding(f.level, f.object_class, f.rule, f.leg, f.lat_deg, f.lon_deg, f.distance_m, f.name,
                         {**f.attributes, "features": count[key]})
         out.append(f)
+    out.extend(passed.values())
     out.sort(key=lambda f: (f.level != "alarm", f.leg, f.distance_m))
     return out
