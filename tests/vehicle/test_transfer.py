@@ -20,11 +20,17 @@ def mission():  # type: ignore[no-untyped-def]
 
 
 def received_equal(peers, mission) -> None:  # type: ignore[no-untyped-def]
-    got = peers.wait_missions(3, timeout_s=10)
-    by_type = {}
-    for result, plan_items in got:  # the last successful plan of each type is what the vehicle holds
-        if result.name == "SUCCESS" and plan_items:
-            by_type[int(plan_items[0].mission_type)] = plan_items
+    import time
+
+    by_type: dict[int, list] = {}  # type: ignore[type-arg]
+    end = time.monotonic() + 15  # under loss a transfer may fail and be retried: wait for a success of each type
+    n = 3
+    while time.monotonic() < end and set(by_type) != {0, 1, 2}:
+        got = peers.wait_missions(n, timeout_s=max(end - time.monotonic(), 0.1))
+        for result, plan_items in got:  # the last successful plan of each type is what the vehicle holds
+            if result.name == "SUCCESS" and plan_items:
+                by_type[int(plan_items[0].mission_type)] = plan_items
+        n = len(got) + 1
     assert set(by_type) == {0, 1, 2}
     for mtype, ours in ((0, mission.items), (1, mission.fence), (2, mission.rally)):
         theirs = by_type[mtype]
