@@ -123,20 +123,41 @@ def _hits(kind: int, s: float, cx: float, cy: float, x1: float, y1: float, x2: f
     return abs(d) <= sup + eps
 
 
+@numba.njit(cache=True, inline="always")
+def _x_extent(x1: float, y1: float, x2: float, y2: float, blo: float, bhi: float) -> tuple[float, float]:
+    """The x-range of the segment inside the band blo <= y <= bhi."""
+    if y1 == y2:
+        return min(x1, x2), max(x1, x2)
+    t_a = (blo - y1) / (y2 - y1)
+    t_b = (bhi - y1) / (y2 - y1)
+    ta = max(0.0, min(t_a, t_b))
+    tb = min(1.0, max(t_a, t_b))
+    xa = x1 + ta * (x2 - x1)
+    xb = x1 + tb * (x2 - x1)
+    return (xa, xb) if xa <= xb else (xb, xa)
+
+
+@numba.njit(cache=True, inline="always")
+def _row_span(kind: int, y0: float, s: float, y1: float, y2: float) -> tuple[float, float, int, int]:
+    """A cell's half height and half width, and the rows (a row either side to spare) a segment can touch."""
+    half_h = s if kind == 0 else 0.5 * s
+    half_w = SQRT3 / 2 * s if kind == 0 else 0.5 * s
+    pitch = _row_pitch(kind, s)
+    top = _row_top(kind, s)
+    i_lo = int(math.floor((y0 - top - max(y1, y2) - half_h) / pitch)) - 1
+    i_hi = int(math.ceil((y0 - top - min(y1, y2) + half_h) / pitch)) + 1
+    return half_h, half_w, i_lo, i_hi
+
+
 @numba.njit(cache=True)
 def segment_cells_kernel(
     kind: int, x0: float, y0: float, s: float, x1: float, y1: float, x2: float, y2: float, tol: float
 ) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]:
     """All cells (rows, cols; possibly off the grid) that a segment touches."""
-    half_h = s if kind == 0 else 0.5 * s
-    half_w = SQRT3 / 2 * s if kind == 0 else 0.5 * s
-    pitch = _row_pitch(kind, s)
-    top = _row_top(kind, s)
+    half_h, half_w, i_lo, i_hi = _row_span(kind, y0, s, y1, y2)
     dx = col_step(kind, s)
     ylo = min(y1, y2)
     yhi = max(y1, y2)
-    i_lo = int(math.floor((y0 - top - yhi - half_h) / pitch)) - 1
-    i_hi = int(math.ceil((y0 - top - ylo + half_h) / pitch)) + 1
     cap = 16
     rows = np.empty(cap, dtype=np.int64)
     cols = np.empty(cap, dtype=np.int64)
@@ -147,18 +168,7 @@ def segment_cells_kernel(
         bhi = cy + half_h
         if yhi < blo or ylo > bhi:
             continue
-        # x-extent of the segment inside this row's band
-        if y1 == y2:
-            xa, xb = min(x1, x2), max(x1, x2)
-        else:
-            t_a = (blo - y1) / (y2 - y1)
-            t_b = (bhi - y1) / (y2 - y1)
-            ta = max(0.0, min(t_a, t_b))
-            tb = min(1.0, max(t_a, t_b))
-            xa = x1 + ta * (x2 - x1)
-            xb = x1 + tb * (x2 - x1)
-            if xa > xb:
-                xa, xb = xb, xa
+        xa, xb = _x_extent(x1, y1, x2, y2, blo, bhi)  # x-extent of the segment inside this row's band
         cx0 = col_x0(kind, x0, s, i)
         j_lo = int(math.floor((xa - half_w - cx0) / dx))
         j_hi = int(math.ceil((xb + half_w - cx0) / dx))
@@ -220,20 +230,6 @@ def clear_blocks(runs: npt.NDArray[np.uint8]) -> npt.NDArray[np.bool_]:
     return out
 
 
-@numba.njit(cache=True, inline="always")
-def _x_extent(x1: float, y1: float, x2: float, y2: float, blo: float, bhi: float) -> tuple[float, float]:
-    """The x-range of the segment inside the band blo <= y <= bhi."""
-    if y1 == y2:
-        return min(x1, x2), max(x1, x2)
-    t_a = (blo - y1) / (y2 - y1)
-    t_b = (bhi - y1) / (y2 - y1)
-    ta = max(0.0, min(t_a, t_b))
-    tb = min(1.0, max(t_a, t_b))
-    xa = x1 + ta * (x2 - x1)
-    xb = x1 + tb * (x2 - x1)
-    return (xa, xb) if xa <= xb else (xb, xa)
-
-
 @numba.njit(cache=True, nogil=True)
 def segment_worst_kernel(
     nav: npt.NDArray[np.bool_], ncls: npt.NDArray[np.uint8], wtable: FloatArray, runs: npt.NDArray[np.uint8],
@@ -251,15 +247,10 @@ def segment_worst_kernel(
     """
     nrows, ncols = nav.shape
     has_lanes = lane.shape[0] == nrows and lane.shape[1] == ncols
-    half_h = s if kind == 0 else 0.5 * s
-    half_w = SQRT3 / 2 * s if kind == 0 else 0.5 * s
-    pitch = _row_pitch(kind, s)
-    top = _row_top(kind, s)
+    half_h, half_w, i_lo, i_hi = _row_span(kind, y0, s, y1, y2)
     dx = col_step(kind, s)
     ylo = min(y1, y2)
     yhi = max(y1, y2)
-    i_lo = int(math.floor((y0 - top - yhi - half_h) / pitch)) - 1
-    i_hi = int(math.ceil((y0 - top - ylo + half_h) / pitch)) + 1
     worst = 0.0
     base = wtable[0]
     cmin = min(col_x0(kind, x0, s, 0), col_x0(kind, x0, s, 1))
