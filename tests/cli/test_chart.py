@@ -69,7 +69,7 @@ def test_bad_output_name_writes_nothing(capsys, tmp_path: Path) -> None:  # type
     """A bad second -o is refused before the first output is written."""
     png = tmp_path / "g.png"
     code = main(["grid", str(DEMO_CHART), "--hex-side", "0.01 deg", "-o", str(png), "-o", str(tmp_path / "g.txt")])
-    assert code == 1 and not png.exists() and "use a .geojson or .png" in capsys.readouterr().err
+    assert code == 1 and not png.exists() and "use a .png, .geojson or .gpkg" in capsys.readouterr().err
 
 
 def test_written_files_have_normal_permissions(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
