@@ -119,3 +119,23 @@ def test_chart_info_json_lists_the_exchange_set(capsys) -> None:  # type: ignore
     for c in cells:
         assert set(c) >= {"name", "band", "scale", "edition", "update", "issue_date", "coverage_km2", "source"}
         assert c["scale"] > 0 and c["coverage_km2"] > 0 and len(c["issue_date"]) == 8
+
+
+def test_generated_chart_dsid_layer_with_numbers(tmp_path: Path) -> None:
+    import numpy as np
+    import pyogrio.raw
+    import shapely
+
+    sea = shapely.box(0.0, 0.0, 0.1, 0.1)
+    path = tmp_path / "gen.gpkg"
+    for name, attrs in (("M_COVR", {"CATCOV": 1.0}), ("DEPARE", {"DRVAL1": 10.0})):
+        pyogrio.raw.write(str(path), shapely.to_wkb(np.array([sea], dtype=object)), [np.array([v]) for v in attrs.values()],
+                          list(attrs), layer=name, driver="GPKG", geometry_type="Unknown", crs="EPSG:4326",
+                          append=path.exists())
+    dsid = {"DSID_DSNM": np.array(["XX5GEN00.000"]), "DSID_INTU": np.array([5.0]), "DSPM_CSCL": np.array([20000.0]),
+            "DSID_ISDT": np.array([20200101.0]), "DSID_EDTN": np.array([2.0])}
+    pyogrio.raw.write(str(path), None, list(dsid.values()), list(dsid), layer="DSID", driver="GPKG", append=True)
+    chart = read_chart(path, today=dt.date(2026, 12, 14))
+    info = chart.cells[0]
+    assert (info.name, info.band, info.scale, info.issue_date, info.edition) == ("XX5GEN00.000", 5, 20000, "20200101", "2")
+    assert any("XX5GEN00.000" in n and "years ago" in n for n in chart.notes)

@@ -185,7 +185,7 @@ def _cell_info(path: Path, driver: str, names: set[str]) -> CellInfo:
     if "DSID" in names:
         meta, _, _, data = pyogrio.raw.read(path, layer="DSID", read_geometry=False)
         values = {
-            str(c): "" if not len(d) or d[0] is None else str(d[0])
+            str(c): "" if not len(d) or d[0] is None else _text(d[0])
             for c, d in zip(meta["fields"], data)
             if str(c) in _DSID_FIELDS
         }
@@ -201,6 +201,13 @@ def _cell_info(path: Path, driver: str, names: set[str]) -> CellInfo:
         scale=_whole(values.get("DSPM_CSCL", "")),
         update_date=values.get("DSID_UADT", ""),
     )
+
+
+def _text(value: object) -> str:
+    """A DSID value as text: whole numbers without a decimal point (a generated chart may store numbers)."""
+    if isinstance(value, (float, np.floating)) and float(value).is_integer():
+        return str(int(value))
+    return str(value)
 
 
 def _whole(text: str) -> int:
