@@ -114,6 +114,15 @@ class EnvironmentModel:
                   if a is not None and a.size == self.navigable.size}
         return sum(a.nbytes for a in arrays.values()) / max(self.navigable.size, 1)
 
+    @cached_property
+    def lane_cells(self) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]:
+        """Rows and columns of every cell in a traffic lane."""
+        if self.lane is None:
+            empty = np.empty(0, dtype=np.int64)
+            return empty, empty
+        rows, cols = np.nonzero(self.lane)
+        return rows.astype(np.int64), cols.astype(np.int64)
+
     @property
     def directional(self) -> bool:
         """Whether any cell lies in a traffic lane (so a path and its reverse may differ)."""

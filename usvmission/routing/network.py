@@ -11,8 +11,9 @@ miles and its sailing cost. Two ways to get all pairs, chosen by count:
 The searches run on all cores (the kernels release the GIL). The sailing cost
 ``G(u,v) = D w(v)`` of the reverse direction differs from the forward one only
 by ``w(start) - w(goal)``, so each pair is searched once and the reverse path
-is the same cells backwards - unless the model has traffic lanes, whose
-direction makes the two ways differ: then every ordered pair is searched.
+is the same cells backwards - unless a traffic lane could make the two ways
+differ (:func:`~usvmission.routing.search.lanes_matter`): then that pair is
+searched both ways.
 """
 
 from __future__ import annotations
@@ -30,7 +31,7 @@ import numpy.typing as npt
 from usvmission.errors import NoPathError
 from usvmission.grid.model import Model
 from usvmission.routing.route import Route, reversed_route, route_from_path
-from usvmission.routing.search import GridPath, astar, one_to_many
+from usvmission.routing.search import GridPath, astar, lanes_matter, one_to_many
 
 FloatArray = npt.NDArray[np.float64]
 DEFAULT_CROSSOVER = 100
@@ -91,7 +92,7 @@ def build_network(
     n = len(points)
     chosen = strategy if strategy != "auto" else ("pairwise" if n <= crossover else "one_to_all")
     directed = model.env.directional
-    pairs = [(i, j) for i in range(n) for j in range(n) if (j != i if directed else j > i)]
+    pairs = [(i, j) for i in range(n) for j in range(i + 1, n)]
     workers = workers or os.cpu_count() or 1
     found: dict[tuple[int, int], GridPath | None] = {}
     if chosen == "pairwise":
@@ -106,6 +107,10 @@ def build_network(
                 found[pair] = path
                 if progress:
                     progress(k + 1, len(pairs))
+        if directed:  # search the way back only where a lane could make it differ
+            back = [(j, i) for (i, j), path in found.items() if path is None or lanes_matter(model.env, path)]
+            with ThreadPoolExecutor(workers) as pool:
+                found.update(pool.map(run, back))
     else:
         def run_src(i: int) -> list[tuple[tuple[int, int], GridPath | None]]:
             targets = [j for j in range(n) if (j != i if directed else j > i)]
@@ -121,7 +126,7 @@ def build_network(
     reach = np.eye(n, dtype=bool)
     for (i, j), path in found.items():
         reach[i, j] = path is not None
-        if not directed:
+        if (j, i) not in found:
             reach[j, i] = reach[i, j]
     for i in range(n):
         if n > 1 and (reach[i].sum() == 1 or reach[:, i].sum() == 1):
@@ -140,7 +145,7 @@ def build_network(
         fwd = route_from_path(model, path, (points[i].lat_deg, points[i].lon_deg),
                               (points[j].lat_deg, points[j].lon_deg), "guided", names=(points[i].name, points[j].name))
         legs = [(i, j, fwd)]
-        if not directed:
+        if (j, i) not in found:  # the same cells backwards are the best way back
             legs.append((j, i, reversed_route(model, fwd, _reverse(path, w[i], w[j]))))
         return legs
 

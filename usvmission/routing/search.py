@@ -42,7 +42,12 @@ import numpy.typing as npt
 
 from usvmission.errors import NoPathError
 from usvmission.grid.costs import SQUARE4, SQUARE8, EnvironmentModel
-from usvmission.grid.hexgrid import EVEN_ROW_NEIGHBOURS, ODD_ROW_NEIGHBOURS, HexGrid
+from usvmission.grid.hexgrid import (
+    EVEN_ROW_NEIGHBOURS,
+    ODD_ROW_NEIGHBOURS,
+    HexGrid,
+    offset_distance,
+)
 from usvmission.grid.raster import against_lane, col_step, col_x0, grid_params, row_y
 
 Method = Literal["guided", "improved", "hex", "dijkstra", "square4", "square8"]
@@ -398,6 +403,27 @@ def astar(
         nodes = _trace(ws.parent, dst, offs, ncols)
         cost = float(ws.g[dst])
     return GridPath(nodes // ncols, nodes % ncols, cost, traversed, extended, elapsed)
+
+
+def lanes_matter(env: EnvironmentModel, path: GridPath) -> bool:
+    """
+    Whether the way back could differ from ``path`` reversed because of traffic lanes.
+
+    Not when the path touches no lane cell and no lane cell lies inside the ellipse of cells ``v`` with
+    ``D(goal, v) + D(v, start)`` at most the reversed path's cost: every step costs at least 1, so any
+    cheaper way back lies inside it, and one with no lane cell would, reversed, have beaten ``path``.
+    """
+    if not env.directional or not isinstance(env.grid, HexGrid):
+        return env.directional
+    lane = env.lanes
+    if (lane[path.rows, path.cols] > 0).any():
+        return True
+    rows, cols = env.lane_cells
+    s = (int(path.rows[0]), int(path.cols[0]))
+    g = (int(path.rows[-1]), int(path.cols[-1]))
+    bound = path.cost - env.weight_at(*g) + env.weight_at(*s)
+    d = offset_distance(s[0], s[1], rows, cols) + offset_distance(g[0], g[1], rows, cols)
+    return bool((d <= bound + 1e-9).any())
 
 
 def one_to_many(
