@@ -98,3 +98,42 @@ def test_big_grids_are_drawn_as_a_screen_raster(figures, tmp_path: Path, monkeyp
     drawn = rgba[..., 3] > 0
     dark = (rgba[..., 0] < 0.1) & drawn
     assert abs(dark.sum() / drawn.sum() - (1 - model.env.navigable.mean())) < 0.03
+
+
+def test_quilted_grid_picture_labels_where_each_cell_governs(figures, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    from tests.conftest import shared_cell
+    from usvmission.charts.reader import read_chart
+    from usvmission.grid.model import build_model
+    from usvmission.output.plot import grid_picture
+    from usvmission.units import parse_hex_side
+    from usvmission.vessel import VesselProfile
+
+    chart = read_chart([shared_cell("US4MD81M.000"), shared_cell("US5MD1MC.000")])
+    model = build_model(chart, VesselProfile(draft_m=2.0, hazard_clearance_m=20.0), parse_hex_side("100 m"),
+                        (-76.56, 38.88, -76.38, 39.03))
+    grid_picture(model, tmp_path / "q.png")
+    labels = texts(figures[-1])
+    assert any(t.startswith("US5MD1MC: band 5, 1:12,000") for t in labels)
+    assert any(t.startswith("US4MD81M: band 4, 1:80,000") for t in labels)
+    legend = [t.get_text() for t in figures[-1].axes[0].get_legend().get_texts()]
+    assert "where each cell governs (band, scale)" in legend and any("caution area" in t for t in legend)
+
+
+def test_route_picture_shows_the_lane_and_its_direction(figures, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    from tests.conftest import shared_cell
+    from usvmission.charts.reader import read_chart
+    from usvmission.grid.model import build_model
+    from usvmission.output.plot import route_picture
+    from usvmission.routing.route import plan_route
+    from usvmission.units import parse_hex_side
+    from usvmission.vessel import VesselProfile
+
+    chart = read_chart(shared_cell("US5WA22M.000"))
+    model = build_model(chart, VesselProfile(draft_m=2.0, hazard_clearance_m=20.0), parse_hex_side("30 m"),
+                        (-122.50, 47.28, -122.42, 47.3211))
+    route = plan_route(model, (47.32052, -122.44179), (47.3, -122.475))
+    route_picture(model, tmp_path / "r.png", [route.xy])
+    legend = [t.get_text() for t in figures[-1].axes[0].get_legend().get_texts()]
+    assert "traffic lane (arrow: direction of traffic)" in legend
+    arrows = [t for t in figures[-1].axes[0].texts if getattr(t, "arrow_patch", None) is not None and t.get_text() == ""]
+    assert arrows  # the lane's ORIENT drawn as an arrow
