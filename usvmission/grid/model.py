@@ -229,5 +229,7 @@ def build_model(
         grid = HexGrid.covering(bounds, hex_side.value, frame)  # type: ignore[arg-type]
     check_memory(grid.size)
     env = build_environment(area, grid, square or 8)
-    timings = {"area": t1 - t0, **env.timings_s}
+    t2 = time.perf_counter()
+    _ = env.clear_blocks  # the segment tests' lookup layers, built once here rather than in the first query
+    timings = {"area": t1 - t0, **env.timings_s, "clear_runs": time.perf_counter() - t2}
     return Model(chart, vessel, area, env, timings)
