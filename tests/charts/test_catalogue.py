@@ -139,3 +139,13 @@ def test_generated_chart_dsid_layer_with_numbers(tmp_path: Path) -> None:
     info = chart.cells[0]
     assert (info.name, info.band, info.scale, info.issue_date, info.edition) == ("XX5GEN00.000", 5, 20000, "20200101", "2")
     assert any("XX5GEN00.000" in n and "years ago" in n for n in chart.notes)
+
+
+@pytest.mark.parametrize("where", [0, 30, 200])
+def test_damaged_catalogue_is_one_line_error(tmp_path: Path, where: int, capsys) -> None:  # type: ignore[no-untyped-def]
+    data = bytearray(shared_cell("S64_2_1_1/ENC_ROOT/CATALOG.031").read_bytes())
+    data[where : where + 4] = b"XYZ!"
+    (tmp_path / "CATALOG.031").write_bytes(bytes(data))
+    code = main(["chart", "info", str(tmp_path)])
+    err = capsys.readouterr().err
+    assert code == 1 and "CATALOG.031" in err and err.count("\n") == 1 and "Traceback" not in err

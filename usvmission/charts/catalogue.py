@@ -62,11 +62,16 @@ def _records(data: bytes, path: Path) -> Iterable[dict[str, bytes]]:
         fields: dict[str, bytes] = {}
         d = 24
         step = size_tag + size_len + size_pos
+        if min(size_tag, size_len, size_pos) < 1:
+            raise ChartReadError(str(path), f"not an ISO 8211 catalogue (bad entry map at byte {pos})")
         while d < len(record) and record[d] != 0x1E:
             entry = record[d : d + step]
             tag = entry[:size_tag].decode("ascii", "replace")
-            flen = int(entry[size_tag : size_tag + size_len])
-            fpos = int(entry[size_tag + size_len : step])
+            try:
+                flen = int(entry[size_tag : size_tag + size_len])
+                fpos = int(entry[size_tag + size_len : step])
+            except ValueError:
+                raise ChartReadError(str(path), f"damaged catalogue directory at byte {pos + d}") from None
             fields[tag] = record[base + fpos : base + fpos + flen]
             d += step
         if leader[6:7] != b"L":  # the first record describes the fields (DDR); data records follow
