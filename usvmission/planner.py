@@ -123,7 +123,7 @@ def plan(spec: MissionSpec, progress: Callable[[str, int, int], None] | None = N
     t4 = time.perf_counter()
     route = join_legs(model, network, tour.order)
     t5 = time.perf_counter()
-    report = check_route(chart, spec.vessel, route.waypoints_latlon, policy=spec.areas)
+    report = check_route(chart, spec.vessel, route.waypoints_latlon, policy=spec.areas, area=model.area)
     t6 = time.perf_counter()
     timings = {"chart": t1 - t0, "grid": t2 - t1, "network": t3 - t2, "tour": t4 - t3, "join": t5 - t4, "check": t6 - t5}
     return PlanResult(spec, model, network, tour, route, aco, timings, report)

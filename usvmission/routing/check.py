@@ -130,6 +130,7 @@ def check_route(
     policy: AreaPolicy = AreaPolicy(),
     notes: Sequence[str] = (),
     when: dt.date | None = None,
+    area: NavigableArea | None = None,
 ) -> CheckReport:
     """
     Check a polyline (lat, lon) against the chart for a vessel.
@@ -140,12 +141,16 @@ def check_route(
         The item index each leg ends at (default 1, 2, ...).
     notes
         Route-wide warnings to carry (charts out of date, items not flown as drawn).
+    area
+        The navigable area of this chart, vessel and policy already built in a metric frame round the
+        route (the planner's, so a plan is not judged twice over); built here when not given.
     """
     pts = [(float(a), float(b)) for a, b in route_latlon]
     legs = list(leg_ids) if leg_ids is not None else list(range(1, len(pts)))
     lats = [p[0] for p in pts]
     lons = [p[1] for p in pts]
-    frame = metric_frame((min(lons) + max(lons)) / 2, (min(lats) + max(lats)) / 2)
+    given = area if area is not None and area.frame.kind == "tmerc" else None
+    frame = given.frame if given is not None else metric_frame((min(lons) + max(lons)) / 2, (min(lats) + max(lats)) / 2)
     xs, ys = frame.to_xy(lons, lats)
     xy = np.column_stack([xs, ys])
     length = geodesic_length_m(lons, lats)
@@ -155,7 +160,7 @@ def check_route(
            max(lons) + pad / max(math.cos(math.radians(lats[0])), 0.05), max(lats) + pad)
     findings: list[Finding] = [Finding("warning", "", n, 0, lats[0], lons[0], 0.0) for n in notes]
     try:
-        area: NavigableArea | None = navigable_area(chart, vessel, frame, box, policy, when)
+        area = given if given is not None else navigable_area(chart, vessel, frame, box, policy, when)
     except OutsideChartError:
         area = None
     if area is None:
