@@ -26,7 +26,9 @@ whatever the plane of the grid.
 from __future__ import annotations
 
 import datetime as dt
+from collections.abc import Callable
 from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -51,6 +53,8 @@ from usvmission.vessel import VesselProfile
 
 HAZARD_CLASSES = ("UWTROC", "WRECKS", "OBSTRN")
 _MIN_POINT_BUFFER_M = 1.0
+#: A LocalFrame's geometry_to_xy: lon/lat geometries (or arrays of them) into the metric plane.
+Project = Callable[[Any], Any]
 #: Precision (m) of the overlay that joins depth areas of several cells along their seams.
 SEAM_GRID_M = 1e-3
 
@@ -100,29 +104,39 @@ def _deep(layer: ChartLayer, required_m: float, zoc: tuple[float, float] = (0.0,
     return areas.geometries[usable >= required_m]
 
 
-def _deep_water(chart: Chart, vessel: VesselProfile, to_m: object, coverage: shapely.Geometry) -> shapely.Geometry:
+def _deep_water(chart: Chart, vessel: VesselProfile, to_m: Project, coverage: shapely.Geometry) -> shapely.Geometry:
     need = vessel.required_depth_m
     layers = (chart.layer("DEPARE"), chart.layer("DRGARE"))
-    project = to_m  # a LocalFrame.geometry_to_xy
     # cells quilted together meet along seams: snap-round to 1 mm so no sliver of a gap opens between them
     grid_size = SEAM_GRID_M if len(chart.cells) > 1 else None
     if not vessel.zoc:
         deep = np.concatenate([_deep(layer, need) for layer in layers])
-        merged = shapely.union_all(shapely.make_valid(project(deep)), grid_size=grid_size)  # type: ignore[operator]
+        merged = shapely.union_all(shapely.make_valid(to_m(deep)), grid_size=grid_size)
         return shapely.intersection(merged, coverage, grid_size=grid_size)
     zones = zoc_zones(chart)
+    grid_size = SEAM_GRID_M  # the zones meet along seams too
     parts = []
-    assessed = shapely.union_all(project(np.array([g for _, g in zones], dtype=object))) if zones else shapely.Polygon()  # type: ignore[operator]
+    assessed = shapely.union_all(to_m(np.array([g for _, g in zones], dtype=object))) if zones else shapely.Polygon()
     for category, (fixed, proportional, _) in ZOC_ACCURACY.items():
         where = [g for c, g in zones if c == category]
-        region = shapely.union_all(project(np.array(where, dtype=object))) if where else shapely.Polygon()  # type: ignore[operator]
+        region = shapely.union_all(to_m(np.array(where, dtype=object))) if where else shapely.Polygon()
         if category == 6:  # unassessed: where M_QUAL says so and wherever it says nothing
             region = shapely.union_all([region, shapely.difference(coverage, assessed)])
         if shapely.is_empty(region):
             continue
         deep = np.concatenate([_deep(layer, need, (fixed, proportional)) for layer in layers])
-        parts.append(shapely.intersection(shapely.union_all(shapely.make_valid(project(deep))), region))  # type: ignore[operator]
-    return shapely.intersection(shapely.union_all(parts), coverage) if parts else shapely.Polygon()
+        merged = shapely.union_all(shapely.make_valid(to_m(deep)), grid_size=grid_size)
+        parts.append(_polygonal(shapely.intersection(merged, _polygonal(region), grid_size=grid_size)))
+    if not parts:
+        return shapely.Polygon()
+    return _polygonal(shapely.intersection(shapely.union_all(parts, grid_size=grid_size), coverage, grid_size=grid_size))
+
+
+def _polygonal(geom: shapely.Geometry) -> shapely.Geometry:
+    """The areas of a geometry, without the lines and points an overlay can leave along shared edges."""
+    parts = shapely.get_parts(geom)
+    polys = parts[np.isin(shapely.get_type_id(parts), (3, 6))]
+    return shapely.union_all(polys) if polys.size else shapely.Polygon()
 
 
 def _solid(geoms: npt.NDArray[np.object_], radius_m: float) -> shapely.Geometry:
@@ -134,10 +148,10 @@ def _solid(geoms: npt.NDArray[np.object_], radius_m: float) -> shapely.Geometry:
     return shapely.union_all(grown)
 
 
-def _in_plane(features: list[Feature], to_m: object, clip: shapely.Geometry) -> list[Feature]:
+def _in_plane(features: list[Feature], to_m: Project, clip: shapely.Geometry) -> list[Feature]:
     if not features:
         return []
-    geoms = to_m(np.array([f.geometry for f in features], dtype=object))  # type: ignore[operator]
+    geoms = to_m(np.array([f.geometry for f in features], dtype=object))
     near = shapely.intersects(geoms, clip)
     return [replace(f, geometry=g) for f, g, k in zip(features, geoms, near) if k]
 
