@@ -200,7 +200,7 @@ def test_zoc_allowance_shrinks_the_water_and_the_report_lists_the_zones() -> Non
     plain = build_model(_chart("US4MD81M"), _vessel(), parse_hex_side("25 m"), box)
     zoc = build_model(_chart("US4MD81M"), replace(_vessel(), zoc=True), parse_hex_side("25 m"), box)
     assert zoc.area.water.area < plain.area.water.area
-    assert shapely.covers(shapely.buffer(plain.area.water, 1e-6), zoc.area.water)
+    assert shapely.covers(shapely.buffer(plain.area.water, 0.01), zoc.area.water)  # zones joined at 1 mm precision
     route = plan_route(plain, a, b)
     found = passage(plain, route.xy)
     assert sum(found.zoc_m.values()) == pytest.approx(route.length_m, rel=0.01)
