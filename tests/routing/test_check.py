@@ -38,6 +38,27 @@ def qgc_waypoints(path: Path, points: list[tuple[float, float]]) -> Path:
     return path
 
 
+def _chart_says(cell: str, klass: str, a: tuple[float, float], b: tuple[float, float]) -> bool:
+    """From GDAL's features alone: does the straight leg a -> b meet a feature of ``klass`` the rules object to?"""
+    import math
+
+    import pyogrio
+    import shapely
+
+    meta, _, wkb, values = pyogrio.raw.read(shared_cell(cell), layer=klass)
+    fields = dict(zip(meta["fields"], values))
+    geoms = shapely.from_wkb(wkb)
+    leg = shapely.LineString([(a[1], a[0]), (b[1], b[0])])
+    hit = shapely.intersects(geoms, leg)
+    if klass == "BRIDGE":  # a part with no charted clearance, or one below 3 m air draft + 1 m margin
+        clr = np.array([np.nan if v is None else float(v) for v in fields["VERCLR"]])
+        hit &= np.isnan(clr) | (clr < 4.0)
+    if klass == "TSSLPT":  # sailed more than 90 degrees against the lane's direction
+        course = math.degrees(math.atan2((b[1] - a[1]) * math.cos(math.radians(a[0])), b[0] - a[0])) % 360
+        hit &= np.array([abs((course - float(o) + 180) % 360 - 180) > 90 for o in fields["ORIENT"]])
+    return bool(hit.any())
+
+
 def _check_cli(capsys, route: Path, cell: str) -> tuple[int, dict]:  # type: ignore[no-untyped-def, type-arg]
     code = main(["check", str(route), str(shared_cell(cell)), *OPTS, "--json"])
     return code, json.loads(capsys.readouterr().out)
@@ -52,6 +73,7 @@ def _check_cli(capsys, route: Path, cell: str) -> tuple[int, dict]:  # type: ign
 def test_hand_drawn_legs_raise_the_expected_finding_and_replanned_pass(capsys, tmp_path: Path, cell: str,  # type: ignore[no-untyped-def]
                                                                        a: tuple[float, float], b: tuple[float, float],
                                                                        klass: str, level: str) -> None:
+    assert _chart_says(cell, klass, a, b)  # the chart itself, read with GDAL, says the leg meets such a feature
     route = qgc_waypoints(tmp_path / "hand.waypoints", [a, b])
     code, data = _check_cli(capsys, route, cell)
     found = [f for f in data[f"{level}s"] if f["class"] == klass]
