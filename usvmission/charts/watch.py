@@ -11,6 +11,7 @@ import shapely
 
 from usvmission.charts.chart import Chart
 from usvmission.charts.navigable import navigable_area
+from usvmission.charts.rules import AreaPolicy
 from usvmission.geo import LocalFrame
 from usvmission.vessel import VesselProfile
 
@@ -23,11 +24,11 @@ class DangerWatch:
     the hazard clearance of every charted danger.
     """
 
-    def __init__(self, chart: Chart, vessel: VesselProfile) -> None:
+    def __init__(self, chart: Chart, vessel: VesselProfile, policy: AreaPolicy = AreaPolicy()) -> None:
         w, s, e, n = chart.bbox()
         self.frame = LocalFrame((w + e) / 2, (s + n) / 2, "tmerc")
         self.vessel = vessel
-        area = navigable_area(chart, vessel, self.frame)
+        area = navigable_area(chart, vessel, self.frame, policy=policy)
         self.water, self.hazards, self.land, self.coverage = area.water, area.hazards, area.land, area.coverage
         self.features = area.features
         self.tree = shapely.STRtree([f.geometry for f in area.features])

@@ -7,17 +7,21 @@ import sys
 import threading
 from typing import Any
 
-from usvmission.cli.common import add_vessel_options, vessel_from_args
+from usvmission.cli.common import (
+    add_vessel_options,
+    chart_from_args,
+    policy_from_args,
+    vessel_from_args,
+)
 
 
 def _watch(args: argparse.Namespace) -> Any:
     """The bridge's safety watch from --chart and --plan, or None."""
     checks = []
     if args.chart:
-        from usvmission.charts.reader import read_chart
         from usvmission.charts.watch import DangerWatch
 
-        checks.append(DangerWatch(read_chart(args.chart), vessel_from_args(args)).short)
+        checks.append(DangerWatch(chart_from_args(args, args.chart), vessel_from_args(args), policy_from_args(args)).short)
     if args.plan:
         from usvmission.charts.watch import CorridorWatch
         from usvmission.mission.files import read_mission_file

@@ -8,7 +8,13 @@ import sys
 import time
 from typing import Any
 
-from usvmission.cli.common import add_vessel_options, latlon, vessel_from_args
+from usvmission.cli.common import (
+    add_vessel_options,
+    chart_from_args,
+    latlon,
+    policy_from_args,
+    vessel_from_args,
+)
 from usvmission.errors import UsvMissionError
 from usvmission.mission.files import read_mission_file
 
@@ -139,10 +145,9 @@ def cmd_monitor(args: argparse.Namespace) -> int:
 
     watch = None
     if args.chart:
-        from usvmission.charts.reader import read_chart
         from usvmission.charts.watch import DangerWatch
 
-        watch = DangerWatch(read_chart(args.chart), vessel_from_args(args))
+        watch = DangerWatch(chart_from_args(args, args.chart), vessel_from_args(args), policy_from_args(args))
     update, close = bar_callback()
     try:
         with _link(args) as link:
