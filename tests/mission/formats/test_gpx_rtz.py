@@ -110,3 +110,20 @@ def test_check_takes_gpx_and_rtz_routes(tmp_path: Path, capsys) -> None:  # type
         assert main(["export", str(PLAN), "--format", fmt, "-o", str(tmp_path / f"p.{fmt}")]) == 0
         capsys.readouterr()
         assert main(["check", str(tmp_path / f"p.{fmt}"), str(demo)]) == 0, capsys.readouterr()
+
+
+@pytest.mark.parametrize(("text", "needle"), [
+    (None, "No such file"),
+    (b"\xff\xfe\x00garbage", "not UTF-8"),
+    (b'<gpx xmlns="http://www.topografix.com/GPX/1/1" version="1.1" creator="x"><rte><rtept lat="95" lon="1"/>'
+     b'<rtept lat="1" lon="1"/></rte></gpx>', "latitude 95 is outside"),
+    (b'<gpx xmlns="http://www.topografix.com/GPX/1/1" version="1.1" creator="x"><rte><rtept lat="1" lon="1"/></rte></gpx>',
+     "at least two points"),
+])
+def test_bad_gpx_routes_are_one_line_errors(tmp_path: Path, capsys, text: bytes | None, needle: str) -> None:  # type: ignore[no-untyped-def]
+    path = tmp_path / "r.gpx"
+    if text is not None:
+        path.write_bytes(text)
+    assert main(["check", str(path), str(ROOT / "charts" / "demo")]) == 1
+    err = capsys.readouterr().err
+    assert needle in err and err.count("\n") == 1 and "Error'" not in err

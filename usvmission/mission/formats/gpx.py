@@ -82,6 +82,8 @@ def read_gpx(path: str | Path) -> list[RoutePoint]:
     """Read a ``.gpx`` file's route (or track)."""
     try:
         text = Path(path).read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise PlanFormatError(str(path), "file", type(exc).__name__, "a readable UTF-8 GPX file") from None
+    except OSError as exc:
+        raise PlanFormatError(str(path), "file", exc.strerror or "unreadable", "a readable GPX file") from None
+    except UnicodeDecodeError:
+        raise PlanFormatError(str(path), "file", "not UTF-8 text", "a GPX (XML) file") from None
     return loads(text, str(path))
