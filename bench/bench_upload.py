@@ -8,6 +8,12 @@ read-back after its upload). Lossy runs use ``--seeds`` relay seeds (default 20)
 the worst time and how many verified.
 
     python bench/bench_upload.py [--seeds N] [--sizes 50,650]
+    python bench/bench_upload.py --paper [--seeds N]
+
+``--paper`` uploads the committed paper mission (fence, mission and rally) to the simulated boat and to the real
+ArduPilot Rover 4.6.2 SITL (``$ARDUROVER``, else ../shared/sitl): clean over each one's own port, and lossy through
+the relay (for the SITL on its ``--serial1 udpclient`` UDP output, as a telemetry radio), ``--seeds`` seeds each,
+verified count, median and worst, and the ratio of the SITL's median to the simulated boat's.
 """
 
 from __future__ import annotations
@@ -17,6 +23,10 @@ import statistics
 import subprocess
 import sys
 import time
+
+import os
+import tempfile
+from pathlib import Path
 
 from common import ROOT, cpu_note
 
@@ -70,6 +80,82 @@ def run_ours(m: Mission, lossy: bool, seed: int) -> tuple[float, str]:
         v.close()
 
 
+class Sitl:
+    """The real ArduPilot Rover SITL, optionally behind the lossy relay on its SERIAL1 UDP output."""
+
+    def __init__(self, lossy: bool, seed: int) -> None:
+        import socket
+        import threading
+
+        from usvmission.sim import ardupilot
+
+        self.relay = LossyRelay(None, Loss(0.2, 0.05, 0.05), seed=seed, max_seconds=1800) if lossy else None
+        serial1 = f"udpclient:127.0.0.1:{self.relay.veh_sock.getsockname()[1]}" if self.relay else None
+        self.sim = ardupilot.start(21.83, 112.663, speedup=1, instance=1 + seed % 20,
+                                   workdir=Path(tempfile.mkdtemp()), serial1=serial1)
+        self.primary = None
+        if self.relay:  # the simulation starts only once SERIAL0 has a client
+            self.primary = socket.create_connection(("127.0.0.1", self.sim.port), timeout=10)
+            sock = self.primary
+
+            def drain() -> None:
+                try:
+                    while sock.recv(65536):
+                        pass
+                except OSError:
+                    pass
+
+            threading.Thread(target=drain, daemon=True).start()
+        self.url = f"udpout:127.0.0.1:{self.relay.port}" if self.relay else self.sim.url
+
+    def close(self) -> None:
+        if self.primary:
+            self.primary.close()
+        self.sim.stop()
+        if self.relay:
+            self.relay.close()
+
+
+def run_paper(vehicle: str, lossy: bool, seed: int) -> tuple[float, str]:
+    """Upload + verify the committed paper mission (fence, mission, rally) to one vehicle; (seconds, outcome)."""
+    from usvmission.mission.files import read_mission_file
+
+    m = read_mission_file(ROOT / "missions" / "paper" / "paper.plan")
+    v: Vehicle | Sitl = Sitl(lossy, seed) if vehicle == "sitl" else Vehicle(lossy, seed)
+    try:
+        with MavlinkLink(v.url) as link:
+            link.connect(30)
+            link.wait_ready(60)
+            t0 = time.perf_counter()
+            try:
+                upload_and_verify(link.port(), m, readiness=link)
+                return time.perf_counter() - t0, "verified"
+            except UsvMissionError as exc:
+                return time.perf_counter() - t0, f"failed: {exc}"[:90]
+    finally:
+        v.close()
+
+
+def paper(seeds: int, clean_runs: int) -> None:
+    if not os.environ.get("ARDUROVER"):
+        shared = ROOT.parent / "shared" / "sitl" / "ardupilot-rover-4.6.2" / "bin" / "ardurover"
+        if not shared.exists():
+            raise SystemExit("no ardurover: set ARDUROVER or put the SITL in ../shared/sitl")
+        os.environ["ARDUROVER"] = str(shared)
+    print(f"bench_upload --paper: the committed paper mission (fence, mission, rally), ours with default settings, "
+          f"{cpu_note()}")
+    for lossy in (False, True):
+        runs = seeds if lossy else clean_runs
+        link = "20 % loss" if lossy else "clean"
+        medians = {}
+        for vehicle in ("sim", "sitl"):
+            got = [run_paper(vehicle, lossy, seed) for seed in range(runs)]
+            medians[vehicle] = statistics.median(t for t, _ in got)
+            name = "real ArduPilot SITL" if vehicle == "sitl" else "simulated boat"
+            print(f"  {link:>9}, {name:>20}: {summary(got)}", flush=True)
+        print(f"  {link:>9}: median real SITL / simulated boat {medians['sitl'] / medians['sim']:.2f}", flush=True)
+
+
 def run_mavsdk(m: Mission, lossy: bool, seed: int) -> tuple[float, str]:
     from usvmission.vehicle.mavsdk_backend import MavsdkUploader
 
@@ -114,7 +200,11 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, default=20, help="relay seeds per lossy case (default 20)")
     ap.add_argument("--sizes", default="50,650")
     ap.add_argument("--clean-runs", type=int, default=3)
+    ap.add_argument("--paper", action="store_true", help="the paper mission on the simulated boat and the real SITL")
     args = ap.parse_args()
+    if args.paper:
+        paper(args.seeds, args.clean_runs)
+        return
     print(f"bench_upload: simulated ArduPilot-like boat in its own process on loopback, default settings, {cpu_note()}")
     for n in (int(s) for s in args.sizes.split(",")):
         m = mission(n)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import os
 from pathlib import Path
 
@@ -10,6 +11,7 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 SHARED_CHARTS = ROOT.parent / "shared" / "charts"
 DEMO_CHART = ROOT / "charts" / "demo"
+SHARED_SITL = ROOT.parent / "shared" / "sitl" / "ardupilot-rover-4.6.2"
 REAL_CELLS = ["US5AK3MM.000", "US5OH10M.000", "US4MD81M.000", "US5WA22M.000", "GB5X01SW.000"]
 
 
@@ -46,3 +48,30 @@ def demo_model_m(demo_chart):  # type: ignore[no-untyped-def]
     from usvmission.vessel import VesselProfile
 
     return build_model(demo_chart, VesselProfile(), parse_hex_side("100 m"))
+
+
+def ardurover() -> Path:
+    """
+    The real ArduPilot Rover SITL binary: ``$ARDUROVER``, else the one in ../shared/sitl (then named in
+    ``$ARDUROVER`` for usvmission's launcher). Skips without one; CI (``USVMISSION_REQUIRE_SHARED``) fails instead.
+    """
+    named = os.environ.get("ARDUROVER")
+    if named and Path(named).exists():
+        return Path(named)
+    shared = SHARED_SITL / "bin" / "ardurover"
+    if shared.exists():
+        os.environ["ARDUROVER"] = str(shared)
+        return shared
+    if os.environ.get("USVMISSION_REQUIRE_SHARED"):
+        pytest.fail(f"{shared} is missing: CI runs the ArduPilot tests against ../shared/sitl beside the clone")
+    pytest.skip(f"no ardurover: set ARDUROVER or put ArduPilot's SITL in {SHARED_SITL} (usvmission never downloads it)")
+
+
+_INSTANCES = itertools.count()
+
+
+def sitl_instance() -> int:
+    """A SITL instance number (``-I``) no other test in this run uses: each pytest worker has its own 40."""
+    worker = os.environ.get("PYTEST_XDIST_WORKER", "gw0")
+    w = int(worker[2:]) if worker.startswith("gw") and worker[2:].isdigit() else 0
+    return 1 + 40 * w + next(_INSTANCES) % 40

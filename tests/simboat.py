@@ -9,9 +9,9 @@ from usvmission.sim.demo import free_udp_port
 from usvmission.sim.vehicle import SimConfig, SimVehicle
 
 
-def start_boat(**kw: Any) -> tuple[SimVehicle, int]:
+def start_boat(home_lat: float = 21.83, home_lon: float = 112.663, **kw: Any) -> tuple[SimVehicle, int]:
     port = free_udp_port()
-    cfg = SimConfig(21.83, 112.663, connect=f"udpin:127.0.0.1:{port}", **kw)
+    cfg = SimConfig(home_lat, home_lon, connect=f"udpin:127.0.0.1:{port}", **kw)
     return SimVehicle(cfg).start(), port
 
 

@@ -159,6 +159,19 @@ class LinkTimeout(LinkError, TimeoutError):
         super().__init__(f"no answer from the vehicle at {stage} after {retries} retries")
 
 
+class VehicleSilent(LinkTimeout):
+    """The vehicle stopped sending anything at all (not even heartbeats): it rebooted, crashed or lost power."""
+
+    def __init__(self, stage: str, silent_s: float, last_text: str = "") -> None:
+        self.stage = stage
+        self.retries = 0
+        self.silent_s = silent_s
+        self.last_text = last_text
+        said = f"; its last message: {last_text!r}" if last_text else ""
+        LinkError.__init__(self, f"the vehicle stopped answering during {stage}: nothing heard from it for "
+                                 f"{silent_s:.0f} s, not even a heartbeat (it rebooted, crashed or lost power){said}")
+
+
 class MissionRejected(LinkError):
     """The vehicle NACKed a mission transfer."""
 
@@ -183,6 +196,10 @@ class VehicleRefused(LinkError):
         self.texts = texts
         said = f": {texts[-1]}" if texts else ""
         super().__init__(f"vehicle refused {command} ({result}){said}")
+
+
+class StartRefused(LinkError):
+    """``start`` would not send the boat: no mission, another mission, or an unchecked leg from where it is."""
 
 
 class MonitorError(LinkError):

@@ -16,6 +16,7 @@ import numpy.typing as npt
 
 from usvmission.charts.chart import Chart
 from usvmission.charts.reader import read_chart
+from usvmission.errors import SpecError
 from usvmission.geo import METRES_PER_NMI, geodesic_length_m
 from usvmission.grid.model import Model, build_for_points
 from usvmission.routing.check import CheckReport, check_route
@@ -99,7 +100,12 @@ def plan(spec: MissionSpec, progress: Callable[[str, int, int], None] | None = N
     Raises
     ------
     ChartError, BlockedPointError, NoPathError, TourError
+    SpecError
+        The start is ``from_vehicle`` and its position was not read (``MissionSpec.from_position``).
     """
+    if not spec.start_known:
+        raise SpecError(f"{spec.source}: [start] is from_vehicle ({spec.start_from_vehicle}): plan it with "
+                        "`usvmission plan SPEC`, which reads the vehicle's position first")
     t0 = time.perf_counter()
     chart = chart or read_chart(spec.charts)
     t1 = time.perf_counter()

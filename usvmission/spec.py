@@ -36,7 +36,7 @@ from __future__ import annotations
 import difflib
 import math
 import tomllib
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
@@ -48,6 +48,7 @@ from usvmission.vessel import VesselProfile
 
 _TOP_KEYS = ("name", "charts", "vessel", "grid", "start", "goal", "task", "tour", "mission", "areas")
 _POINT_KEYS = ("name", "lat", "lon", "dwell_s")
+_START_KEYS = (*_POINT_KEYS, "from_vehicle")
 _GRID_KEYS = ("hex_side", "bbox")
 _TOUR_KEYS = ("solver", "seed", "cost")
 
@@ -70,6 +71,16 @@ class MissionSpec:
     mission: dict[str, Any] = field(default_factory=dict)
     source: Path | None = None
     areas: AreaPolicy = field(default_factory=AreaPolicy)
+    start_from_vehicle: str | None = None
+
+    def from_position(self, lat: float, lon: float) -> MissionSpec:
+        """The same spec starting at a position (the vehicle's, read by the CLI)."""
+        return replace(self, start=replace(self.start, lat_deg=lat, lon_deg=lon))
+
+    @property
+    def start_known(self) -> bool:
+        """Whether the start has a position (a ``from_vehicle`` start has none until the vehicle is read)."""
+        return math.isfinite(self.start.lat_deg) and math.isfinite(self.start.lon_deg)
 
     @property
     def points(self) -> tuple[Point, ...]:
@@ -111,8 +122,10 @@ class _Reader:
             raise self.fail(f"[{name}] ", f"`{key}` must be finite, got {value!r}")
         return float(value)
 
-    def point(self, data: Any, name: str, default_name: str) -> Point:
-        table = self.table(data, name, _POINT_KEYS, required=True)
+    def point(self, data: Any, name: str, default_name: str, keys: tuple[str, ...] = _POINT_KEYS) -> Point:
+        table = self.table(data, name, keys, required=True)
+        if "from_vehicle" in table and "lat" not in table and "lon" not in table:
+            return Point(str(table.get("name", default_name)), math.nan, math.nan, 0.0)
         lat, lon = self.number(table, name, "lat"), self.number(table, name, "lon")
         if abs(lat) > 90 or abs(lon) > 180:
             raise self.fail(f"[{name}] ", f"position ({lat}, {lon}) is not a latitude in -90..90 and a longitude in -180..180")
@@ -196,6 +209,10 @@ def load_spec(path: str | Path) -> MissionSpec:
     names = [t.name for t in tasks]
     if len(set(names)) != len(names):
         raise r.fail("", f"task names must be unique, got {names}")
+    from_vehicle = (data.get("start") or {}).get("from_vehicle") if isinstance(data.get("start"), dict) else None
+    if from_vehicle is not None and not isinstance(from_vehicle, str):
+        raise r.fail("[start] ", f"`from_vehicle` must be a connection string such as \"udpout:127.0.0.1:14550\", "
+                                 f"got {from_vehicle!r}")
     mission = r.table(data.get("mission"), "mission", tuple(f.name for f in fields(MissionParams)))
     try:
         MissionParams(**mission)
@@ -206,7 +223,7 @@ def load_spec(path: str | Path) -> MissionSpec:
         charts=tuple(src.parent / str(c) for c in charts),
         vessel=vessel,
         hex_side=side,
-        start=r.point(data.get("start"), "start", "start"),
+        start=r.point(data.get("start"), "start", "start", _START_KEYS),
         goal=r.point(data.get("goal"), "goal", "goal"),
         tasks=tasks,
         solver=solver,
@@ -216,4 +233,5 @@ def load_spec(path: str | Path) -> MissionSpec:
         mission=dict(mission),
         source=src,
         areas=areas,
+        start_from_vehicle=from_vehicle,
     )

@@ -107,23 +107,62 @@ def test_error_line(capsys, tmp_path: Path, kind: type, argv: Callable[[Path], l
 
 
 def test_vehicle_refusals_and_rejections(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
-    """MissionRejected, MissionVerifyError, VehicleRefused, MonitorError, each named and explained."""
+    """MissionRejected, StartRefused, MonitorError, VehicleRefused, MissionVerifyError, each named and explained."""
     from dataclasses import replace
 
-    vehicle, port = start_boat(fence_capacity=10)
+    vehicle, port = start_boat(fence_max_items=11, ready_after_s=3600)
     url = f"udpout:127.0.0.1:{port}"
+    near = tmp_path / "near.waypoints"
+    near.write_text("QGC WPL 110\n0\t1\t0\t16\t0\t0\t0\t0\t21.83\t112.663\t0\t1\n"
+                    "1\t0\t3\t16\t0\t0\t0\t0\t21.8301\t112.663\t0\t1\n")
     try:
         line = run(capsys, ["upload", "--connect", url, str(PLAN)])
         assert line.startswith("error: MissionRejected: ") and "fence upload" in line and "NO_SPACE" in line
         assert "stores at most 10 fence items" in line and "keeps its current mission" in line
         line = run(capsys, ["start", "--connect", url, "--ready-timeout-s", "2"])
-        assert line.startswith("error: VehicleRefused: ") and "No Mission" in line
+        assert line.startswith("error: StartRefused: ") and "holds no mission" in line
         line = run(capsys, ["monitor", "--connect", url, "--until-complete", "--timeout-s", "1"])
-        assert line.startswith("error: MonitorError: ") and "not complete after 1 s" in line
+        assert line.startswith("error: MonitorError: ") and "holds no mission to monitor" in line
+        assert main(["upload", "--connect", url, str(near)]) == 0
+        line = run(capsys, ["start", "--connect", url, "--plan", str(near), "--ready-timeout-s", "1.5"])
+        assert line.startswith("error: VehicleRefused: ") and "PreArm" in line
         original = vehicle._readback
         vehicle._readback = lambda it, mtype: replace(original(it, mtype), x=original(it, mtype).x + 1000)  # type: ignore[method-assign]
         line = run(capsys, ["upload", "--connect", url, str(PLAN), "--no-fence"])
         assert line.startswith("error: MissionVerifyError: ") and "read-back differs" in line and "partial" in line
+    finally:
+        vehicle.stop()
+
+
+def test_a_vehicle_that_dies_mid_upload_is_named_silent(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    """
+    An exactly-full fence crashes ArduPilot (and the simulated boat); refused by default, and with a larger
+    --fence-storage-bytes sent, and then the one line says the vehicle went silent, not "10 retries".
+    """
+    import math as m
+
+    from usvmission.mission.formats.qgc_plan import write_plan
+    from usvmission.mission.items import Mission, MissionItem, renumber, to_e7
+    from usvmission.mission.mavenums import MavCmd, MavFrame, MissionType
+
+    fence = []
+    for k, n in enumerate((24, 59)):
+        cmd = MavCmd.NAV_FENCE_POLYGON_VERTEX_INCLUSION if k == 0 else MavCmd.NAV_FENCE_POLYGON_VERTEX_EXCLUSION
+        r = 0.02 if k == 0 else 0.002
+        fence += [MissionItem(0, MavFrame.GLOBAL, cmd, autocontinue=0, param1=float(n),
+                              x=to_e7(21.83 + r * m.sin(2 * m.pi * j / n)), y=to_e7(112.663 + r * m.cos(2 * m.pi * j / n)))
+                  for j in range(n)]
+    home = MissionItem(0, MavFrame.GLOBAL, MavCmd.NAV_WAYPOINT, x=to_e7(21.83), y=to_e7(112.663))
+    plan = tmp_path / "full.plan"
+    write_plan(Mission(21.83, 112.663, (home,), renumber(fence, MissionType.FENCE)), plan)
+    vehicle, port = start_boat()
+    url = f"udpout:127.0.0.1:{port}"
+    try:
+        line = run(capsys, ["upload", "--connect", url, str(plan)])
+        assert line.startswith("error: MissionLimitError: the fence needs 672 bytes") and "nothing was sent" in line
+        line = run(capsys, ["upload", "--connect", url, str(plan), "--fence-storage-bytes", "1024"])
+        assert line.startswith("error: VehicleSilent: the vehicle stopped answering during the fence ")
+        assert "not even a heartbeat" in line and vehicle.crashed
     finally:
         vehicle.stop()
 
@@ -133,7 +172,8 @@ def test_every_error_class_is_exercised() -> None:
     leaves = {c for c in vars(errors).values() if isinstance(c, type) and issubclass(c, errors.UsvMissionError)
               and not any(issubclass(o, c) and o is not c for o in vars(errors).values() if isinstance(o, type))}
     covered = {k for k, _, _ in OFFLINE} | {errors.MissionRejected, errors.MissionVerifyError, errors.VehicleRefused,
-                                            errors.MonitorError}
+                                            errors.MonitorError, errors.StartRefused, errors.VehicleSilent,
+                                            errors.MissionLimitError}
     assert leaves <= covered, sorted(c.__name__ for c in leaves - covered)
 
 

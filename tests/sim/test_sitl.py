@@ -28,30 +28,3 @@ def test_paper_mission_on_simulated_boat_through_lossy_link() -> None:
     assert flight["goal_error_m"] <= 2 * result.spec.vessel.arrived_radius_m
     assert flight["groundings"] == 0
     assert len(flight["track"]) > 100
-
-
-@pytest.mark.sitl
-@pytest.mark.ardupilot
-def test_paper_mission_on_ardupilot_sitl() -> None:
-    """The same upload and read-back against ArduPilot Rover SITL, when an ardurover binary is present."""
-    from usvmission.sim import ardupilot
-
-    if ardupilot.find_binary() is None:
-        pytest.skip("no ardurover binary (set ARDUROVER or put it on PATH); usvmission never downloads ArduPilot")
-    from usvmission.vehicle.link import MavlinkLink
-    from usvmission.vehicle.operations import monitor_mission, start_mission
-    from usvmission.vehicle.transfer import upload_and_verify
-
-    result = plan(load_spec(ROOT / "missions" / "paper.toml"))
-    mission, _ = mission_from_plan(result, MissionParams())
-    spec = result.spec
-    sim = ardupilot.start(spec.start.lat_deg, spec.start.lon_deg, speedup=20)
-    try:
-        with MavlinkLink(sim.url) as link:
-            link.connect(timeout_s=30)
-            assert upload_and_verify(link.port(), mission).verified
-            start_mission(link, ready_timeout_s=60)
-            mon = monitor_mission(link, timeout_s=1800)
-        assert mon.completed
-    finally:
-        sim.stop()

@@ -175,18 +175,43 @@ def test_streams_run_during_transfers(boat) -> None:  # type: ignore[no-untyped-
 
 
 @pytest.mark.parametrize("n, result", [(83, MissionResult.ACCEPTED), (84, MissionResult.ERROR), (95, MissionResult.NO_SPACE)])
-def test_fence_storage_holds_83_items(boat, n: int, result: MissionResult) -> None:  # type: ignore[no-untyped-def]
-    """83 fence vertices upload, 84 fail at the end, 90+ get NO_SPACE with "Only 84 items are supported" (7.1)."""
+def test_fence_storage_in_bytes(boat, n: int, result: MissionResult) -> None:  # type: ignore[no-untyped-def]
+    """
+    As Rover 4.6.2 SITL: one polygon of 83 vertices (670 bytes) fits its 672 bytes; 84 (678) has every item
+    requested, then ERROR and "Fence exceeds storage size" after the ACK; 95 items get NO_SPACE, "Only 84 items".
+    """
     _, port = boat
     gcs = raw_gcs(port)
     if result == MissionResult.NO_SPACE:
         gcs.mav.mission_count_send(1, 1, n, 1)
-        msgs = [wait(gcs, ["MISSION_ACK", "STATUSTEXT"]) for _ in range(3)]
-        assert "Only 84 items are supported" in [m.text for m in msgs if m.get_type() == "STATUSTEXT"]
-        assert [m.type for m in msgs if m.get_type() == "MISSION_ACK"] == [MissionResult.NO_SPACE]
+        ack = wait(gcs, "MISSION_ACK")
+        text = wait(gcs, "STATUSTEXT")
+        assert ack.type == MissionResult.NO_SPACE and "Only 84 items are supported" in text.text
     else:
         got = upload_raw(gcs, n, 1, cmd=int(MavCmd.NAV_FENCE_POLYGON_VERTEX_EXCLUSION), frame=0, vertices=n)
         assert got == result
+        if result == MissionResult.ERROR:
+            assert "Fence exceeds storage size" in wait(gcs, "STATUSTEXT").text
+
+
+def test_an_exactly_full_fence_crashes_the_simulated_boat_as_it_does_the_sitl() -> None:
+    """24 + 59 vertices (672 bytes, the end marker overruns): no final ACK, then nothing at all, not a heartbeat."""
+    from usvmission.mission.fencestore import FenceStorage
+
+    vehicle, port = start_boat()
+    try:
+        gcs = raw_gcs(port)
+        items = [(24, int(MavCmd.NAV_FENCE_POLYGON_VERTEX_INCLUSION))] * 24 + \
+                [(59, int(MavCmd.NAV_FENCE_POLYGON_VERTEX_EXCLUSION))] * 59
+        gcs.mav.mission_count_send(1, 1, len(items), 1)
+        for _ in items:
+            req = wait(gcs, "MISSION_REQUEST")
+            n, cmd = items[req.seq]
+            gcs.mav.mission_item_int_send(1, 1, req.seq, 0, cmd, 0, 0, n, 0, 0, 0, 218300000 + req.seq, 1126630000, 0, 1)
+        assert FenceStorage().polygons_bytes([24, 59]) == 672
+        assert wait(gcs, ["MISSION_ACK", "HEARTBEAT"], timeout_s=2.0) is None and vehicle.crashed
+    finally:
+        vehicle.stop()
 
 
 def test_boat_leaving_the_water_runs_aground_and_stays() -> None:
@@ -208,7 +233,7 @@ def test_boat_leaving_the_water_runs_aground_and_stays() -> None:
             link.connect(timeout_s=5)
             link.wait_ready()
             upload(link.port(), across, MissionType.MISSION)
-            start_mission(link)
+            start_mission(link, check=None)  # this test is the simulated boat's grounding, not start's check
             end = time.monotonic() + 30
             while time.monotonic() < end and not vehicle.aground:
                 time.sleep(0.1)

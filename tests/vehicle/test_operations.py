@@ -8,12 +8,15 @@ import pytest
 
 from tests.simboat import start_boat
 from usvmission.cli.main import main
-from usvmission.errors import MonitorError, VehicleRefused
-from usvmission.mission.items import MissionItem
+from usvmission.errors import MonitorError, StartRefused, VehicleRefused
+from usvmission.mission.items import Mission, MissionItem
 from usvmission.mission.mavenums import MavCmd, MavFrame, MissionType
 from usvmission.vehicle.link import MavlinkLink
-from usvmission.vehicle.operations import monitor_mission, start_mission
+from usvmission.vehicle.operations import StartCheck, monitor_mission, start_mission
 from usvmission.vehicle.protocol import upload
+
+#: A start check for open water: every straight leg is safe (what a chart check says far from any danger).
+OPEN_WATER = StartCheck(leg_check=lambda a, b: None)
 
 
 def short_mission() -> tuple[MissionItem, ...]:
@@ -22,13 +25,21 @@ def short_mission() -> tuple[MissionItem, ...]:
             MissionItem(2, MavFrame.GLOBAL_RELATIVE_ALT_INT, MavCmd.NAV_WAYPOINT, x=218310000, y=1126640000))
 
 
-def test_start_without_mission_reports_the_vehicle_text(capsys) -> None:  # type: ignore[no-untyped-def]
-    """AUTO refused: the CLI prints the vehicle's STATUSTEXT and exits 1."""
+def as_mission(items: tuple[MissionItem, ...]) -> Mission:
+    return Mission(items[0].lat_deg, items[0].lon_deg, items)
+
+
+def test_start_without_mission_is_refused(capsys) -> None:  # type: ignore[no-untyped-def]
+    """The CLI refuses before touching the vehicle (one line, exit 1); unchecked, AUTO is refused with its text."""
     vehicle, port = start_boat()
     try:
         code = main(["start", "--connect", f"udpout:127.0.0.1:{port}", "--ready-timeout-s", "2"])
         err = capsys.readouterr().err
-        assert code == 1 and "No Mission. Can't set AUTO." in err and err.count("\n") == 1
+        assert code == 1 and "StartRefused: the vehicle holds no mission" in err and err.count("\n") == 1
+        with MavlinkLink(f"udpout:127.0.0.1:{port}") as link:
+            link.connect(timeout_s=5)
+            with pytest.raises(VehicleRefused, match="No Mission. Can't set AUTO."):
+                start_mission(link, ready_timeout_s=2, check=None)
     finally:
         vehicle.stop()
 
@@ -43,23 +54,140 @@ def test_arming_refused_until_ready_then_deadline() -> None:
             upload(link.port(), short_mission(), MissionType.MISSION)
             t0 = time.monotonic()
             with pytest.raises(VehicleRefused, match="PreArm"):
-                start_mission(link, ready_timeout_s=1.5)
+                start_mission(link, ready_timeout_s=1.5, check=StartCheck(expected=as_mission(short_mission())))
             assert time.monotonic() - t0 < 10
     finally:
         vehicle.stop()
 
 
-def test_monitor_timeout_is_honoured() -> None:
-    """A mission that never starts: MonitorError after the timeout, not before, not much after."""
+def test_monitor_without_until_complete_watches_for_the_timeout() -> None:
+    """Without --until-complete the timeout is how long to watch: it returns then, not before, not much after."""
     vehicle, port = start_boat()
     try:
         with MavlinkLink(f"udpout:127.0.0.1:{port}") as link:
             link.connect(timeout_s=5)
             link.wait_ready()
+            upload(link.port(), short_mission(), MissionType.MISSION)
             t0 = time.monotonic()
-            with pytest.raises(MonitorError, match="not complete after 2 s"):
-                monitor_mission(link, timeout_s=2)
-            assert 2 <= time.monotonic() - t0 < 4
+            result = monitor_mission(link, timeout_s=2, until_complete=False)
+            assert 2 <= time.monotonic() - t0 < 4 and not result.completed and result.waypoints == 2
+    finally:
+        vehicle.stop()
+
+
+def test_monitor_of_a_mission_never_started_says_so() -> None:
+    """--until-complete on an uploaded mission nobody started: an error naming `usvmission start`, after stall_s."""
+    vehicle, port = start_boat(speedup=20)
+    try:
+        with MavlinkLink(f"udpout:127.0.0.1:{port}") as link:
+            link.connect(timeout_s=5)
+            link.wait_ready()
+            upload(link.port(), short_mission(), MissionType.MISSION)
+            with pytest.raises(MonitorError, match=r"has not started after \d+ s of vehicle time.*usvmission start"):
+                monitor_mission(link, timeout_s=1, stall_s=10)
+    finally:
+        vehicle.stop()
+
+
+def test_monitor_has_no_wall_deadline_at_real_speed() -> None:
+    """
+    A mission at real speed that lasts longer than the (shortened) deadline completes: --until-complete has
+    none. The old monitor failed every mission longer than its 600 s here; the deadline is cut to 3 s instead.
+    """
+    vehicle, port = start_boat(speedup=1)
+    items = (MissionItem(0, MavFrame.GLOBAL_INT, MavCmd.NAV_WAYPOINT, x=218300000, y=1126630000),
+             MissionItem(1, MavFrame.GLOBAL_RELATIVE_ALT_INT, MavCmd.NAV_WAYPOINT, x=218301000, y=1126630000),
+             MissionItem(2, MavFrame.GLOBAL_RELATIVE_ALT_INT, MavCmd.NAV_WAYPOINT, x=218301000, y=1126631200))
+    try:
+        with MavlinkLink(f"udpout:127.0.0.1:{port}") as link:
+            link.connect(timeout_s=5)
+            link.wait_ready()
+            upload(link.port(), items, MissionType.MISSION)
+            start_mission(link)
+            result = monitor_mission(link, timeout_s=3, until_complete=True)
+        assert result.completed and result.wall_s > 3 and result.reached == [1, 2] and result.waypoints == 2
+    finally:
+        vehicle.stop()
+
+
+def test_monitor_reports_a_stopped_boat_as_not_progressing() -> None:
+    """A boat that stops short of its waypoint (motor failure: speed 0) is not progressing, by vehicle time."""
+    vehicle, port = start_boat(speedup=50)
+    try:
+        with MavlinkLink(f"udpout:127.0.0.1:{port}") as link:
+            link.connect(timeout_s=5)
+            link.wait_ready()
+            upload(link.port(), short_mission(), MissionType.MISSION)
+            start_mission(link, check=OPEN_WATER)
+            import threading
+
+            threading.Timer(0.5, lambda: setattr(vehicle, "speed_mps", 0.0)).start()
+            with pytest.raises(MonitorError, match=r"not progressing: \d+ s without coming nearer item 1 .*of 2 waypoints"):
+                monitor_mission(link, stall_s=20)
+    finally:
+        vehicle.stop()
+
+
+def test_monitor_reports_a_vehicle_that_goes_silent() -> None:
+    """A vehicle that stops sending anything mid-mission (it crashed): one error saying so, not a hang."""
+    vehicle, port = start_boat(speedup=5)
+    try:
+        with MavlinkLink(f"udpout:127.0.0.1:{port}") as link:
+            link.connect(timeout_s=5)
+            link.wait_ready()
+            upload(link.port(), short_mission(), MissionType.MISSION)
+            start_mission(link, check=OPEN_WATER)
+            import threading
+
+            threading.Timer(1.0, lambda: setattr(vehicle, "crashed", True)).start()
+            t0 = time.monotonic()
+            with pytest.raises(MonitorError, match="nothing heard from the vehicle for"):
+                monitor_mission(link, silent_s=3)
+            assert time.monotonic() - t0 < 10
+    finally:
+        vehicle.stop()
+
+
+def test_start_refuses_a_boat_away_from_the_mission_start() -> None:
+    """
+    The boat is 2 km from the mission: start names the distance and what to do, and the boat stays where it is;
+    with the plan it compares against the plan's start; with a leg check saying unsafe it names the reason.
+    """
+    vehicle, port = start_boat(home_lat=21.81)
+    try:
+        with MavlinkLink(f"udpout:127.0.0.1:{port}") as link:
+            link.connect(timeout_s=5)
+            link.wait_ready()
+            upload(link.port(), short_mission(), MissionType.MISSION)
+            with pytest.raises(StartRefused, match=r"the boat is 23\d\d m from the mission's first waypoint \(item 1\).*"
+                                                   r"--from-vehicle"):
+                start_mission(link)
+            with pytest.raises(StartRefused, match=r"22\d\d m from the mission's start and 23\d\d m"):
+                start_mission(link, check=StartCheck(expected=as_mission(short_mission())))
+            with pytest.raises(StartRefused, match="the straight leg there is not safe: crosses a reef"):
+                start_mission(link, check=StartCheck(leg_check=lambda a, b: "crosses a reef"))
+            assert not vehicle.armed and vehicle.mode != type(vehicle.mode).AUTO
+            start_mission(link, check=OPEN_WATER)  # a chart that says the leg is safe lets it go
+            assert vehicle.armed
+    finally:
+        vehicle.stop()
+
+
+def test_start_refuses_no_mission_and_another_mission() -> None:
+    """No mission on the vehicle, or not the one given: a clear refusal, the vehicle left as it was."""
+    vehicle, port = start_boat()
+    try:
+        with MavlinkLink(f"udpout:127.0.0.1:{port}") as link:
+            link.connect(timeout_s=5)
+            link.wait_ready()
+            with pytest.raises(StartRefused, match="holds no mission: upload one first"):
+                start_mission(link)
+            upload(link.port(), short_mission(), MissionType.MISSION)
+            other = list(short_mission())
+            other[2] = MissionItem(2, MavFrame.GLOBAL_RELATIVE_ALT_INT, MavCmd.NAV_WAYPOINT, x=218320000, y=1126640000)
+            with pytest.raises(StartRefused, match="holds a different mission than the one given .*item 2"):
+                start_mission(link, check=StartCheck(expected=as_mission(tuple(other))))
+            assert not vehicle.armed
     finally:
         vehicle.stop()
 
@@ -72,7 +200,11 @@ def test_start_and_monitor_to_completion(tmp_path) -> None:  # type: ignore[no-u
             link.connect(timeout_s=5)
             link.wait_ready()
             upload(link.port(), short_mission(), MissionType.MISSION)
-        assert main(["start", "--connect", f"udpout:127.0.0.1:{port}"]) == 0
+        wp = tmp_path / "short.waypoints"
+        from usvmission.mission.formats.wpl import write_waypoints
+
+        write_waypoints(as_mission(short_mission()), wp)
+        assert main(["start", "--connect", f"udpout:127.0.0.1:{port}", "--plan", str(wp)]) == 0
         track = tmp_path / "t.geojson"
         assert main(["monitor", "--connect", f"udpout:127.0.0.1:{port}", "--until-complete", "--timeout-s", "60",
                      "--track", str(track)]) == 0
@@ -89,7 +221,7 @@ def test_monitor_reports_a_mode_change() -> None:
             link.connect(timeout_s=5)
             link.wait_ready()
             upload(link.port(), short_mission(), MissionType.MISSION)
-            start_mission(link)
+            start_mission(link, check=OPEN_WATER)
             import threading
 
             threading.Timer(1.0, lambda: setattr(vehicle, "mode", type(vehicle.mode).HOLD)).start()  # mid-mission
@@ -113,7 +245,7 @@ def test_two_missions_in_a_row_both_fly() -> None:
             link.wait_ready()
             for k, target in enumerate([(218310000, 1126640000), (218300000, 1126650000), (218310000, 1126630000)]):
                 upload(link.port(), mission_to(*target), MissionType.MISSION)
-                start_mission(link)
+                start_mission(link, check=OPEN_WATER)
                 result = monitor_mission(link, timeout_s=30)
                 assert result.completed and result.reached == [1], k
                 lon, lat = vehicle.position_lonlat()
@@ -130,7 +262,7 @@ def test_monitor_does_not_take_a_stale_complete_for_the_new_mission() -> None:
             link.connect(timeout_s=5)
             link.wait_ready()
             upload(link.port(), mission_to(218310000, 1126640000), MissionType.MISSION)
-            start_mission(link)
+            start_mission(link, check=OPEN_WATER)
             monitor_mission(link, timeout_s=30)
             upload(link.port(), mission_to(218300000, 1126650000), MissionType.MISSION)
             link.command(MavCmd.DO_SET_MODE, 1, 10.0)  # already AUTO and armed: ArduPilot stays put
@@ -154,7 +286,7 @@ def test_grounding_fails_monitor_naming_where(tmp_path) -> None:  # type: ignore
     url = f"udpout:127.0.0.1:{port}"
     try:
         assert main(["upload", "--connect", url, str(wp)]) == 0
-        assert main(["start", "--connect", url]) == 0
+        assert main(["start", "--connect", url, "--plan", str(wp)]) == 0  # its own start: the boat is there
         import contextlib
         import io
 
@@ -179,7 +311,7 @@ def test_monitor_with_chart_warns_near_dangers(tmp_path, capsys) -> None:  # typ
     url = f"udpout:127.0.0.1:{port}"
     try:
         assert main(["upload", "--connect", url, str(wp)]) == 0
-        assert main(["start", "--connect", url]) == 0
+        assert main(["start", "--connect", url, "--plan", str(wp)]) == 0
         capsys.readouterr()
         assert main(["monitor", "--connect", url, "--until-complete", "--timeout-s", "60", "--chart", str(DEMO_CHART)]) == 0
         out = capsys.readouterr()

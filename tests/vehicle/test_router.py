@@ -180,7 +180,7 @@ def test_live_safety_watch_warns_every_gcs(tmp_path) -> None:  # type: ignore[no
     from usvmission.charts.reader import read_chart
     from usvmission.charts.watch import DangerWatch
     from usvmission.mission.formats.wpl import read_waypoints
-    from usvmission.vehicle.operations import start_mission
+    from usvmission.vehicle.operations import StartCheck, start_mission
     from usvmission.vessel import VesselProfile
 
     wp = tmp_path / "across.waypoints"
@@ -195,7 +195,7 @@ def test_live_safety_watch_warns_every_gcs(tmp_path) -> None:  # type: ignore[no
             link.connect(timeout_s=10)
             link.wait_ready()
             upload(link.port(), read_waypoints(wp).items, MissionType.MISSION)
-            start_mission(link)
+            start_mission(link, check=StartCheck(expected=read_waypoints(wp)))  # the boat is at its start
         assert wait_for(lambda: any("ON CHARTED LAND" in str(m.text) for m in qgc.of("STATUSTEXT", 1)), 30)
         assert any("usvmission: within" in n or "depth" in n for n in bridge.notes)
         assert all(len(n) <= 50 for n in bridge.notes if n.startswith("usvmission:"))

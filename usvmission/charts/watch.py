@@ -34,6 +34,26 @@ class DangerWatch:
         self.tree = shapely.STRtree([f.geometry for f in area.features])
         for g in (self.water, self.hazards, self.land, self.coverage):
             shapely.prepare(g)
+        depare = chart.layer("DEPARE")
+        self._depth_areas = depare.geometries
+        self._depth_tree = shapely.STRtree(depare.geometries)
+        self._drval = (depare.attributes.get("DRVAL1"), depare.attributes.get("DRVAL2"))
+
+    def charted_depth(self, lat: float, lon: float) -> str:
+        """The charted depth at a position, in words ("charted depth 0-2 m", "on charted land", ...)."""
+        x, y = self.frame.to_xy(lon, lat)
+        if shapely.contains_xy(self.land, x, y):
+            return "on charted land"
+        hits = self._depth_tree.query(shapely.Point(lon, lat), predicate="intersects")
+        lo, hi = self._drval
+        if not hits.size or lo is None:
+            return "no depth area charted there"
+        k = int(min(hits, key=lambda j: float(lo[int(j)]) if lo[int(j)] == lo[int(j)] else -1e9))
+        d1 = float(lo[k])
+        d2 = float(hi[k]) if hi is not None else float("nan")
+        if d1 != d1:
+            return "charted depth unknown (DEPARE without DRVAL1)"
+        return f"charted depth {d1:g}-{d2:g} m" if d2 == d2 else f"charted depth from {d1:g} m"
 
     def reason(self, lat: float, lon: float) -> tuple[str, str] | None:
         """(short, long) reason the position is unsafe, or None; the short one fits a STATUSTEXT (50 characters)."""

@@ -13,7 +13,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
     """The whole chain on a spec: plan, write files, fly it on the simulated boat, summarise."""
     from usvmission.atomic import write_text
     from usvmission.cli.progress import bar_callback, compile_notice
-    from usvmission.mission.files import build_mission, write_mission_files
+    from usvmission.mission.files import build_mission, mission_params, write_mission_files
     from usvmission.mission.formats.geojson import mission_features
     from usvmission.output.report import write_plan_outputs
     from usvmission.output.track_geojson import track_geojson
@@ -32,7 +32,8 @@ def cmd_demo(args: argparse.Namespace) -> int:
     mission, _ = build_mission(result)
     out = Path(args.output) if args.output else Path("out") / spec.name
     files = write_plan_outputs(result, out, mission_features(mission))
-    files.update(write_mission_files(mission, out / spec.name, ("plan", "waypoints")))
+    files.update(write_mission_files(mission, out / spec.name, ("plan", "waypoints"),
+                                     fence_storage_bytes=mission_params(spec).fence_storage_bytes))
     t1 = time.perf_counter()
     print(f"planned {spec.name}: {' > '.join(result.order_names)}, {result.route.distance_nmi:.2f} nmi "
           f"({t1 - t0:.1f} s); wrote {', '.join(str(p) for p in files.values())}", flush=True)

@@ -23,6 +23,7 @@ from usvmission.cli.common import (
 from usvmission.errors import UsvMissionError
 from usvmission.mission.files import (
     build_mission,
+    mission_params,
     mission_summary,
     read_mission_file,
     write_mission_files,
@@ -97,6 +98,14 @@ def cmd_plan(args: argparse.Namespace) -> int:
 
     spec = load_spec(args.spec)
     spec = replace(spec, vessel=vessel_from_args(args, spec.vessel), areas=policy_from_args(args, spec.areas))
+    url = args.from_vehicle or spec.start_from_vehicle
+    if url:
+        from usvmission.cli.vehicle import position_from_vehicle
+
+        lat, lon = position_from_vehicle(url)
+        spec = spec.from_position(lat, lon)
+        print(f"start: the vehicle's position {lat:.7f}, {lon:.7f} (read from {url})", flush=True,
+              file=sys.stderr if args.json else sys.stdout)
     chart = chart_from_args(args, spec.charts)
     update, close = bar_callback()
     try:
@@ -106,7 +115,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
     out_dir = Path(args.output) if args.output else Path(args.spec).parent / spec.name
     mission, fences = build_mission(result)
     files = write_plan_outputs(result, out_dir, mission_features(mission))
-    files.update(write_mission_files(mission, out_dir / spec.name, ("plan", "waypoints")))
+    files.update(write_mission_files(mission, out_dir / spec.name, ("plan", "waypoints"),
+                                     fence_storage_bytes=mission_params(spec).fence_storage_bytes))
     report = plan_report(result)
     report["mission"] = mission_summary(mission, fences)
     report["files"] = {k: str(v) for k, v in files.items()}
@@ -192,6 +202,8 @@ def add_commands(sub: Any) -> None:
     plan.add_argument("spec", help="mission spec (TOML), e.g. missions/paper.toml")
     plan.add_argument("-o", "--output", help="output folder (default: beside the spec, named after it)")
     plan.add_argument("--json", action="store_true", help="print the result as JSON on stdout")
+    plan.add_argument("--from-vehicle", metavar="URL", help="start from the vehicle's current position, read over this "
+                                                            "connection (as [start] from_vehicle = \"URL\" in the spec)")
     add_chart_options(plan)
     add_vessel_options(plan)
     plan.set_defaults(handler=cmd_plan)

@@ -38,16 +38,25 @@ def _transfer(args: argparse.Namespace) -> Any:
     return TransferParams(timeout_s=args.message_timeout_s, retries=args.retries, deadline_s=args.timeout_s or 0.0)
 
 
-def do_upload(link: Any, mission: Any, fence: bool, rally: bool, transfer: Any, set_params: bool) -> dict[str, Any]:
+def _limits(args: argparse.Namespace) -> Any:
+    from usvmission.mission.fencestore import FenceStorage
+    from usvmission.vehicle.preflight import VehicleLimits
+
+    return VehicleLimits(fence_storage=FenceStorage(getattr(args, "fence_storage_bytes", 672)))
+
+
+def do_upload(link: Any, mission: Any, fence: bool, rally: bool, transfer: Any, set_params: bool,
+              limits: Any = None) -> dict[str, Any]:
     """Upload, verify and optionally set parameters; a JSON-ready summary."""
     from usvmission.cli.progress import bar_callback
+    from usvmission.vehicle.preflight import VehicleLimits
     from usvmission.vehicle.transfer import upload_and_verify
 
     update, close = bar_callback()
     t0 = time.perf_counter()
     try:
         report = upload_and_verify(link.port(), mission, fence=fence, rally=rally, params=transfer, progress=update,
-                                   readiness=link)
+                                   readiness=link, limits=limits or VehicleLimits())
     finally:
         close()
     out: dict[str, Any] = {"uploaded": report.counts, "verified": report.verified, "time_s": time.perf_counter() - t0}
@@ -74,7 +83,8 @@ def cmd_upload(args: argparse.Namespace) -> int:
     if args.backend == "mavsdk":
         return _upload_with_mavsdk(args, mission)
     with _link(args) as link:
-        summary = do_upload(link, mission, not args.no_fence, not args.no_rally, _transfer(args), args.set_params)
+        summary = do_upload(link, mission, not args.no_fence, not args.no_rally, _transfer(args), args.set_params,
+                            _limits(args))
     if args.json:
         json.dump(summary, sys.stdout, indent=2)
         print()
@@ -89,11 +99,11 @@ def cmd_upload(args: argparse.Namespace) -> int:
 def _upload_with_mavsdk(args: argparse.Namespace, mission: Any) -> int:
     """Upload through MAVSDK's MissionRaw, then read back and verify over our own link."""
     from usvmission.vehicle.mavsdk_backend import MavsdkUploader
-    from usvmission.vehicle.preflight import VehicleLimits, preflight
+    from usvmission.vehicle.preflight import preflight
     from usvmission.vehicle.transfer import verify_stored
 
     fence, rally = not args.no_fence, not args.no_rally
-    preflight(mission, VehicleLimits(), fence, rally)
+    preflight(mission, _limits(args), fence, rally)
     with _link(args) as link:  # MAVSDK would upload into a booting ArduPilot and get NO_SPACE
         link.wait_ready()
     t0 = time.perf_counter()
@@ -126,13 +136,44 @@ def cmd_download(args: argparse.Namespace) -> int:
     return 0
 
 
-def cmd_start(args: argparse.Namespace) -> int:
-    """``usvmission start --connect URL``."""
-    from usvmission.vehicle.operations import start_mission
+def position_from_vehicle(url: str) -> tuple[float, float]:
+    """The vehicle's (lat, lon) over a link (for ``plan --from-vehicle``)."""
+    from usvmission.vehicle.link import MavlinkLink
+    from usvmission.vehicle.operations import vehicle_position
 
+    with MavlinkLink(url) as link:
+        link.connect(timeout_s=10.0)
+        pos = vehicle_position(link, 30.0)
+    if pos is None:
+        raise UsvMissionError(f"the vehicle on {url} reports no position (no GPS fix yet?): cannot plan from it")
+    return pos
+
+
+def leg_check_from_args(args: argparse.Namespace) -> Any:
+    """A straight-leg check by the chart and vessel options (``check``'s alarms), or None without --chart."""
+    if not getattr(args, "chart", None):
+        return None
+    from usvmission.routing.check import check_route
+
+    chart = chart_from_args(args, args.chart)
+    vessel, policy = vessel_from_args(args), policy_from_args(args)
+
+    def leg(a: tuple[float, float], b: tuple[float, float]) -> str | None:
+        report = check_route(chart, vessel, [a, b], [1], policy)
+        return report.alarms[0].line() if report.alarms else None
+
+    return leg
+
+
+def cmd_start(args: argparse.Namespace) -> int:
+    """``usvmission start --connect URL [--plan FILE] [--chart CHART...]``."""
+    from usvmission.vehicle.operations import StartCheck, start_mission
+
+    expected = read_mission_file(args.plan) if args.plan else None
+    check = StartCheck(args.start_margin_m, leg_check_from_args(args), expected)
     with _link(args) as link:
-        start_mission(link, ready_timeout_s=args.ready_timeout_s)
-    print("mission started (AUTO, armed)")
+        said = start_mission(link, ready_timeout_s=args.ready_timeout_s, check=check)
+    print(f"mission started (AUTO, armed): {said[0]}")
     return 0
 
 
@@ -152,15 +193,16 @@ def cmd_monitor(args: argparse.Namespace) -> int:
     try:
         with _link(args) as link:
             result = monitor_mission(link, timeout_s=args.timeout_s or 600.0, until_complete=args.until_complete,
-                                     progress=lambda k, n: update("mission", k, n), stall_s=args.stall_s,
-                                     watch=watch, warn=warn)
+                                     progress=lambda k, n: update("waypoints", k, n), stall_s=args.stall_s,
+                                     watch=watch, warn=warn, depth_at=watch.charted_depth if watch else None)
     finally:
         close()
     if args.track:
         write_text(args.track, json.dumps(track_geojson(result.track)))
     state = "complete" if result.completed else "not complete"
     extra = f", {len(result.warnings)} safety warnings" if watch is not None else ""
-    print(f"mission {state}: {len(result.reached)} items reached in {result.wall_s:.1f} s wall{extra}")
+    print(f"mission {state}: {len(result.reached)} of {result.waypoints} waypoints reached in {result.wall_s:.1f} s "
+          f"wall, {result.last_sim_time_s:.0f} s vehicle time{extra}")
     return 0
 
 
@@ -209,18 +251,20 @@ def cmd_sitl_ardupilot(args: argparse.Namespace) -> int:
 
 def add_commands(sub: Any) -> None:
     """Register the vehicle subcommands."""
-    def link_args(p: argparse.ArgumentParser) -> None:
+    def link_args(p: argparse.ArgumentParser, timeout_help: str) -> None:
         p.add_argument("--connect", required=True, help="udpin:HOST:PORT, udpout:HOST:PORT, tcp:HOST:PORT or /dev/ttyUSB0,57600")
         p.add_argument("--signing-key", help="MAVLink 2 signing key: 64 hex digits or a file")
-        p.add_argument("--timeout-s", type=float, default=None,
-                       help="overall deadline in seconds (default: scaled to the item count; monitor: 600)")
+        p.add_argument("--timeout-s", type=float, default=None, help=timeout_help)
         p.add_argument("--message-timeout-s", type=float, default=0.0,
                        help="per-message timeout in seconds (default 0: adapted to the measured round trip, 0.1-2 s)")
         p.add_argument("--retries", type=int, default=10, help="re-sends of one message before giving up (default 10)")
 
     up = sub.add_parser("upload", help="upload a mission (with fence and rally), read it back and verify")
     up.add_argument("source", help="FILE.plan, FILE.waypoints or SPEC.toml")
-    link_args(up)
+    link_args(up, "wall-clock seconds for each transfer (default: scaled to the item count)")
+    up.add_argument("--fence-storage-bytes", type=int, default=672,
+                    help="the vehicle's fence storage in bytes (default 672: ArduPilot Rover; the fence must fit it "
+                         "with its end marker)")
     up.add_argument("--no-fence", action="store_true", help="do not upload the geofence")
     up.add_argument("--no-rally", action="store_true", help="do not upload the rally point")
     up.add_argument("--set-params", action="store_true", help="also set WP_RADIUS and the other vehicle parameters")
@@ -231,21 +275,30 @@ def add_commands(sub: Any) -> None:
     up.set_defaults(handler=cmd_upload)
 
     down = sub.add_parser("download", help="download mission, fence and rally into a .plan")
-    link_args(down)
+    link_args(down, "wall-clock seconds for each transfer (default: scaled to the item count)")
     down.add_argument("-o", "--output", required=True, metavar="FILE.plan", help="where to write the downloaded mission")
     down.set_defaults(handler=cmd_download)
 
     start = sub.add_parser("start", help="set AUTO, arm and start the mission")
-    link_args(start)
+    link_args(start, "wall-clock seconds to wait for the vehicle's first heartbeat (default 10)")
     start.add_argument("--ready-timeout-s", type=float, default=30.0, help="seconds to wait for the vehicle to be ready and arm (default 30)")
+    start.add_argument("--plan", metavar="FILE", help="the mission the vehicle must hold (.plan, .waypoints, ...): "
+                                                      "refuse to start another")
+    start.add_argument("--start-margin-m", type=float, default=25.0,
+                       help="how far beyond WP_RADIUS the boat may be from the first waypoint (default 25 m)")
+    start.add_argument("--chart", nargs="+", help="chart(s): start from farther away only when the straight leg to "
+                                                  "the first waypoint is safe by them for the vessel")
+    add_vessel_options(start)
     start.set_defaults(handler=cmd_start)
 
     mon = sub.add_parser("monitor", help="follow the mission; exit 0 when it completes")
-    link_args(mon)
+    link_args(mon, "without --until-complete: wall-clock seconds to watch (default 600); with it there is no "
+                   "deadline, only the stall checks")
     mon.add_argument("--track", help="write the track as GeoJSON")
     mon.add_argument("--until-complete", action="store_true", help="exit 0 when the mission completes, 1 otherwise")
-    mon.add_argument("--stall-s", type=float, default=120.0,
-                     help="vehicle seconds without progress before the mission counts as stuck (default 120)")
+    mon.add_argument("--stall-s", type=float, default=60.0,
+                     help="vehicle seconds without coming nearer the next waypoint before the mission counts as "
+                          "stuck (default 60; a hold extends it)")
     mon.add_argument("--chart", nargs="+", help="chart(s): warn when the vehicle leaves navigable water for the vessel")
     add_vessel_options(mon)
     mon.set_defaults(handler=cmd_monitor)

@@ -7,6 +7,7 @@ from dataclasses import replace
 import numpy as np
 
 from usvmission.mission.fence import Fences, build_fences
+from usvmission.mission.fencestore import FenceStorage
 from usvmission.mission.items import (
     Mission,
     MissionItem,
@@ -65,7 +66,7 @@ def mission_from_plan(result: PlanResult, params: MissionParams = MissionParams(
         pts = np.array([[lon, lat] for lat, lon, _, _ in points], dtype=float)
         full = np.vstack([[home[1], home[0]], pts])
         fences = build_fences(result.model, full, params.fence_margin_m, params.fence_max_vertices,
-                              params.fence_total_vertices)
+                              params.fence_total_vertices, FenceStorage(params.fence_storage_bytes))
         fence = fence_items(fences)
     rally = rally_items([(result.spec.goal.lat_deg, result.spec.goal.lon_deg)]) if params.rally else ()
     mission = Mission(home[0], home[1], items, fence, rally, tasks, vehicle_parameters(vessel, fence=bool(fence)),

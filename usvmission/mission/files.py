@@ -32,12 +32,15 @@ def mission_summary(mission: Any, fences: Any) -> dict[str, Any]:
         "items": len(mission.items), "waypoints": len(mission.waypoints()), "fence_items": len(mission.fence),
         "fence_polygons": (len(fences.inclusion) + len(fences.exclusion)) if fences else 0,
         "fence_polygons_dropped": fences.dropped if fences else 0,
+        "fence_bytes": fences.storage_bytes if fences else 0,
+        "fence_left_out": [{"distance_m": round(o.distance_m, 1), "area_m2": round(o.area_m2, 1), "reason": o.reason}
+                           for o in fences.left_out] if fences else [],
         "rally_items": len(mission.rally), "task_items": mission.task_items, "vehicle_params": mission.vehicle_params,
     }
 
 
 def write_mission_files(mission: Any, stem: Path, formats: tuple[str, ...], track_latlon: Any = (),
-                        xtd_m: float | None = None) -> dict[str, Path]:
+                        xtd_m: float | None = None, fence_storage_bytes: int = 672) -> dict[str, Path]:
     """
     Write NAME.plan / .waypoints / .geojson / .gpx / .rtz as asked, and NAME.param beside a .plan or .waypoints.
 
@@ -48,6 +51,8 @@ def write_mission_files(mission: Any, stem: Path, formats: tuple[str, ...], trac
     ------
     InvalidItemError
         An item no vehicle should be sent (nothing is written then).
+    MissionLimitError
+        A fence that would not fit a vehicle with ``fence_storage_bytes`` of fence storage.
     """
     from usvmission.atomic import write_text
     from usvmission.mission.formats.geojson import mission_features
@@ -55,9 +60,12 @@ def write_mission_files(mission: Any, stem: Path, formats: tuple[str, ...], trac
     from usvmission.mission.formats.qgc_plan import write_plan
     from usvmission.mission.formats.wpl import write_waypoints
     from usvmission.mission.routepoints import route_points
-    from usvmission.mission.validate import check_mission
+    from usvmission.mission.fencestore import FenceStorage
+    from usvmission.mission.validate import check_fence_storage, check_mission
 
     check_mission(mission)
+    if "plan" in formats:
+        check_fence_storage(mission, FenceStorage(fence_storage_bytes))
     out: dict[str, Path] = {}
     for fmt in formats:
         if fmt == "plan":

@@ -100,8 +100,10 @@ class MissionParams:
     fence_max_vertices
         Vertices per fence polygon (ArduPilot: 255).
     fence_total_vertices
-        Vertices over all fence polygons; the default fits the 83 fence items a
-        real ArduPilot Rover SITL stores (``mavlink-facts.md`` 7.1).
+        Vertices over all fence polygons (at most 83 fit Rover's storage in one polygon).
+    fence_storage_bytes
+        The vehicle's fence storage (Rover: 672 bytes); the export never writes a fence that does not fit it
+        with its end marker (:mod:`usvmission.mission.fencestore`).
     """
 
     dialect: Literal["ardupilot", "px4"] = "ardupilot"
@@ -113,6 +115,7 @@ class MissionParams:
     fence_margin_m: float = 400.0
     fence_max_vertices: int = 255
     fence_total_vertices: int = 83
+    fence_storage_bytes: int = 672
 
     def __post_init__(self) -> None:
         if self.dialect not in ("ardupilot", "px4"):
@@ -123,6 +126,8 @@ class MissionParams:
             raise ValueError("arc_tolerance_m must be > 0")
         if not 3 <= self.fence_max_vertices <= 255 or self.fence_total_vertices < 3:
             raise ValueError("fence_max_vertices must be in 3..255 and fence_total_vertices >= 3")
+        if self.fence_storage_bytes < 40:
+            raise ValueError("fence_storage_bytes must be at least 40 (a header and one triangle)")
 
 
 @dataclass(frozen=True)

@@ -9,7 +9,8 @@ from __future__ import annotations
 
 import math
 
-from usvmission.errors import InvalidItemError
+from usvmission.errors import InvalidItemError, MissionLimitError
+from usvmission.mission.fencestore import FenceStorage
 from usvmission.mission.items import Mission, MissionItem
 from usvmission.mission.mavenums import MavCmd, MavFrame, MissionType
 
@@ -69,3 +70,19 @@ def check_mission(mission: Mission) -> None:
                          (MissionType.RALLY, mission.rally)):
         for seq, it in enumerate(items):
             check_item(it, mtype, seq)
+
+
+def check_fence_storage(mission: Mission, storage: FenceStorage = FenceStorage()) -> None:
+    """
+    The fence fits the vehicle's fence storage with its end marker (:mod:`usvmission.mission.fencestore`).
+
+    Raises
+    ------
+    MissionLimitError
+        Naming the bytes needed and held.
+    """
+    if mission.fence and not storage.fits(mission.fence):
+        raise MissionLimitError(
+            f"the fence needs {storage.items_bytes(mission.fence)} bytes, the vehicle's fence storage holds "
+            f"{storage.usable_bytes} ({storage.capacity_bytes} less its end marker): export it again from the "
+            "spec (the exporter fits the fence to the storage), or upload with --no-fence")

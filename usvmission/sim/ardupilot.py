@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import os
 import shutil
+import signal
 import socket
 import subprocess
 import time
@@ -55,19 +56,34 @@ class ArduPilotSitl:
     workdir: Path
 
     def stop(self) -> None:
-        """Terminate cleanly, kill if it lingers."""
-        self.process.terminate()
+        """Terminate cleanly; kill one that lingers (after an internal PANIC it hangs and only SIGKILL ends it)."""
+        if self.process.poll() is None:
+            self.process.send_signal(signal.SIGTERM)
         try:
-            self.process.wait(timeout=5)
+            self.process.wait(timeout=3)
         except subprocess.TimeoutExpired:
             self.process.kill()
             self.process.wait(timeout=5)
 
+    def output(self) -> str:
+        """What the autopilot printed (its PANIC messages among them)."""
+        log = self.workdir / "ardurover.log"
+        return log.read_text(errors="replace") if log.exists() else ""
+
+    @property
+    def port(self) -> int:
+        """Its SERIAL0 TCP port."""
+        return int(self.url.rsplit(":", 1)[1])
+
 
 def start(home_lat: float, home_lon: float, speedup: float = 1.0, instance: int = 0,
-          workdir: Path | None = None, timeout_s: float = 30.0) -> ArduPilotSitl:
+          workdir: Path | None = None, timeout_s: float = 30.0, serial1: str | None = None) -> ArduPilotSitl:
     """
     Start ``ardurover --model motorboat`` at a home position; wait until it listens on TCP 5760+10*instance.
+
+    Every port it opens moves with ``instance`` (TCP 5760/5762/5763 and UDP 5501, plus 10 x instance), so
+    instances side by side do not collide. ``serial1`` is SITL's ``--serial1`` (``udpclient:127.0.0.1:PORT``
+    sends SERIAL1 to a GCS there). The autopilot's output goes to ``ardurover.log`` in ``workdir``.
 
     Raises
     ------
@@ -83,7 +99,10 @@ def start(home_lat: float, home_lon: float, speedup: float = 1.0, instance: int 
     port = 5760 + 10 * instance
     cmd = [str(binary), "-w", "--model", "motorboat", "--home", f"{home_lat},{home_lon},0,0",
            "--defaults", ",".join(str(p) for p in params), f"-I{instance}", "--speedup", str(speedup)]
-    proc = subprocess.Popen(cmd, cwd=wd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    if serial1:
+        cmd += ["--serial1", serial1]
+    with open(wd / "ardurover.log", "wb") as log:
+        proc = subprocess.Popen(cmd, cwd=wd, stdout=log, stderr=subprocess.STDOUT)
     end = time.monotonic() + timeout_s
     while time.monotonic() < end:
         if proc.poll() is not None:

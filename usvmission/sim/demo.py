@@ -11,7 +11,7 @@ from usvmission.geo import geodesic_distance_m
 from usvmission.mission.items import Mission
 from usvmission.planner import PlanResult
 from usvmission.vehicle.link import MavlinkLink
-from usvmission.vehicle.operations import monitor_mission, start_mission
+from usvmission.vehicle.operations import StartCheck, monitor_mission, start_mission
 from usvmission.vehicle.protocol import TransferParams
 
 
@@ -47,8 +47,8 @@ def fly(result: PlanResult, mission: Mission, speedup: float = 100.0, lossy: boo
             for name, value in mission.vehicle_params.items():
                 link.set_param(name, value)
             upload_s = time.perf_counter() - t0
-            start_mission(link, ready_timeout_s=20)
-            mon = monitor_mission(link, timeout_s=timeout_s,
+            start_mission(link, ready_timeout_s=20, check=StartCheck(expected=mission))
+            mon = monitor_mission(link, timeout_s=timeout_s, mission=mission,
                                   progress=(lambda k, n: progress("mission", k, n)) if progress else None)
     finally:
         vehicle.stop()

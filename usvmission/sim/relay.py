@@ -5,6 +5,10 @@ in time.
 
 The GCS sends to the relay's port; the relay forwards to the vehicle's port
 and sends the vehicle's replies back to the last GCS address seen.
+
+A vehicle that is itself the UDP client (ArduPilot SITL's ``--serial1 udpclient:HOST:PORT``: a connected socket
+that takes datagrams only from that address) is served with ``vehicle_listen_port``: the relay's vehicle side
+listens on that port and answers wherever the vehicle sends from.
 """
 
 from __future__ import annotations
@@ -30,16 +34,16 @@ class Loss:
 class LossyRelay:
     """Forward UDP datagrams between ``listen_port`` (GCS side) and ``vehicle_port`` with loss."""
 
-    def __init__(self, vehicle_port: int, loss: Loss = Loss(), seed: int = 0, max_seconds: float = 600.0,
-                 host: str = "127.0.0.1") -> None:
+    def __init__(self, vehicle_port: int | None, loss: Loss = Loss(), seed: int = 0, max_seconds: float = 600.0,
+                 host: str = "127.0.0.1", vehicle_listen_port: int = 0) -> None:
         self.loss = loss
         self.rng = random.Random(seed)
         self.host = host
-        self.vehicle = (host, vehicle_port)
+        self.vehicle: tuple[str, int] | None = (host, vehicle_port) if vehicle_port else None
         self.gcs_sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         self.gcs_sock.bind((host, 0))
         self.veh_sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        self.veh_sock.bind((host, 0))
+        self.veh_sock.bind((host, vehicle_listen_port))
         self.port = self.gcs_sock.getsockname()[1]
         self.gcs_addr: tuple[str, int] | None = None
         self.deadline = time.monotonic() + max_seconds
@@ -74,9 +78,13 @@ class LossyRelay:
                     continue
                 if sock is self.gcs_sock:
                     self.gcs_addr = addr
-                    self._emit(self.veh_sock, data, self.vehicle)
-                elif self.gcs_addr is not None:
-                    self._emit(self.gcs_sock, data, self.gcs_addr)
+                    if self.vehicle is not None:
+                        self._emit(self.veh_sock, data, self.vehicle)
+                else:
+                    if self.vehicle is None or self.vehicle[1] != addr[1]:
+                        self.vehicle = addr  # a client vehicle: answer where it sends from
+                    if self.gcs_addr is not None:
+                        self._emit(self.gcs_sock, data, self.gcs_addr)
             now = time.monotonic()
             due = [h for h in self._held if h[0] <= now]
             self._held = [h for h in self._held if h[0] > now]

@@ -9,9 +9,11 @@ Behaviour follows ``../shared/reference/mavlink-facts.md`` (ArduPilot Rover 4.6.
   "ArduPilot Ready";
 * unsolicited traffic (7.1): MISSION_CURRENT and a repeated STATUSTEXT ("Field Elevation Set: 0m")
   about ``chatter_hz`` times a second, during transfers too;
-* fence storage (7.1): ``fence_capacity`` items (83 on SITL) upload; a few more end with
-  MAV_MISSION_ERROR; 7 or more over get NO_SPACE, "Fence exceeds storage size" and
-  "Only N items are supported";
+* fence storage (7.1): in bytes, as Rover stores it (:class:`FenceStorage`, 672 bytes): a MISSION_COUNT
+  over ``fence_max_items`` (84) gets NO_SPACE and "Only 84 items are supported"; a fence over the storage has
+  every item requested, then MAV_MISSION_ERROR and, just after that ACK, "Fence exceeds storage size"; a fence
+  of *exactly* the storage (ArduPilot's check forgets its end marker) crashes the autopilot at the last item:
+  no ACK, and nothing more is sent, not even a heartbeat ("PANIC: Fence corrupt");
 * a second mission (7.1): after a mission completes, uploading another leaves MISSION_CURRENT at the
   old last item, state COMPLETE; setting AUTO (already AUTO) or MISSION_START do not restart it;
   setting the current item (DO_SET_MISSION_CURRENT or MISSION_SET_CURRENT) or re-entering AUTO does;
@@ -46,6 +48,7 @@ import numpy as np
 import shapely
 
 from usvmission.geo import LocalFrame, metric_frame
+from usvmission.mission.fencestore import FenceStorage
 from usvmission.mission.items import MissionItem, to_e7
 from usvmission.mission.mavenums import (
     MavAutopilot,
@@ -97,7 +100,8 @@ class SimConfig:
     ready_after_s: float = 1.0
     calibrating_s: float = 1.0
     chatter_hz: float = 10.0
-    fence_capacity: int = 83
+    fence_storage: FenceStorage = field(default_factory=FenceStorage)
+    fence_max_items: int = 84
     signing_key: bytes | None = None
     boat: BoatParams = field(default_factory=BoatParams)
     params: dict[str, float] = field(default_factory=lambda: {
@@ -142,6 +146,7 @@ class SimVehicle:
         self._first_client_s: float | None = None  # the simulation starts with its first client
         self._announced_ready = False
         self.aground = False
+        self.crashed = False  # an autopilot PANIC: it hangs, sending and answering nothing
         self._water = None
         if cfg.water is not None and cfg.frame is not None:
             # the navigable area in the boat's own frame, once, so each step is one point-in-polygon test
@@ -193,14 +198,10 @@ class SimVehicle:
             return self._ack(sysid, compid, MissionResult.UNSUPPORTED, mtype)
         if self.upload is not None and (self.upload.sysid, self.upload.compid) != (sysid, compid):
             return self._ack(sysid, compid, MissionResult.DENIED, mtype)
-        if mtype == MissionType.FENCE and msg.count >= self.cfg.fence_capacity + 7:
-            self._text("Fence exceeds storage size", 3)
-            self._text(f"Only {self.cfg.fence_capacity + 1} items are supported", 3)
-            return self._ack(sysid, compid, MissionResult.NO_SPACE, mtype)
-        limit = _ITEM_LIMIT.get(mtype, 0)
-        if mtype != MissionType.FENCE and msg.count > limit:
-            self._text(f"Only {limit} items are supported", 3)
-            return self._ack(sysid, compid, MissionResult.NO_SPACE, mtype)
+        limit = self.cfg.fence_max_items if mtype == MissionType.FENCE else _ITEM_LIMIT.get(mtype, 0)
+        if msg.count > limit:
+            self._ack(sysid, compid, MissionResult.NO_SPACE, mtype)
+            return self._text(f"Only {limit} items are supported", 4)
         if msg.count == 0:
             self.stored[mtype] = [self._home_item()] if mtype == MissionType.MISSION else []
             self.upload = None
@@ -231,8 +232,8 @@ class SimVehicle:
         up = self.upload
         mtype = MissionType(getattr(msg, "mission_type", 0))
         sysid, compid = msg.get_srcSystem(), msg.get_srcComponent()
-        if up is None or up.mission_type != mtype:
-            return
+        if up is None or up.mission_type != mtype:  # ArduPilot: an item when no upload is open is an error
+            return self._ack(sysid, compid, MissionResult.ERROR, mtype)
         if (sysid, compid) != (up.sysid, up.compid):
             return self._ack(sysid, compid, MissionResult.DENIED, mtype)
         if msg.seq != up.expected:
@@ -259,12 +260,17 @@ class SimVehicle:
             return self._request(up.expected)
         self.upload = None
         if mtype == MissionType.FENCE:
-            if len(up.buffer) > self.cfg.fence_capacity:
-                self._text("Fence exceeds storage size", 3)
-                return self._ack(sysid, compid, MissionResult.ERROR, mtype)
+            need = self.cfg.fence_storage.items_bytes(up.buffer)
+            if need > self.cfg.fence_storage.capacity_bytes:
+                self._ack(sysid, compid, MissionResult.ERROR, mtype)
+                return self._text("Fence exceeds storage size", 4)  # after the ACK, as ArduPilot sends it
             if not self._fence_ok(up.buffer):
-                self._text("Fence validation failed", 3)
-                return self._ack(sysid, compid, MissionResult.ERROR, mtype)
+                self._ack(sysid, compid, MissionResult.ERROR, mtype)
+                return self._text("Fence validation failed", 4)
+            if need > self.cfg.fence_storage.usable_bytes:  # the end marker overruns: ArduPilot's PANIC
+                self.crashed = True
+                print(f"PANIC: Fence corrupt (offset={self.cfg.fence_storage.capacity_bytes})", flush=True)
+                return None
             self.stored[mtype] = up.buffer
             self._text("Fence Indexed OK")
         elif mtype == MissionType.MISSION:
@@ -568,11 +574,16 @@ class SimVehicle:
                     break
                 if self._first_client_s is None:  # any datagram, even one refused for its signature
                     self._first_client_s = time.monotonic()
+                if self.crashed:
+                    continue
                 if msg.get_type() != "BAD_DATA" and getattr(msg, "target_system", self.sysid) in (0, self.sysid):
                     self._handle(msg)
             if self._first_client_s is None and getattr(self.conn, "last_address", None):
                 self._first_client_s = time.monotonic()
             now = time.monotonic()
+            if self.crashed:
+                self._stop.wait(0.05)
+                continue
             sim_dt = (now - t_prev) * self.cfg.speedup
             t_prev = now
             steps = int(math.ceil(sim_dt / sub_dt)) if sim_dt > 0 else 0

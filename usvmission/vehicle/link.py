@@ -184,6 +184,8 @@ class VehicleState:
     custom_mode: int = 0
     heartbeat_s: float = 0.0
     not_ready_s: float = -1.0
+    heard_s: float = 0.0
+    last_text: str = ""
 
     @property
     def ready(self) -> bool:
@@ -300,6 +302,9 @@ class MavlinkLink:
             kind = msg.get_type()
             if kind == "BAD_DATA" or msg.get_srcSystem() != v.system:
                 continue
+            self.state.heard_s = time.monotonic()
+            if kind == "STATUSTEXT":
+                self.state.last_text = str(msg.text).rstrip("\x00")
             if kind == "HEARTBEAT" and msg.get_srcComponent() == v.component:
                 self._note_heartbeat(msg)
             if types and kind not in types:
@@ -327,6 +332,15 @@ class MavlinkLink:
                 return True
         raise LinkTimeout(f"a HEARTBEAT saying it is ready (it still says {self.state.status.name} after {timeout_s:g} s)", 0)
 
+    def silent_for_s(self) -> float:
+        """Seconds since anything at all was heard from the vehicle."""
+        heard = max(self.state.heard_s, self.state.heartbeat_s)
+        return time.monotonic() - heard if heard > 0 else 0.0
+
+    def last_text(self) -> str:
+        """The vehicle's latest STATUSTEXT."""
+        return self.state.last_text
+
     def not_ready_since(self, t_s: float) -> bool:
         """Whether a heartbeat at or after monotonic time ``t_s`` (or the latest one) said it was not ready."""
         return self.state.not_ready_s >= t_s or not self.state.ready
@@ -353,6 +367,21 @@ class MavlinkLink:
                 elif msg.command == int(cmd):
                     return MavResult(msg.result), texts
         raise LinkTimeout(f"COMMAND_ACK for {cmd.name}", retries)
+
+    def get_param(self, name: str, timeout_s: float = 1.0, retries: int = 2) -> float:
+        """PARAM_REQUEST_READ by name; the vehicle's value."""
+        v = self.target
+        for _ in range(retries + 1):
+            self.send("param_request_read_send", v.system, v.component, name.encode("ascii"), -1)
+            end = time.monotonic() + timeout_s
+            while time.monotonic() < end:
+                msg = self.recv({"PARAM_VALUE"}, end - time.monotonic())
+                if msg is None:
+                    break
+                pid = msg.param_id if isinstance(msg.param_id, str) else msg.param_id.decode()
+                if pid.rstrip("\x00") == name:
+                    return float(msg.param_value)
+        raise LinkTimeout(f"PARAM_VALUE for {name}", retries)
 
     def set_param(self, name: str, value: float, timeout_s: float = 2.0, retries: int = 3) -> float:
         """PARAM_SET, then the PARAM_VALUE read back; returns the vehicle's value."""

@@ -11,11 +11,13 @@ import re
 from dataclasses import dataclass, replace
 
 from usvmission.errors import MissionLimitError
+from usvmission.mission.fencestore import FenceStorage
 from usvmission.mission.items import ARDUPILOT_ITEM_LIMIT, Mission
 from usvmission.mission.mavenums import MissionType
-from usvmission.mission.validate import check_mission
+from usvmission.mission.validate import check_fence_storage, check_mission
 
-#: Fence items a real ArduPilot Rover 4.6.2 SITL stores (83 vertices upload, 84 fail: ``mavlink-facts.md`` 7.1).
+#: Fence items of one polygon that fit Rover 4.6.2's 672-byte fence storage (its MISSION_COUNT limit is 84, but
+#: the bytes bind first: ``mavlink-facts.md`` 7.1). Several polygons fit fewer: see :class:`FenceStorage`.
 ARDUPILOT_FENCE_ITEMS = 83
 ARDUPILOT_RALLY_ITEMS = 100
 _ONLY_N = re.compile(r"Only (\d+) items are supported")
@@ -34,11 +36,14 @@ class VehicleLimits:
         Fence items (ArduPilot SITL: 83; real boards differ, learned from the vehicle's STATUSTEXT).
     rally_items
         Rally points.
+    fence_storage
+        How the vehicle stores a fence, in bytes (Rover: 672, end marker included).
     """
 
     mission_items: int = ARDUPILOT_ITEM_LIMIT
     fence_items: int = ARDUPILOT_FENCE_ITEMS
     rally_items: int = ARDUPILOT_RALLY_ITEMS
+    fence_storage: FenceStorage = FenceStorage()
 
     def of(self, mission_type: MissionType) -> int:
         """The limit of one list."""
@@ -55,9 +60,11 @@ class VehicleLimits:
         if not found:
             return self
         n = found[-1] - (1 if mission_type == MissionType.FENCE else 0)
-        field = {MissionType.MISSION: "mission_items", MissionType.FENCE: "fence_items",
-                 MissionType.RALLY: "rally_items"}[mission_type]
-        return replace(self, **{field: n})
+        if mission_type == MissionType.MISSION:
+            return replace(self, mission_items=n)
+        if mission_type == MissionType.FENCE:
+            return replace(self, fence_items=n)
+        return replace(self, rally_items=n)
 
 
 def preflight(mission: Mission, limits: VehicleLimits, fence: bool = True, rally: bool = True) -> None:
@@ -86,3 +93,8 @@ def preflight(mission: Mission, limits: VehicleLimits, fence: bool = True, rally
                     MissionType.RALLY: "upload with --no-rally"}[mtype]
             raise MissionLimitError(f"{len(items)} {kind} items, the vehicle stores at most {limit}: {hint}; "
                                     "nothing was sent, the vehicle keeps its current mission")
+    if fence:
+        try:
+            check_fence_storage(mission, limits.fence_storage)
+        except MissionLimitError as exc:
+            raise MissionLimitError(f"{exc}; nothing was sent, the vehicle keeps its current mission") from None

@@ -133,6 +133,9 @@ class TransferParams:
     reopen_after_s
         Time without progress before a stalled download is opened again:
         longer than MAVSDK's vehicle side keeps an idle transfer (~2.5 s).
+    reason_wait_s
+        How long to keep listening after an error ACK for the STATUSTEXT that
+        gives the vehicle's reason (ArduPilot sends it just after the ACK).
     """
 
     timeout_s: float = 0.0
@@ -146,6 +149,7 @@ class TransferParams:
     backoff: float = 1.5
     listing_timeout_s: float = 1.0
     reopen_after_s: float = 3.0
+    reason_wait_s: float = 0.3
 
     def __post_init__(self) -> None:
         if self.timeout_s < 0 or self.retries < 0 or self.deadline_s < 0 or self.window < 1 or self.restarts < 0:
@@ -192,6 +196,9 @@ class RoundTrip:
 
 
 RECOVERABLE = (MissionResult.INVALID_SEQUENCE, MissionResult.DENIED)
+#: ERROR ACKs a download passes over: ArduPilot answers every item that arrives when no upload is open (a late
+#: duplicate of the upload just finished, on a lossy link) with ERROR, and it reaches the read-back that follows.
+STRAY_ERRORS = 3
 Clock = Callable[[], float]
 Progress = Callable[[int, int], None]
 
@@ -236,8 +243,31 @@ def _is_error_ack(msg: Message, mission_type: MissionType) -> bool:
             and msg.result != MissionResult.ACCEPTED and msg.result not in RECOVERABLE)
 
 
-def _status_detail(texts: list[str]) -> str:
-    return "; ".join(texts[-2:])
+#: STATUSTEXT severities that can carry a vehicle's reason for refusing (EMERGENCY .. WARNING).
+REASON_SEVERITY = 4
+
+
+def _status_detail(texts: list[StatusText]) -> str:
+    """
+    The vehicle's reason among its texts: warnings and worse only (its INFO chatter is unrelated), and not the
+    periodic arming checks ("PreArm: ...").
+    """
+    reasons = [t.text for t in texts if t.severity <= REASON_SEVERITY and not t.text.startswith("PreArm")]
+    return "; ".join(dict.fromkeys(reasons[-3:]))
+
+
+def _reason_after_ack(port: MissionPort, clock: Clock, before: list[StatusText], wait_s: float) -> str:
+    """
+    The vehicle's reason for a failed ACK: ArduPilot sends it about 2 ms *after* the ACK ("Fence exceeds
+    storage size"), so listen ``wait_s`` more; texts that came before the ACK count only when none came after.
+    """
+    after: list[StatusText] = []
+    end = clock() + wait_s
+    while (left := end - clock()) > 0:
+        msg = port.receive(left)
+        if isinstance(msg, StatusText):
+            after.append(msg)
+    return _status_detail(after) or _status_detail(before[-5:])
 
 
 def upload(
@@ -273,7 +303,7 @@ def upload(
     last_req = -1
     highest = -1
     restarts = 0
-    texts: list[str] = []
+    texts: list[StatusText] = []
     stage = f"MISSION_COUNT ({kind}, {n} items)"
     while True:
         if clock() >= end:
@@ -299,7 +329,7 @@ def upload(
         if msg is None:
             continue
         if isinstance(msg, StatusText):
-            texts.append(msg.text)
+            texts.append(msg)
         elif isinstance(msg, MissionRequest) and msg.mission_type == mission_type:
             seq = msg.seq
             if not 0 <= seq < n:
@@ -324,7 +354,12 @@ def upload(
                         wait.answered()
                     return True
             elif msg.result not in RECOVERABLE:
-                raise MissionRejected(msg.result.name, f"{kind} upload", _status_detail(texts))
+                reason = _reason_after_ack(port, clock, texts, params.reason_wait_s)
+                if msg.result == MissionResult.ERROR and n > 0 and highest == n - 1 and not reason:
+                    # ArduPilot answers an item that arrives when no upload is open (a re-send of the last item
+                    # whose ACCEPTED was lost, or a duplicate) with ERROR: only the read-back can tell
+                    return False
+                raise MissionRejected(msg.result.name, f"{kind} upload", reason)
 
 
 def download(
@@ -362,8 +397,9 @@ def download(
     got: dict[int, MissionItem] = {}
     cursor = 0  # the next item to ask for, in order
     asked: list[int] = []
-    texts: list[str] = []
+    texts: list[StatusText] = []
     timeouts = 0
+    stray_errors = 0
 
     def ask() -> None:
         asked.clear()
@@ -396,7 +432,7 @@ def download(
                 ask()
             wait.sent(retry=True)
         elif isinstance(msg, StatusText):
-            texts.append(msg.text)
+            texts.append(msg)
         elif listing and isinstance(msg, MissionCount) and msg.mission_type == mission_type:
             wait.answered()
             wait.floor_s = 0.0
@@ -424,9 +460,13 @@ def download(
                 if cursor < count and len(got) < count:
                     ask()
                 wait.sent(retry=False)
+        elif (isinstance(msg, MissionAck) and msg.result == MissionResult.ERROR and msg.mission_type == mission_type
+              and stray_errors < STRAY_ERRORS):
+            stray_errors += 1  # ArduPilot's answer to a late duplicate of an uploaded item: the timer re-asks
         elif msg is not None and _is_error_ack(msg, mission_type):
             where = f"{kind} download" if listing else f"{kind} download seq={cursor}"
-            raise MissionRejected(msg.result.name, where, _status_detail(texts))  # type: ignore[union-attr]
+            reason = _reason_after_ack(port, clock, texts, params.reason_wait_s)
+            raise MissionRejected(msg.result.name, where, reason)  # type: ignore[union-attr]
     port.send(MissionAck(MissionResult.ACCEPTED, mission_type))
     return tuple(got[seq] for seq in range(count))
 

@@ -18,6 +18,7 @@ from usvmission.errors import (
     LinkTimeout,
     MissionRejected,
     MissionVerifyError,
+    VehicleSilent,
 )
 from usvmission.mission.items import Mission, MissionItem
 from usvmission.mission.mavenums import MissionType
@@ -49,7 +50,7 @@ def _partial(exc: LinkError, kind: str) -> LinkError:
     if isinstance(exc, LinkTimeout):
         err: LinkError = LinkTimeout(exc.stage + note, exc.retries)
     elif isinstance(exc, MissionRejected):
-        err = MissionRejected(exc.result, exc.stage + note)
+        err = MissionRejected(exc.result, exc.stage + note, exc.detail)
     else:
         err = LinkError(str(exc) + note)
     return err
@@ -63,6 +64,26 @@ class Readiness(Protocol):
 
     def not_ready_since(self, t_s: float) -> bool:
         """Whether the vehicle said it was not ready at or after monotonic time ``t_s``."""
+
+    def silent_for_s(self) -> float:
+        """Seconds since anything at all was heard from the vehicle."""
+
+    def last_text(self) -> str:
+        """The vehicle's latest STATUSTEXT."""
+
+
+#: A vehicle that sent nothing at all (not even a heartbeat, normally 1 Hz) for this long has gone.
+SILENT_AFTER_S = 3.0
+
+
+def _timed_out(exc: LinkTimeout, kind: str, what: str, readiness: Readiness | None) -> LinkError:
+    """A timeout, told apart from a vehicle that went silent altogether (rebooted or died)."""
+    if readiness is not None and (silent := readiness.silent_for_s()) >= SILENT_AFTER_S:
+        note = " - the vehicle's stored mission may now be partial" if kind == "mission" else ""
+        if kind == "fence":
+            note = " - ArduPilot stores a fence only when complete, so it holds its old fence or none"
+        return VehicleSilent(f"the {kind} {what}{note}", silent, readiness.last_text())
+    return _partial(exc, kind)
 
 
 def upload_and_verify(
@@ -117,8 +138,8 @@ def upload_and_verify(
                     continue
                 raise _refused(exc, kind, mtype, len(items), limits, counts) from None
             except LinkTimeout as exc:
-                raise _partial(exc, kind) from None
-        _read_back(port, mission, mtype, items, params, rtt)
+                raise _timed_out(exc, kind, "upload", readiness) from None
+        _read_back(port, mission, mtype, items, params, rtt, readiness)
         counts[kind] = len(items)
     return UploadReport(counts, True, acked, rtt.srtt_s)
 
@@ -135,11 +156,13 @@ def _parts(mission: Mission, fence: bool, rally: bool) -> list[tuple[MissionType
 
 
 def _read_back(port: MissionPort, mission: Mission, mtype: MissionType, items: tuple[MissionItem, ...],
-               params: TransferParams, rtt: RoundTrip) -> None:
+               params: TransferParams, rtt: RoundTrip, readiness: Readiness | None = None) -> None:
     kind = mtype.name.lower()
     try:
         got = download(port, mtype, params, rtt=rtt)
-    except (LinkTimeout, MissionRejected) as exc:
+    except LinkTimeout as exc:
+        raise _timed_out(exc, kind, "read-back", readiness) from None
+    except MissionRejected as exc:
         raise _partial(exc, kind) from None
     diffs = compare(items, got, mtype, home_at_zero=mission.dialect == "ardupilot")
     if diffs:

@@ -1,0 +1,213 @@
+"""
+Against the real autopilot: ArduPilot Rover 4.6.2 built for SITL (../shared/sitl), a motorboat, one instance per
+test on its own ports (``-I``). CI makes these mandatory (``USVMISSION_REQUIRE_SHARED``).
+
+What is checked is what a user meets: the committed paper mission (its fence included) uploads, reads back and
+takes its parameters as the first thing after boot; a short mission on the demo chart flies to completion with
+every reported position in navigable water by the chart, fence enabled; a second mission in the same session is
+planned from where the boat is and flies too; a fence that would crash the autopilot is never sent; uploads
+survive a lossy radio link on the SITL's own UDP output.
+"""
+
+from __future__ import annotations
+
+import socket
+import tempfile
+import threading
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+from tests.conftest import DEMO_CHART, ROOT, ardurover, sitl_instance
+
+pytestmark = [pytest.mark.sitl, pytest.mark.ardupilot]
+
+PAPER_PLAN = ROOT / "missions" / "paper" / "paper.plan"
+HOME = (21.83, 112.663)
+
+
+@pytest.fixture
+def sitl() -> Iterator[object]:
+    """A fresh ArduPilot motorboat at the paper's start, 50x real time."""
+    ardurover()
+    from usvmission.sim import ardupilot
+
+    sim = ardupilot.start(*HOME, speedup=50, instance=sitl_instance(), workdir=Path(tempfile.mkdtemp()))
+    try:
+        yield sim
+    finally:
+        sim.stop()
+
+
+def short_spec(tmp_path: Path, start: tuple[float, float] = HOME) -> Path:
+    """A mission of about 4.5 km on the demo chart: start, one task, goal (a turn at the task)."""
+    spec = tmp_path / "short.toml"
+    spec.write_text(f'''name = "short"
+charts = ["{DEMO_CHART}"]
+[grid]
+hex_side = "100 m"
+[start]
+lat = {start[0]}
+lon = {start[1]}
+[[task]]
+name = "t1"
+lat = 21.81
+lon = 112.675
+[goal]
+lat = 21.80
+lon = 112.69
+''')
+    return spec
+
+
+def test_paper_mission_uploads_reads_back_and_sets_params_right_after_boot(sitl, capsys) -> None:  # type: ignore[no-untyped-def]
+    """The README's example, fence and all, as the vehicle's first client: verified, parameters read back."""
+    from usvmission.cli.main import main
+
+    assert main(["upload", "--connect", sitl.url, str(PAPER_PLAN), "--set-params", "--json"]) == 0
+    import json
+
+    out = json.loads(capsys.readouterr().out)
+    assert out["verified"] and out["uploaded"]["fence"] >= 60 and out["uploaded"]["mission"] == 20
+    assert out["params"]["FENCE_ENABLE"] == 1 and out["params"]["WP_RADIUS"] == 10
+    assert "PANIC" not in sitl.output()
+
+
+def test_a_fence_the_vehicle_cannot_hold_is_never_sent(sitl) -> None:  # type: ignore[no-untyped-def]
+    """
+    24 + 59 vertices (672 bytes: the real SITL dies on it) are refused before sending, naming the bytes; told the
+    vehicle has more storage, the upload goes, the autopilot dies, and the error says it went silent.
+    """
+    from dataclasses import replace
+
+    from usvmission.errors import MissionLimitError, VehicleSilent
+    from usvmission.mission.fencestore import FenceStorage
+    from usvmission.mission.items import Mission
+    from usvmission.vehicle.link import MavlinkLink
+    from usvmission.vehicle.preflight import VehicleLimits
+    from usvmission.vehicle.transfer import upload_and_verify
+
+    fence = ring_fence([24, 59])
+    mission = Mission(*HOME, (), fence)
+    with MavlinkLink(sitl.url) as link:
+        link.connect(timeout_s=30)
+        with pytest.raises(MissionLimitError, match="needs 672 bytes.*holds 671"):
+            upload_and_verify(link.port(), mission, rally=False, readiness=link)
+        roomy = replace(VehicleLimits(), fence_storage=FenceStorage(capacity_bytes=1024))
+        t0 = time.monotonic()
+        with pytest.raises(VehicleSilent, match="stopped answering during the fence .*not even a heartbeat"):
+            upload_and_verify(link.port(), replace(mission, items=()), rally=False, readiness=link, limits=roomy)
+        assert time.monotonic() - t0 < 40
+    assert "PANIC: Fence corrupt" in sitl.output()
+
+
+def ring_fence(sizes: list[int]):  # type: ignore[no-untyped-def]
+    """An inclusion ring, then exclusion rings, round the paper's start."""
+    import math
+
+    from usvmission.mission.items import MissionItem, renumber, to_e7
+    from usvmission.mission.mavenums import MavCmd, MavFrame, MissionType
+
+    items = []
+    for k, n in enumerate(sizes):
+        cmd = MavCmd.NAV_FENCE_POLYGON_VERTEX_INCLUSION if k == 0 else MavCmd.NAV_FENCE_POLYGON_VERTEX_EXCLUSION
+        r, cx = (0.02, HOME[1]) if k == 0 else (0.001, HOME[1] + 0.005 * k)
+        for j in range(n):
+            a = 2 * math.pi * j / n
+            items.append(MissionItem(0, MavFrame.GLOBAL, cmd, autocontinue=0, param1=float(n),
+                                     x=to_e7(HOME[0] + r * math.sin(a)), y=to_e7(cx + r * math.cos(a))))
+    return renumber(items, MissionType.FENCE)
+
+
+def test_short_mission_then_a_second_planned_from_the_boat(sitl, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    """
+    Plan, upload (fence enabled), start, monitor to completion: every position in navigable water by the chart.
+    Then the second mission of the session is planned from the vehicle's position and flies too; the first
+    mission's plan is refused by start from there (the boat is at its end, not its start).
+    """
+    from usvmission.charts.reader import read_chart
+    from usvmission.charts.watch import DangerWatch
+    from usvmission.errors import StartRefused
+    from usvmission.mission.export import mission_from_plan
+    from usvmission.mission.items import MissionParams
+    from usvmission.planner import plan
+    from usvmission.spec import load_spec
+    from usvmission.vehicle.link import MavlinkLink
+    from usvmission.vehicle.operations import StartCheck, monitor_mission, start_mission, vehicle_position
+    from usvmission.vehicle.transfer import upload_and_verify
+
+    first = plan(load_spec(short_spec(tmp_path)))
+    watch = DangerWatch(read_chart(DEMO_CHART), first.spec.vessel)
+    with MavlinkLink(sitl.url) as link:
+        link.connect(timeout_s=30)
+        tracks = []
+        spec = first.spec
+        for k in range(2):
+            if k == 1:  # the first plan again, from its end: the vehicle would sail straight back over the chart
+                again, _ = mission_from_plan(first, MissionParams())
+                assert upload_and_verify(link.port(), again, readiness=link).verified
+                with pytest.raises(StartRefused, match=r"the boat is \d+ m from the mission's start"):
+                    start_mission(link, check=StartCheck(expected=again))
+            result = first if k == 0 else plan(spec)
+            mission, _ = mission_from_plan(result, MissionParams())
+            assert upload_and_verify(link.port(), mission, readiness=link).verified
+            for name, value in mission.vehicle_params.items():
+                assert abs(link.set_param(name, value) - value) < 1e-3
+            start_mission(link, ready_timeout_s=60, check=StartCheck(expected=mission))
+            mon = monitor_mission(link, mission=mission, depth_at=watch.charted_depth)
+            assert mon.completed and len(mon.reached) == mon.waypoints == len(mission.waypoints())
+            tracks.append(mon.track)
+            lat, lon = vehicle_position(link) or (0.0, 0.0)
+            spec = result.spec.from_position(lat, lon)
+            spec = type(spec)(**{**spec.__dict__, "tasks": (), "goal": first.spec.tasks[0]})
+    for track in tracks:
+        assert len(track) > 50
+        outside = [(la, lo, watch(la, lo)) for _, la, lo in track if watch(la, lo)]
+        assert not outside, outside[:3]
+
+
+def test_uploads_through_a_lossy_radio_link(tmp_path: Path) -> None:
+    """Three seeds of 20 % loss, 5 % duplicates and 5 % reordering on SITL's SERIAL1 UDP: verified each time."""
+    ardurover()
+    from usvmission.mission.files import read_mission_file
+    from usvmission.sim import ardupilot
+    from usvmission.sim.relay import Loss, LossyRelay
+    from usvmission.vehicle.link import MavlinkLink
+    from usvmission.vehicle.transfer import upload_and_verify
+
+    mission = read_mission_file(PAPER_PLAN)
+    for seed in range(3):
+        relay = LossyRelay(None, Loss(0.2, 0.05, 0.05), seed=seed, max_seconds=300)
+        vehicle_side = relay.veh_sock.getsockname()[1]
+        sim = ardupilot.start(*HOME, speedup=10, instance=sitl_instance(), workdir=tmp_path / f"s{seed}",
+                              serial1=f"udpclient:127.0.0.1:{vehicle_side}")
+        primary = start_serial0_client(sim.port)  # the simulation starts only once SERIAL0 has a client
+        try:
+            with MavlinkLink(f"udpout:127.0.0.1:{relay.port}") as link:
+                link.connect(timeout_s=30)
+                t0 = time.monotonic()
+                report = upload_and_verify(link.port(), mission, readiness=link)
+                assert report.verified, seed
+                assert time.monotonic() - t0 < 120
+            assert relay.stats["dropped"] > 0 and relay.stats["duplicated"] > 0
+        finally:
+            primary.close()
+            sim.stop()
+            relay.close()
+
+
+def start_serial0_client(port: int) -> socket.socket:
+    """A TCP client on SERIAL0 that reads and discards (SITL waits for it before simulating)."""
+    sock = socket.create_connection(("127.0.0.1", port), timeout=10)
+
+    def drain() -> None:
+        try:
+            while sock.recv(65536):
+                pass
+        except OSError:
+            pass
+
+    threading.Thread(target=drain, daemon=True).start()
+    return sock
