@@ -6,9 +6,10 @@ STAMP := $(VENV)/.installed
 .PHONY: demo test bench examples clean
 
 $(STAMP): pyproject.toml
+	@echo "setting up $(VENV) (pip install -e '.[dev]'; its log: $(VENV)/install.log)..."
 	python3 -m venv $(VENV)
-	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q -e '.[dev]'
+	@$(PY) -m pip install -q --upgrade pip > $(VENV)/install.log 2>&1 || (cat $(VENV)/install.log; exit 1)
+	@$(PY) -m pip install -q -e '.[dev]' >> $(VENV)/install.log 2>&1 || (cat $(VENV)/install.log; exit 1)
 	@echo "compiling the planning kernels once (numba caches them)..."
 	$(VENV)/bin/usvmission route charts/demo --from 21.83,112.663 --to 21.664787,112.753098 > /dev/null
 	touch $(STAMP)
@@ -22,7 +23,7 @@ examples: $(STAMP)
 	$(VENV)/bin/usvmission plan missions/paper.toml -o missions/paper
 
 test: $(STAMP)
-	$(PY) -m pytest -q -rs
+	$(PY) -m pytest -q -rs -n 2
 
 bench: $(STAMP)
 	for b in bench/bench_*.py; do $(PY) $$b || exit 1; done

@@ -36,6 +36,10 @@ class UsvMissionError(Exception):
     """Root of every error usvmission raises on purpose."""
 
 
+class InputError(UsvMissionError):
+    """A command-line value that is not what the option takes (named with the option and why)."""
+
+
 class ChartError(UsvMissionError):
     """A chart could not be used."""
 

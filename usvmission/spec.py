@@ -172,6 +172,8 @@ def load_spec(path: str | Path) -> MissionSpec:
             raise r.fail("[vessel] ", f"`zoc` must be true or false, got {vt['zoc']!r}")
         values: dict[str, Any] = {k: vt[k] if k == "zoc" else r.number(vt, "vessel", k) for k in vt}
         vessel = VesselProfile(**values)
+    except SpecError:
+        raise
     except ValueError as exc:
         raise r.fail("[vessel] ", str(exc)) from None
     areas_table = data.get("areas", {})

@@ -9,7 +9,7 @@ from typing import Literal
 
 from usvmission.errors import GridError
 
-_LENGTH = re.compile(r"^\s*([0-9]*\.?[0-9]+(?:[eE][-+]?[0-9]+)?)\s*(m|km|deg|nmi)?\s*$")
+_LENGTH = re.compile(r"^\s*([-+]?[0-9]*\.?[0-9]+(?:[eE][-+]?[0-9]+)?)\s*(m|km|deg|nmi)?\s*$")
 
 
 @dataclass(frozen=True)
@@ -31,7 +31,8 @@ def parse_hex_side(text: str | float) -> HexSide:
     """
     Parse ``"50 m"``, ``"0.5 km"`` or ``"0.002 deg"`` into a :class:`HexSide`.
 
-    A bare number is metres.
+    A number needs its unit: ``15`` could be metres or degrees (a 15-degree hex covers a continent), so it is
+    refused with the two readings named. Zero and negative lengths are refused alike.
 
     Examples
     --------
@@ -40,12 +41,12 @@ def parse_hex_side(text: str | float) -> HexSide:
     >>> parse_hex_side("1 km").value
     1000.0
     """
-    if isinstance(text, (int, float)):
-        return HexSide(float(text), "m")
-    match = _LENGTH.match(str(text))
+    match = _LENGTH.match(str(text)) if not isinstance(text, bool) else None
     if match is None:
         raise GridError(f"hex side {text!r} is not a length such as '50 m' or '0.002 deg'")
-    value, unit = float(match.group(1)), match.group(2) or "m"
+    value, unit = float(match.group(1)), match.group(2)
+    if unit is None:
+        raise GridError(f"hex side {text!r} has no unit: write \"{value:g} m\" (metres) or \"{value:g} deg\" (degrees)")
     if unit == "km":
         return HexSide(value * 1000.0, "m")
     if unit == "nmi":

@@ -190,7 +190,9 @@ class AreaFeature:
         """One phrase: class, name, restriction."""
         restr = ", ".join(RESTRN_NAMES.get(r, f"RESTRN {r}") for r in self.restrn.split(",") if r)
         label = f"{self.object_class} {self.name!r}" if self.name else self.object_class
-        return f"{label} ({self.kind.replace('_', ' ')}{'; ' + restr if restr else ''}; {self.action})"
+        kind = self.kind.replace('_', ' ')
+        parts = [kind, *([restr] if restr else []), *([self.action] if self.action != kind else [])]
+        return f"{label} ({'; '.join(parts)})"
 
 
 @dataclass(frozen=True)

@@ -47,7 +47,20 @@ def cmd_bridge(args: argparse.Namespace) -> int:
     from usvmission.cli.progress import warn
     from usvmission.vehicle.router import Router
 
-    router = Router(args.connect, args.out or [], None if args.no_local else args.local, watch=_watch(args), notify=warn)
+    nmea = None
+    if args.nmea_out:
+        from usvmission.vehicle.nmea import NmeaFeed
+
+        waypoints: list[tuple[str, float, float]] = []
+        if args.plan:
+            from usvmission.mission.files import read_mission_file
+
+            mission = read_mission_file(args.plan)
+            names = {seq: name for name, seq in mission.task_items.items()}
+            waypoints = [(names.get(it.seq, f"WP{it.seq}"), it.lat_deg, it.lon_deg) for it in mission.waypoints()]
+        nmea = NmeaFeed(waypoints, rate_hz=args.nmea_rate_hz)
+    router = Router(args.connect, args.out or [], None if args.no_local else args.local, watch=_watch(args), notify=warn,
+                    nmea_out=args.nmea_out, nmea=nmea)
     local = "" if args.no_local else f"; usvmission commands: --connect {args.local.replace('udpin:', 'udpout:', 1)}"
     print(f"bridge: vehicle {args.connect} <-> {', '.join(args.out or []) or 'no GCS'}{local}; Ctrl-C stops", flush=True)
     stop = threading.Event()
@@ -76,6 +89,10 @@ def add_commands(sub: Any) -> None:
     br.add_argument("--no-local", action="store_true", help="no endpoint for usvmission's own commands")
     br.add_argument("--chart", nargs="+", help="chart(s): warn every GCS when the vehicle nears a charted danger")
     br.add_argument("--plan", help="a .plan/.waypoints: warn every GCS when the vehicle leaves its corridor")
+    br.add_argument("--nmea-out", metavar="udpout:HOST:PORT",
+                    help="also send NMEA 0183 (RMC, GGA, VTG, HDT; with --plan the route as WPL/RTE) from the vehicle's "
+                         "telemetry to a chart plotter: OpenCPN listens on udpout:127.0.0.1:10110")
+    br.add_argument("--nmea-rate-hz", type=float, default=1.0, help="NMEA position sentences per second (default 1)")
     br.add_argument("--corridor-m", type=float, default=100.0, help="corridor half-width in metres (default 100)")
     add_vessel_options(br)
     br.add_argument("--stats-s", type=float, default=5.0, help="seconds between statistics lines on a terminal (default 5; 0: none)")

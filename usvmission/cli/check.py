@@ -11,6 +11,7 @@ from usvmission.cli.common import (
     add_chart_options,
     add_vessel_options,
     chart_from_args,
+    plural,
     policy_from_args,
     print_json,
     vessel_from_args,
@@ -32,7 +33,7 @@ def cmd_check(args: argparse.Namespace) -> int:
     points, legs, notes = sailed_points(mission, args.item_limit)
     if len(points) < 2:
         raise UsvMissionError(f"{args.route}: the route has {len(points)} position(s); a route needs at least two")
-    chart = chart_from_args(args)
+    chart = chart_from_args(args, print_notes=False)  # the notes are the report's warnings, printed below
     vessel = vessel_from_args(args)
     report = check_route(chart, vessel, points, legs, policy_from_args(args), notes=[*notes, *chart.notes])
     data: dict[str, Any] = {"route": str(args.route), **report.as_dict()}
@@ -42,14 +43,15 @@ def cmd_check(args: argparse.Namespace) -> int:
         from usvmission.output.plot import check_picture
 
         write_text(stem.with_suffix(".json"), json.dumps(data, indent=1))
-        check_picture(report, stem.with_suffix(".png"), f"{Path(args.route).name}: {len(report.alarms)} alarms, "
-                      f"{len(report.warnings)} warnings")
+        check_picture(report, stem.with_suffix(".png"), f"{Path(args.route).name}: {plural(len(report.alarms), 'alarm')}, "
+                      f"{plural(len(report.warnings), 'warning')}")
         data["files"] = [str(stem.with_suffix(".json")), str(stem.with_suffix(".png"))]
     if args.json:
         print_json(data)
     else:
-        verdict = "no alarms" if not report.alarms else f"{len(report.alarms)} alarms"
-        print(f"{args.route}: {report.legs} legs, {report.length_m / 1852:.2f} nmi: {verdict}, {len(report.warnings)} warnings")
+        verdict = "no alarms" if not report.alarms else plural(len(report.alarms), "alarm")
+        print(f"{args.route}: {plural(report.legs, 'leg')}, {report.length_m / 1852:.2f} nmi: {verdict}, "
+              f"{plural(len(report.warnings), 'warning')}")
         for k, f in enumerate(report.findings, 1):
             print(f"  {k:3d} {f.line()}")
         for path in data.get("files", []):

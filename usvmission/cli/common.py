@@ -10,19 +10,43 @@ import time
 from collections.abc import Callable
 from typing import Any
 
-from usvmission.errors import UsvMissionError
+from usvmission.errors import InputError, UsvMissionError
 
 Handler = Callable[[argparse.Namespace], int]
 
 
-def latlon(text: str) -> tuple[float, float]:
+def plural(n: int, word: str) -> str:
+    """``1 leg``, ``2 legs``."""
+    return f"{n} {word}" if n == 1 else f"{n} {word}s"
+
+
+def parse_latlon(text: str, option: str = "position") -> tuple[float, float]:
+    """
+    ``LAT,LON`` in decimal degrees, or InputError naming the option and why (a swapped pair is said to be one).
+    """
+    parts = text.split(",")
     try:
-        lat, lon = (float(v) for v in text.split(","))
+        lat, lon = (float(v) for v in parts)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not LAT,LON") from None
-    if not (math.isfinite(lat) and math.isfinite(lon)) or abs(lat) > 90 or abs(lon) > 180:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a valid LAT,LON")
+        raise InputError(f"{option} {text!r}: expected LAT,LON in decimal degrees, two numbers joined by a comma "
+                         "(south and west negative), e.g. 21.83,112.663") from None
+    if not (math.isfinite(lat) and math.isfinite(lon)):
+        raise InputError(f"{option} {text!r}: latitude and longitude must be finite numbers")
+    if abs(lat) > 90:
+        swap = (f"; swapped? LAT,LON puts the latitude first: {option} {lon:g},{lat:g}"
+                if abs(lon) <= 90 and abs(lat) <= 180 else "")
+        raise InputError(f"{option} {text!r}: latitude {lat:g} is outside -90..90{swap}")
+    if abs(lon) > 180:
+        raise InputError(f"{option} {text!r}: longitude {lon:g} is outside -180..180")
     return lat, lon
+
+
+class LatLon(argparse.Action):
+    """An option taking LAT,LON: bad values are a one-line InputError (exit 1), not argparse's usage text."""
+
+    def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace, values: Any,
+                 option_string: str | None = None) -> None:
+        setattr(namespace, self.dest, parse_latlon(str(values), option_string or self.dest))
 
 
 def bbox(text: str) -> tuple[float, float, float, float]:
@@ -33,22 +57,29 @@ def bbox(text: str) -> tuple[float, float, float, float]:
     return w, s, e, n
 
 
-def add_vessel_options(p: argparse.ArgumentParser) -> None:
-    """--draft-m, --under-keel-m, --hazard-clearance-m (defaults from VesselProfile)."""
+def add_vessel_options(p: argparse.ArgumentParser, spec: bool = False) -> None:
+    """
+    --draft-m, --under-keel-m, --hazard-clearance-m, ... (defaults from VesselProfile; with ``spec``, the
+    defaults are the spec's ``[vessel]`` values and the options override them).
+    """
     from usvmission.vessel import VesselProfile
 
     base = VesselProfile()
-    p.add_argument("--draft-m", type=float, default=None, help=f"vessel draft in metres (default {base.draft_m:g})")
+
+    def default(value: float) -> str:
+        return f"default: the spec's [vessel] value, else {value:g}" if spec else f"default {value:g}"
+
+    p.add_argument("--draft-m", type=float, default=None, help=f"vessel draft in metres ({default(base.draft_m)})")
     p.add_argument("--under-keel-m", type=float, default=None,
-                   help=f"under-keel allowance in metres, added to the draft (default {base.under_keel_m:g})")
+                   help=f"under-keel allowance in metres, added to the draft ({default(base.under_keel_m)})")
     p.add_argument("--hazard-clearance-m", type=float, default=None,
                    help="distance in metres kept from land, the safety contour, structures and charted dangers "
-                        f"(default {base.hazard_clearance_m:g})")
+                        f"({default(base.hazard_clearance_m)})")
     p.add_argument("--air-draft-m", type=float, default=None,
                    help="height above the waterline; bridges and overhead cables are passed only where their charted "
-                        f"clearance is at least this plus {base.air_draft_margin_m:g} m (default {base.air_draft_m:g})")
+                        f"clearance is at least this plus {base.air_draft_margin_m:g} m ({default(base.air_draft_m)})")
     p.add_argument("--buoy-clearance-m", type=float, default=None,
-                   help=f"distance in metres kept from buoys (default {base.buoy_clearance_m:g})")
+                   help=f"distance in metres kept from buoys ({default(base.buoy_clearance_m)})")
     p.add_argument("--zoc", action="store_true", default=None,
                    help="add each zone of confidence's depth uncertainty (M_QUAL CATZOC) to the under-keel allowance")
     p.add_argument("--area", action="append", default=[], metavar="KIND=ACTION",
@@ -73,15 +104,19 @@ def add_chart_options(p: argparse.ArgumentParser) -> None:
                    help="warn about cells issued longer ago than this (default 2)")
 
 
-def chart_from_args(args: argparse.Namespace, paths: Any = None) -> Any:
-    """Read the charts a command names (quilted by scale), printing the catalogue's notes as warnings."""
+def chart_from_args(args: argparse.Namespace, paths: Any = None, print_notes: bool = True) -> Any:
+    """
+    Read the charts a command names (quilted by scale), printing the catalogue's notes as warnings (unless the
+    command reports them itself: ``print_notes`` False).
+    """
     from usvmission.charts.reader import read_chart
     from usvmission.cli.progress import warn
 
     chart = read_chart(args.charts if paths is None else paths, allow_update_gap=getattr(args, "allow_update_gap", False),
                        max_age_years=getattr(args, "max_chart_age_years", 2.0))
-    for note in chart.notes:
-        warn(note)
+    if print_notes:
+        for note in chart.notes:
+            warn(note)
     return chart
 
 

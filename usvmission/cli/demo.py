@@ -31,9 +31,13 @@ def cmd_demo(args: argparse.Namespace) -> int:
         close()
     mission, _ = build_mission(result)
     out = Path(args.output) if args.output else Path("out") / spec.name
-    files = write_plan_outputs(result, out, mission_features(mission))
-    files.update(write_mission_files(mission, out / spec.name, ("plan", "waypoints"),
-                                     fence_storage_bytes=mission_params(spec).fence_storage_bytes))
+    from usvmission.atomic import file_set
+
+    with file_set(out) as stage:  # the planned set replaces the old one together
+        staged = write_plan_outputs(result, stage, mission_features(mission))
+        staged.update(write_mission_files(mission, stage / spec.name, ("plan", "waypoints"),
+                                          fence_storage_bytes=mission_params(spec).fence_storage_bytes))
+    files = {k: out / p.name for k, p in staged.items()}
     t1 = time.perf_counter()
     print(f"planned {spec.name}: {' > '.join(result.order_names)}, {result.route.distance_nmi:.2f} nmi "
           f"({t1 - t0:.1f} s); wrote {', '.join(str(p) for p in files.values())}", flush=True)

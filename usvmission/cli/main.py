@@ -66,9 +66,9 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``usvmission`` script."""
     parser = build_parser()
-    args = parser.parse_args(attach_negative_values(list(sys.argv[1:] if argv is None else argv)))
-    handler: Handler = args.handler
     try:
+        args = parser.parse_args(attach_negative_values(list(sys.argv[1:] if argv is None else argv)))
+        handler: Handler = args.handler
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)
             return handler(args)

@@ -9,18 +9,19 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
+from usvmission.atomic import file_set
 from usvmission.cli.common import (
     add_chart_options,
     add_vessel_args,
     add_vessel_options,
     bbox,
     chart_from_args,
-    latlon,
+    LatLon,
     policy_from_args,
     print_json,
     vessel_from_args,
 )
-from usvmission.errors import UsvMissionError
+from usvmission.errors import InputError, UsvMissionError
 from usvmission.mission.files import (
     build_mission,
     mission_params,
@@ -98,6 +99,13 @@ def cmd_plan(args: argparse.Namespace) -> int:
 
     spec = load_spec(args.spec)
     spec = replace(spec, vessel=vessel_from_args(args, spec.vessel), areas=policy_from_args(args, spec.areas))
+    if args.hex_side:
+        from usvmission.units import parse_hex_side
+
+        try:
+            spec = replace(spec, hex_side=parse_hex_side(args.hex_side))
+        except ValueError as exc:
+            raise InputError(f"--hex-side {args.hex_side!r}: {exc}") from None
     url = args.from_vehicle or spec.start_from_vehicle
     if url:
         from usvmission.cli.vehicle import position_from_vehicle
@@ -112,11 +120,13 @@ def cmd_plan(args: argparse.Namespace) -> int:
         result = plan(spec, progress=update, chart=chart)
     finally:
         close()
-    out_dir = Path(args.output) if args.output else Path(args.spec).parent / spec.name
+    out_dir = Path(args.output) if args.output else Path("out") / spec.name
     mission, fences = build_mission(result)
-    files = write_plan_outputs(result, out_dir, mission_features(mission))
-    files.update(write_mission_files(mission, out_dir / spec.name, ("plan", "waypoints"),
-                                     fence_storage_bytes=mission_params(spec).fence_storage_bytes))
+    with file_set(out_dir) as stage:  # the whole set replaces the old one, or none of it does
+        staged = write_plan_outputs(result, stage, mission_features(mission))
+        staged.update(write_mission_files(mission, stage / spec.name, ("plan", "waypoints"),
+                                          fence_storage_bytes=mission_params(spec).fence_storage_bytes))
+    files = {k: out_dir / p.name for k, p in staged.items()}
     report = plan_report(result)
     report["mission"] = mission_summary(mission, fences)
     report["files"] = {k: str(v) for k, v in files.items()}
@@ -186,13 +196,15 @@ def add_commands(sub: Any) -> None:
     """Register the planning subcommands."""
     route = sub.add_parser("route", help="plan a safe, smoothed path between two points")
     route.add_argument("charts", nargs="+", metavar="CHART", help="chart files or folders")
-    route.add_argument("--from", dest="from_", type=latlon, required=True, metavar="LAT,LON", help="start, decimal degrees (negative: south/west)")
-    route.add_argument("--to", type=latlon, required=True, metavar="LAT,LON", help="goal, decimal degrees")
+    route.add_argument("--from", dest="from_", action=LatLon, required=True, metavar="LAT,LON", help="start, decimal degrees (negative: south/west)")
+    route.add_argument("--to", action=LatLon, required=True, metavar="LAT,LON", help="goal, decimal degrees")
     add_vessel_args(route)
     route.add_argument("--bbox", type=bbox, default=None,
                        help="W,S,E,N in lon/lat to grid (default: the two points' box, grown until a path is found)")
     route.add_argument("--method", choices=["guided", "improved", "hex", "square4", "square8", "dijkstra"], default="guided",
-                       help="guided (default: h = D with the paper's guidance value as tie-breaker), improved (the paper's h = D p), ...")
+                       help="guided (default: h = D with the paper's guidance value as tie-breaker), improved (the paper's h = D p), "
+                            "hex (plain A*, h = D), square4 and square8 (A* on square grids, for comparison), dijkstra "
+                            "(no heuristic)")
     route.add_argument("--no-smooth", action="store_true", help="return the raw cell path (no smoothing or turns)")
     route.add_argument("--json", action="store_true", help="print the result as JSON on stdout")
     route.add_argument("-o", "--output", metavar="OUT", help="write OUT.geojson and OUT.png (the route over the chart)")
@@ -200,12 +212,15 @@ def add_commands(sub: Any) -> None:
 
     plan = sub.add_parser("plan", help="plan a whole mission spec and write its files")
     plan.add_argument("spec", help="mission spec (TOML), e.g. missions/paper.toml")
-    plan.add_argument("-o", "--output", help="output folder (default: beside the spec, named after it)")
+    plan.add_argument("-o", "--output", help="output folder (default: out/NAME in the current folder); the files "
+                                             "replace the previous set there together")
     plan.add_argument("--json", action="store_true", help="print the result as JSON on stdout")
     plan.add_argument("--from-vehicle", metavar="URL", help="start from the vehicle's current position, read over this "
                                                             "connection (as [start] from_vehicle = \"URL\" in the spec)")
     add_chart_options(plan)
-    add_vessel_options(plan)
+    add_vessel_options(plan, spec=True)
+    plan.add_argument("--hex-side", default=None, help='hex side, "50 m" or "0.002 deg" (default: the spec\'s [grid] '
+                                                       'hex_side, else 50 m)')
     plan.set_defaults(handler=cmd_plan)
 
     export = sub.add_parser("export", help="convert a spec or mission file to .plan, .waypoints, .geojson, .gpx or .rtz")

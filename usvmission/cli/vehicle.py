@@ -11,7 +11,7 @@ from typing import Any
 from usvmission.cli.common import (
     add_vessel_options,
     chart_from_args,
-    latlon,
+    LatLon,
     policy_from_args,
     vessel_from_args,
 )
@@ -304,8 +304,8 @@ def add_commands(sub: Any) -> None:
     mon.set_defaults(handler=cmd_monitor)
 
     sim = sub.add_parser("sim", help="run the simulated boat (answers as ArduPilot Rover)")
-    sim.add_argument("--home", type=latlon, required=True, metavar="LAT,LON", help="where the boat starts, decimal degrees")
-    sim.add_argument("--connect", default="udpin:127.0.0.1:14550", help="where the boat listens (loopback by default)")
+    sim.add_argument("--home", action=LatLon, required=True, metavar="LAT,LON", help="where the boat starts, decimal degrees")
+    sim.add_argument("--connect", default="udpin:127.0.0.1:14550", help="where the boat listens (default udpin:127.0.0.1:14550, loopback only)")
     sim.add_argument("--chart", nargs="*", help="chart(s) for grounding detection")
     sim.add_argument("--draft-m", type=float, default=1.2, help="draft in metres for grounding on the chart (default 1.2)")
     sim.add_argument("--speedup", type=float, default=1.0, help="simulated seconds per wall second (default 1)")
@@ -313,6 +313,6 @@ def add_commands(sub: Any) -> None:
 
     sitl = sub.add_parser("sitl", help="ArduPilot SITL").add_subparsers(dest="sitl_command", required=True)
     ap = sitl.add_parser("ardupilot", help="start ArduPilot Rover SITL as a motorboat (ardurover on PATH or $ARDUROVER)")
-    ap.add_argument("--home", type=latlon, required=True, metavar="LAT,LON", help="where the boat starts, decimal degrees")
+    ap.add_argument("--home", action=LatLon, required=True, metavar="LAT,LON", help="where the boat starts, decimal degrees")
     ap.add_argument("--speedup", type=float, default=1.0, help="ArduPilot SITL speed-up (default 1)")
     ap.set_defaults(handler=cmd_sitl_ardupilot)

@@ -315,13 +315,22 @@ def check_picture(report: CheckReport, path: str | Path, title: str = "") -> Non
 
 
 def convergence_picture(path: str | Path, history: Sequence[float], title: str = "ACO convergence",
-                        rho: Sequence[float] = (), unit: str = "nmi") -> None:
-    """Best tour length per iteration (paper Fig. 15), with the evaporation rate of eq. (25)."""
+                        rho: Sequence[float] = (), unit: str = "nmi", iteration_best: Sequence[float] = (),
+                        iteration_mean: Sequence[float] = ()) -> None:
+    """
+    Best tour length so far per iteration (paper Fig. 15), with the colony itself (each iteration's best ant and
+    its mean ant, which show the colony converging even when the best is found early) and rho of eq. (25).
+    """
     plt = _plt()
     fig, ax = plt.subplots(figsize=(6, 4))
-    ax.plot(np.arange(1, len(history) + 1), history, "-", color=(0.1, 0.3, 0.7), label="best length")
+    it = np.arange(1, len(history) + 1)
+    if iteration_mean:
+        ax.plot(it, iteration_mean, "-", color=(0.6, 0.75, 0.9), lw=1, label="iteration mean ant")
+    if iteration_best:
+        ax.plot(it, iteration_best, "-", color=(0.3, 0.55, 0.85), lw=1, label="iteration best ant")
+    ax.plot(it, history, "-", color=(0.1, 0.3, 0.7), lw=2, label="best so far")
     ax.set_xlabel("iteration (colony cycle)")
-    ax.set_ylabel(f"best tour length ({unit})")
+    ax.set_ylabel(f"tour length ({unit})")
     if rho:
         ax2 = ax.twinx()
         ax2.plot(np.arange(1, len(rho) + 1), rho, "--", color=(0.8, 0.4, 0.1), label="rho (eq. 25)")
@@ -329,6 +338,8 @@ def convergence_picture(path: str | Path, history: Sequence[float], title: str =
         ax2.set_ylim(0, 0.55)
         lines = ax.get_lines() + ax2.get_lines()
         ax.legend(lines, [ln.get_label() for ln in lines], loc="upper right", fontsize=7)
+    elif iteration_mean or iteration_best:
+        ax.legend(loc="upper right", fontsize=7)
     ax.set_title(title, fontsize=9)
     ax.grid(alpha=0.3)
     with atomic_path(path) as tmp:

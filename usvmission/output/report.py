@@ -99,7 +99,8 @@ def write_plan_outputs(result: PlanResult, out_dir: str | Path, extra_features: 
     if result.aco and result.aco.history:
         convergence_picture(files["aco_png"], result.aco.history,
                             f"improved ACO (paper eq. 20-25), best {result.aco.length:.2f}", result.aco.rho,
-                            unit="nmi" if result.spec.cost == "distance" else "sailing cost, eq. 16")
+                            unit="nmi" if result.spec.cost == "distance" else "sailing cost, eq. 16",
+                            iteration_best=result.aco.iteration_best, iteration_mean=result.aco.iteration_mean)
     else:
         files.pop("aco_png")
     return files

@@ -65,8 +65,10 @@ class Finding:
         if not self.object_class:
             return f"{self.level}: {self.rule}"
         name = f" {self.name!r}" if self.name else ""
+        depth = next((self.attributes[k] for k in ("DEPTH", "VALSOU", "DRVAL1") if self.attributes.get(k) is not None), None)
+        charted = f", charted depth {float(depth):g} m" if isinstance(depth, (int, float)) and depth == depth else ""
         return (f"{self.level}: leg {self.leg}: {self.object_class}{name}: {self.rule} at {self.lat_deg:.6f}, "
-                f"{self.lon_deg:.6f} ({self.distance_m:.1f} m)")
+                f"{self.lon_deg:.6f} ({self.distance_m:.1f} m away{charted})")
 
 
 @dataclass(frozen=True)

@@ -101,5 +101,5 @@ def passage(model: Model, xy: FloatArray, turns: tuple[RouteTurn, ...] = ()) -> 
     for found in passed:
         if found.action in ("avoid", "caution", "closed"):
             warnings.append(f"runs {found.inside_m:.0f} m inside {found.text}")
-    warnings.extend(unsafe_turns(turns))
+    warnings.extend(unsafe_turns(turns, model.vessel.min_turn_radius_m))
     return Passage(tuple(passed), dict(sorted(zoc.items())), tuple(warnings))

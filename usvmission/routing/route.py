@@ -219,10 +219,11 @@ def route_turns(model: Model, checker: Checker, xy: FloatArray, lonlat: FloatArr
     return tuple(out)
 
 
-def unsafe_turns(turns: tuple[RouteTurn, ...]) -> list[str]:
-    """One line per turn whose arc could not be made safe."""
-    return [f"the turn at waypoint {t.waypoint_index} ({t.lat_deg:.6f}, {t.lon_deg:.6f}) has no safe arc even at the "
-            f"minimum radius {t.turn.turn_radius_m:g} m: it is not given to the vehicle as turn data"
+def unsafe_turns(turns: tuple[RouteTurn, ...], min_turn_radius_m: float) -> list[str]:
+    """One line per turn whose arc could not be made safe (the radii tried named: planned down to the minimum)."""
+    return [f"the turn at waypoint {t.waypoint_index} ({t.lat_deg:.6f}, {t.lon_deg:.6f}, a {t.turn.heading_change_deg:.1f} "
+            f"degree bend) has no safe arc from its planned radius {t.turn.turn_radius_m:.1f} m down to the vessel's "
+            f"minimum turn radius {min_turn_radius_m:g} m: it is not given to the vehicle as turn data"
             for t in turns if not t.arc_safe]
 
 

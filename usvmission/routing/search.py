@@ -394,7 +394,11 @@ def astar(
         traversed, extended, reached = run_search(env, src, np.array([dst], dtype=np.int64), method, ws)
     elapsed = time.perf_counter() - t0
     if not reached:
-        raise NoPathError(names[0], names[1], f"no navigable path ({extended} cells explored: a closed basin?)")
+        inner, outer = (names[1], names[0]) if backwards else (names[0], names[1])
+        raise NoPathError(names[0], names[1], f"no navigable path: the water reachable from {inner} ({extended} of the "
+                                              f"grid's {env.grid.size} cells) does not reach {outer}, so {inner} is "
+                                              "enclosed at this clearance (a closed basin, or passages narrower than "
+                                              "the clearance and the cells allow)")
     offs, _ = _neighbour_tables(env, method)
     if backwards:
         nodes = _trace(ws.parent, src, offs, ncols)[::-1].copy()

@@ -136,8 +136,8 @@ def aco_kernel(
     d: FloatArray, s: int, t: int, ants: int, alpha: float, beta: float,
     thresholds: IntArray, q_values: FloatArray, rho0: float, rho_decay: float, rho_min: float,
     stall_cycles: int, virtual_factor: float, polish: bool, seed: int,
-) -> tuple[IntArray, float, FloatArray, FloatArray]:
-    """Run the colony; returns the best open path, its length, best length and rho per cycle."""
+) -> tuple[IntArray, float, FloatArray, FloatArray, FloatArray]:
+    """Run the colony; returns the best open path, its length, best length and rho per cycle, and the colony."""
     np.random.seed(seed)
     n = d.shape[0]
     cheapest = np.inf
@@ -165,6 +165,7 @@ def aco_kernel(
     n_iter = thresholds[2]
     history = np.full(n_iter, np.inf)
     rhos = np.empty(n_iter)
+    colony = np.full((n_iter, 2), np.nan)  # per iteration: its best ant's and its mean ant's open-path length
     stall = 0
     m = ants if ants > 0 else n
     cycle = np.empty(n, dtype=np.int64)
@@ -178,6 +179,8 @@ def aco_kernel(
         q *= scale
         it_best = -1
         it_best_len = np.inf
+        it_sum = 0.0
+        it_count = 0
         for k in range(m):
             visited[:] = False
             cur = np.random.randint(n)
@@ -218,6 +221,8 @@ def aco_kernel(
                 path = _open_path(cycle, s, t)
                 if path.size == n:
                     plen = _path_len(d, path)
+                    it_sum += plen
+                    it_count += 1
                     if plen < it_best_len:
                         it_best_len = plen
                         it_best = k
@@ -253,11 +258,20 @@ def aco_kernel(
             rho = max(rho * rho_decay, rho_min)
         history[it] = best_len
         rhos[it] = rho
-    return best_path, best_len, history, rhos
+        if it_count:
+            colony[it, 0] = it_best_len
+            colony[it, 1] = it_sum / it_count
+    return best_path, best_len, history, rhos, colony
 
 
-def run_aco(d: FloatArray, s: int, t: int, params: AcoParams, seed: int) -> tuple[IntArray, float, FloatArray, FloatArray]:
-    """Run the improved ACO on cost matrix ``d`` (inf = no arc) from ``s`` to ``t``."""
+def run_aco(d: FloatArray, s: int, t: int, params: AcoParams,
+            seed: int) -> tuple[IntArray, float, FloatArray, FloatArray, FloatArray]:
+    """
+    Run the improved ACO on cost matrix ``d`` (inf = no arc) from ``s`` to ``t``.
+
+    Returns the path, its length, the best length so far per iteration, rho per iteration (eq. 25) and, per
+    iteration, the length of that iteration's best ant and the mean over its ants (NaN where none finished).
+    """
     return aco_kernel(
         np.ascontiguousarray(d, dtype=np.float64), int(s), int(t), int(params.ants), float(params.alpha),
         float(params.beta), np.asarray(params.thresholds, dtype=np.int64), np.asarray(params.q_values, dtype=np.float64),

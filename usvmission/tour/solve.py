@@ -75,6 +75,8 @@ class Tour:
     time_s: float
     history: tuple[float, ...] = ()
     rho: tuple[float, ...] = ()
+    iteration_best: tuple[float, ...] = ()
+    iteration_mean: tuple[float, ...] = ()
 
     def names(self, labels: list[str]) -> list[str]:
         """The order as point names."""
@@ -120,12 +122,13 @@ def solve_tour(d: FloatArray, start: int, goal: int, params: TourParams = TourPa
     t0 = time.perf_counter()
     history: tuple[float, ...] = ()
     rho: tuple[float, ...] = ()
+    colony = np.empty((0, 2))
     tasks = n - 2
     if params.solver == "exact" or (params.solver == "auto" and tasks <= params.exact_max_tasks):
         order, length = held_karp(m, start, goal)
         solver = "exact"
     elif params.solver == "aco":
-        order, length, hist, rhos = run_aco(m, start, goal, params.aco, seed)
+        order, length, hist, rhos, colony = run_aco(m, start, goal, params.aco, seed)
         history = tuple(float(v) for v in hist)
         rho = tuple(float(v) for v in rhos)
         solver = "aco"
@@ -136,7 +139,7 @@ def solve_tour(d: FloatArray, start: int, goal: int, params: TourParams = TourPa
         t1, t2 = (max(1, int(params.aco.thresholds[k] * scale)) for k in (0, 1))
         aco = AcoParams(**{**params.aco.__dict__, "polish": True, "ants": params.aco.ants or min(n, 20),
                            "thresholds": (t1, max(t1 + 1, t2), max(t2 + 2, t3))})
-        order, length, hist, _ = run_aco(m, start, goal, aco, seed)
+        order, length, hist, _, colony = run_aco(m, start, goal, aco, seed)
         history = tuple(float(v) for v in hist)
         if len(order) == n:
             order = perturbed_search_kernel(m, order, params.kicks, seed)
@@ -144,7 +147,8 @@ def solve_tour(d: FloatArray, start: int, goal: int, params: TourParams = TourPa
         solver = "aco+ls"
     if len(order) != n or not math.isfinite(length):
         raise TourError("no order visits every point: some points have no arcs joining them")
-    return Tour(tuple(int(v) for v in order), float(length), solver, time.perf_counter() - t0, history, rho)
+    return Tour(tuple(int(v) for v in order), float(length), solver, time.perf_counter() - t0, history, rho,
+                tuple(float(v) for v in colony[:, 0]), tuple(float(v) for v in colony[:, 1]))
 
 
 def polish(d: FloatArray, order: npt.ArrayLike) -> tuple[int, ...]:

@@ -13,12 +13,17 @@ changed; QGroundControl also sees the vehicle's MISSION_CURRENT ``total`` change
 a watch (``--chart``, ``--plan``) the bridge raises a STATUSTEXT to every GCS when the vehicle comes within the
 hazard clearance of a charted danger or leaves the planned corridor.
 
+With an NMEA output (``--nmea-out udpout:HOST:PORT``; OpenCPN listens on UDP 10110) the bridge also sends RMC,
+GGA, VTG and HDT sentences from the vehicle's telemetry once a second, and, given a plan, the active route as WPL
+and RTE sentences (:mod:`usvmission.vehicle.nmea`).
+
 An endpoint that fails (a GCS gone, a serial port unplugged) is counted and reopened; the bridge keeps running.
 """
 
 from __future__ import annotations
 
 import select
+import socket
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -26,6 +31,7 @@ from typing import Any
 
 from usvmission.errors import LinkError
 from usvmission.vehicle.link import CONNECTION, CONNECTION_FORMS
+from usvmission.vehicle.nmea import NmeaFeed
 
 #: Where usvmission's own commands reach the bridge (they connect with ``udpout:127.0.0.1:14560``).
 DEFAULT_LOCAL = "udpin:127.0.0.1:14560"
@@ -136,10 +142,13 @@ class Router:
         Checked on every vehicle position; its warnings go to every GCS as STATUSTEXT and to ``notify``.
     notify
         Called with each line the bridge has to say (warnings, mission changes).
+    nmea_out, nmea
+        ``udpout:HOST:PORT`` to send NMEA 0183 to, and the feed that makes the sentences.
     """
 
     def __init__(self, vehicle_url: str, out_urls: list[str], local_url: str | None = DEFAULT_LOCAL,
-                 watch: Watch | None = None, notify: Callable[[str], None] | None = None) -> None:
+                 watch: Watch | None = None, notify: Callable[[str], None] | None = None,
+                 nmea_out: str | None = None, nmea: NmeaFeed | None = None) -> None:
         self.vehicle = Endpoint("vehicle", vehicle_url)
         self.gcs = [Endpoint(f"out{k + 1}", url) for k, url in enumerate(out_urls)]
         if local_url:
@@ -156,6 +165,16 @@ class Router:
         self.encoder: Any = None
         self.beat_at_s = 0.0
         self.beat: Any = None
+        self.nmea = nmea or (NmeaFeed() if nmea_out else None)
+        self.nmea_addr: tuple[str, int] | None = None
+        self.nmea_sock: socket.socket | None = None
+        self.nmea_sent = 0
+        if nmea_out:
+            host, sep, port = nmea_out.removeprefix("udpout:").rpartition(":")
+            if not nmea_out.startswith("udpout:") or not sep or not port.isdigit():
+                raise LinkError(f"--nmea-out {nmea_out!r} is not udpout:HOST:PORT (OpenCPN listens on UDP 10110)")
+            self.nmea_addr = (host, int(port))
+            self.nmea_sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         for ep in self.endpoints:
             try:
                 ep.open()
@@ -168,6 +187,8 @@ class Router:
         """Close every endpoint."""
         for ep in self.endpoints:
             ep.close()
+        if self.nmea_sock is not None:
+            self.nmea_sock.close()
 
     # ------------------------------------------------------------------ routing
     def route(self, src: Endpoint, msg: Any) -> None:
@@ -189,6 +210,9 @@ class Router:
 
     def _from_vehicle(self, msg: Any, target: int) -> None:
         kind = msg.get_type()
+        if self.nmea is not None:
+            self.nmea.update(msg)
+            self._send_nmea()
         if kind == "HEARTBEAT" and self.vehicle_system is None and msg.type != 6:  # 6: MAV_TYPE_GCS
             self.vehicle_system = msg.get_srcSystem()
         elif kind == "MISSION_ACK" and msg.type == MISSION_ACK_ACCEPTED and target:
@@ -201,6 +225,16 @@ class Router:
             if note and note != self.warned:
                 self.say(note, MAV_SEVERITY_WARNING)
             self.warned = note
+
+    def _send_nmea(self) -> None:
+        if self.nmea is None or self.nmea_sock is None or self.nmea_addr is None:
+            return
+        for line in self.nmea.due(time.monotonic()):
+            try:
+                self.nmea_sock.sendto(line.encode("ascii"), self.nmea_addr)
+                self.nmea_sent += 1
+            except OSError:
+                pass  # nobody listening yet: a chart plotter may start later
 
     def say(self, text: str, severity: int, exclude: Endpoint | None = None) -> None:
         """A STATUSTEXT from the bridge (under the vehicle's system id) to every GCS, and a line to ``notify``."""
