@@ -19,13 +19,12 @@ verified count, median and worst, and the ratio of the SITL's median to the simu
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import subprocess
 import sys
-import time
-
-import os
 import tempfile
+import time
 from pathlib import Path
 
 from common import ROOT, cpu_note
@@ -84,28 +83,13 @@ class Sitl:
     """The real ArduPilot Rover SITL, optionally behind the lossy relay on its SERIAL1 UDP output."""
 
     def __init__(self, lossy: bool, seed: int) -> None:
-        import socket
-        import threading
-
         from usvmission.sim import ardupilot
 
         self.relay = LossyRelay(None, Loss(0.2, 0.05, 0.05), seed=seed, max_seconds=1800) if lossy else None
         serial1 = f"udpclient:127.0.0.1:{self.relay.veh_sock.getsockname()[1]}" if self.relay else None
         self.sim = ardupilot.start(21.83, 112.663, speedup=1, instance=1 + seed % 20,
                                    workdir=Path(tempfile.mkdtemp()), serial1=serial1)
-        self.primary = None
-        if self.relay:  # the simulation starts only once SERIAL0 has a client
-            self.primary = socket.create_connection(("127.0.0.1", self.sim.port), timeout=10)
-            sock = self.primary
-
-            def drain() -> None:
-                try:
-                    while sock.recv(65536):
-                        pass
-                except OSError:
-                    pass
-
-            threading.Thread(target=drain, daemon=True).start()
+        self.primary = self.sim.serial0_client() if self.relay else None  # the simulation waits for SERIAL0
         self.url = f"udpout:127.0.0.1:{self.relay.port}" if self.relay else self.sim.url
 
     def close(self) -> None:

@@ -52,7 +52,9 @@ def test_grid_geojson_on_demo(capsys, tmp_path: Path) -> None:  # type: ignore[n
     [
         (["chart", "info", "/no/such.000"], "no such file"),
         (["grid", str(DEMO_CHART), "--hex-side", "0 m"], "positive"),
-        (["grid", str(DEMO_CHART), "--hex-side", "-3 m"], "not a length"),
+        (["grid", str(DEMO_CHART), "--hex-side", "-3 m"], "must be a positive length, got -3"),
+        (["grid", str(DEMO_CHART), "--hex-side", "0 m"], "must be a positive length, got 0"),
+        (["grid", str(DEMO_CHART), "--hex-side", "15"], 'has no unit: write "15 m" (metres) or "15 deg"'),
         (["grid", str(DEMO_CHART), "--hex-side", "0.05 m"], "limit"),
         (["grid", str(DEMO_CHART), "--bbox", "10,10,11,11"], "outside the chart"),
         (["grid", str(DEMO_CHART), "--bbox", "nan,21.6,112.6,21.7"], "bbox"),

@@ -69,6 +69,12 @@ def bad_plan(tmp: Path, edit: Callable[[dict], None]) -> str:  # type: ignore[ty
 
 
 OFFLINE = [  # (error class, argv builder, words the line must hold)
+    (errors.InputError, lambda t: ["route", str(DEMO_CHART), "--from", "112.663,21.83", "--to", "21.66,112.75"],
+     ["--from '112.663,21.83'", "latitude 112.663 is outside -90..90", "swapped?", "--from 21.83,112.663"]),
+    (errors.InputError, lambda t: ["route", str(DEMO_CHART), "--from", "95,-122.47", "--to", "21.66,112.75"],
+     ["latitude 95 is outside -90..90"]),
+    (errors.InputError, lambda t: ["sim", "--home", "21.83;112.663"], ["--home '21.83;112.663'", "LAT,LON"]),
+    (errors.InputError, lambda t: ["plan", str(ROOT / "missions" / "paper.toml"), "--hex-side", "50"], ["no unit"]),
     (errors.ChartReadError, lambda t: ["chart", "info", str(t / "missing.000")], ["missing.000", "cannot read chart"]),
     (errors.ChartReadError, lambda t: ["chart", "info", str((t / "bad.000").write_text("x") and t / "bad.000")],
      ["bad.000", "not recognized"]),

@@ -11,9 +11,7 @@ survive a lossy radio link on the SITL's own UDP output.
 
 from __future__ import annotations
 
-import socket
 import tempfile
-import threading
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -135,7 +133,12 @@ def test_short_mission_then_a_second_planned_from_the_boat(sitl, tmp_path: Path)
     from usvmission.planner import plan
     from usvmission.spec import load_spec
     from usvmission.vehicle.link import MavlinkLink
-    from usvmission.vehicle.operations import StartCheck, monitor_mission, start_mission, vehicle_position
+    from usvmission.vehicle.operations import (
+        StartCheck,
+        monitor_mission,
+        start_mission,
+        vehicle_position,
+    )
     from usvmission.vehicle.transfer import upload_and_verify
 
     first = plan(load_spec(short_spec(tmp_path)))
@@ -183,7 +186,7 @@ def test_uploads_through_a_lossy_radio_link(tmp_path: Path) -> None:
         vehicle_side = relay.veh_sock.getsockname()[1]
         sim = ardupilot.start(*HOME, speedup=10, instance=sitl_instance(), workdir=tmp_path / f"s{seed}",
                               serial1=f"udpclient:127.0.0.1:{vehicle_side}")
-        primary = start_serial0_client(sim.port)  # the simulation starts only once SERIAL0 has a client
+        primary = sim.serial0_client()  # the simulation starts only once SERIAL0 has a client
         try:
             with MavlinkLink(f"udpout:127.0.0.1:{relay.port}") as link:
                 link.connect(timeout_s=30)
@@ -196,18 +199,3 @@ def test_uploads_through_a_lossy_radio_link(tmp_path: Path) -> None:
             primary.close()
             sim.stop()
             relay.close()
-
-
-def start_serial0_client(port: int) -> socket.socket:
-    """A TCP client on SERIAL0 that reads and discards (SITL waits for it before simulating)."""
-    sock = socket.create_connection(("127.0.0.1", port), timeout=10)
-
-    def drain() -> None:
-        try:
-            while sock.recv(65536):
-                pass
-        except OSError:
-            pass
-
-    threading.Thread(target=drain, daemon=True).start()
-    return sock

@@ -13,7 +13,11 @@ def cmd_demo(args: argparse.Namespace) -> int:
     """The whole chain on a spec: plan, write files, fly it on the simulated boat, summarise."""
     from usvmission.atomic import write_text
     from usvmission.cli.progress import bar_callback, compile_notice
-    from usvmission.mission.files import build_mission, mission_params, write_mission_files
+    from usvmission.mission.files import (
+        build_mission,
+        mission_params,
+        write_mission_files,
+    )
     from usvmission.mission.formats.geojson import mission_features
     from usvmission.output.report import write_plan_outputs
     from usvmission.output.track_geojson import track_geojson

@@ -11,12 +11,12 @@ from typing import Any
 
 from usvmission.atomic import file_set
 from usvmission.cli.common import (
+    LatLon,
     add_chart_options,
     add_vessel_args,
     add_vessel_options,
     bbox,
     chart_from_args,
-    LatLon,
     policy_from_args,
     print_json,
     vessel_from_args,

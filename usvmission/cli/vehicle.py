@@ -9,9 +9,9 @@ import time
 from typing import Any
 
 from usvmission.cli.common import (
+    LatLon,
     add_vessel_options,
     chart_from_args,
-    LatLon,
     policy_from_args,
     vessel_from_args,
 )

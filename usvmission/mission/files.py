@@ -55,12 +55,12 @@ def write_mission_files(mission: Any, stem: Path, formats: tuple[str, ...], trac
         A fence that would not fit a vehicle with ``fence_storage_bytes`` of fence storage.
     """
     from usvmission.atomic import write_text
+    from usvmission.mission.fencestore import FenceStorage
     from usvmission.mission.formats.geojson import mission_features
     from usvmission.mission.formats.param import write_params
     from usvmission.mission.formats.qgc_plan import write_plan
     from usvmission.mission.formats.wpl import write_waypoints
     from usvmission.mission.routepoints import route_points
-    from usvmission.mission.fencestore import FenceStorage
     from usvmission.mission.validate import check_fence_storage, check_mission
 
     check_mission(mission)

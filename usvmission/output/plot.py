@@ -58,7 +58,8 @@ def _draw_geometry(ax: Any, geom: shapely.Geometry, **style: Any) -> None:
 _AREA_STYLE: dict[str, dict[str, Any]] = {
     "closed": {"facecolors": (0.8, 0.1, 0.1, 0.12), "edgecolors": (0.75, 0.05, 0.05, 1), "linewidths": 0.9, "hatch": "xx"},
     "avoid": {"facecolors": "none", "edgecolors": (0.95, 0.5, 0.0, 1), "linewidths": 0.9, "linestyles": "--"},
-    "caution": {"facecolors": "none", "edgecolors": (0.85, 0.75, 0.0, 1), "linewidths": 0.7, "linestyles": ":"},
+    "caution": {"facecolors": (1.0, 0.85, 0.0, 0.18), "edgecolors": (0.8, 0.62, 0.0, 1), "linewidths": 1.2,
+                "linestyles": ":"},
 }
 
 
@@ -98,21 +99,49 @@ def _chart_rules(ax: Any, model: Model) -> list[Any]:
                 ax.plot(ring[:, 0], ring[:, 1], "-.", color=colour, linewidth=1.2)
             px, py = shapely.get_coordinates(shapely.point_on_surface(plane))[0]
             label = f"{info.name.removesuffix('.000')}: band {info.band or '?'}" + (f", 1:{info.scale:,}" if info.scale else "")
-            ax.annotate(label, (px, py), fontsize=7, color=colour, ha="center",
-                        bbox={"boxstyle": "round", "fc": (1, 1, 1, 0.7), "ec": colour, "lw": 0.5})
+            note = ax.annotate(label, (px, py), xytext=(4, 4), textcoords="offset points", fontsize=7, color=colour,
+                               bbox={"boxstyle": "round", "fc": (1, 1, 1, 0.7), "ec": colour, "lw": 0.5})
+            note._usv_label = True
         extra.append(Line2D([], [], color=(0.2, 0.2, 0.2), linestyle="-.", label="where each cell governs (band, scale)"))
     return extra
 
 
-def _colours(weight: npt.NDArray[np.float64], navigable: npt.NDArray[np.bool_]) -> npt.NDArray[np.float64]:
-    """RGBA per cell: light blue shaded darker by eq. (2) weight, near-black where unnavigable."""
+#: Why a cell is unnavigable, with its colour and legend text (the cell's centre decides).
+UNNAVIGABLE = (
+    ("outside", (0.0, 0.0, 0.0, 1.0), "unnavigable: outside chart coverage (no chart there)"),
+    ("land", (0.55, 0.47, 0.33, 1.0), "unnavigable: land"),
+    ("shallow", (0.22, 0.27, 0.42, 1.0), "unnavigable: shallower than draft + under-keel, or no depth charted"),
+    ("clearance", (0.6, 0.6, 0.64, 1.0), "unnavigable: within the hazard clearance, a closed area or a touched hazard"),
+)
+
+
+def unnavigable_kind(model: Model, x: npt.NDArray[np.float64], y: npt.NDArray[np.float64]) -> npt.NDArray[np.int8]:
+    """Index into :data:`UNNAVIGABLE` of why the point (a cell centre) is unnavigable, by the chart's geometry."""
+    area = model.area
+    for geom in (area.coverage, area.land, area.deep):
+        shapely.prepare(geom)
+    kind = np.full(x.shape, 3, dtype=np.int8)
+    deep = shapely.contains_xy(area.deep, x, y)
+    kind[~deep] = 2
+    kind[shapely.contains_xy(area.land, x, y)] = 1
+    kind[~shapely.contains_xy(area.coverage, x, y)] = 0
+    return kind
+
+
+def _colours(weight: npt.NDArray[np.float64], navigable: npt.NDArray[np.bool_],
+             kind: npt.NDArray[np.int8] | None = None) -> npt.NDArray[np.float64]:
+    """RGBA per cell: light blue shaded darker by eq. (2) weight; unnavigable cells by why (``UNNAVIGABLE``)."""
     shade = np.clip((weight - 1.0) / 9.0, 0, 1)
     out = np.empty((weight.size, 4))
     out[:, 0] = 0.82 - 0.55 * shade
     out[:, 1] = 0.9 - 0.55 * shade
     out[:, 2] = 1.0 - 0.35 * shade
     out[:, 3] = 1.0
-    out[~navigable] = (0.08, 0.08, 0.1, 1.0)
+    if kind is None:
+        out[~navigable] = UNNAVIGABLE[3][1]
+        return out
+    palette = np.array([c for _, c, _ in UNNAVIGABLE])
+    out[~navigable] = palette[kind[~navigable]]
     return out
 
 
@@ -129,7 +158,10 @@ def _cells(ax: Any, model: Model) -> None:
     if grid.size <= _MAX_POLYGONS:
         rows, cols = np.indices(grid.shape)
         cx, cy = grid.centre(rows.ravel(), cols.ravel())
-        colours = _colours(table[env.cost_class.ravel()], env.navigable.ravel())
+        nav = env.navigable.ravel()
+        kind = np.zeros(nav.shape, dtype=np.int8)
+        kind[~nav] = unnavigable_kind(model, cx[~nav], cy[~nav])
+        colours = _colours(table[env.cost_class.ravel()], nav, kind)
         off = grid.vertex_offsets()
         verts = np.stack([cx[:, None] + off[None, :, 0], cy[:, None] + off[None, :, 1]], axis=-1)
         ax.add_collection(PolyCollection(list(verts), facecolors=colours, edgecolors=(0.6, 0.65, 0.7, 0.5),
@@ -146,7 +178,11 @@ def _cells(ax: Any, model: Model) -> None:
     inside = (r >= 0) & (r < grid.nrows) & (c >= 0) & (c < grid.ncols)
     image = np.zeros((nx * ny, 4))
     ri, ci = r[inside], c[inside]
-    image[inside] = _colours(table[env.cost_class[ri, ci]], env.navigable[ri, ci])
+    nav = env.navigable[ri, ci]
+    kind = np.zeros(nav.shape, dtype=np.int8)
+    px, py = gx.ravel()[inside], gy.ravel()[inside]
+    kind[~nav] = unnavigable_kind(model, px[~nav], py[~nav])
+    image[inside] = _colours(table[env.cost_class[ri, ci]], nav, kind)
     ax.imshow(image.reshape(ny, nx, 4), extent=(x0, x1, y0, y1), origin="upper", interpolation="nearest", zorder=0)
 
 
@@ -165,12 +201,55 @@ def _nice_length_m(span_m: float) -> float:
     return float(max(m * power for m in (1, 2, 5) if m * power <= target) if target >= power else power)
 
 
-def _map_furniture(ax: Any, model: Model) -> None:
-    """Lon/lat axes on a degree grid; on a metric grid a scale bar and a north arrow (the frame's +y is true north)."""
-    if model.frame.unit != "m":
-        ax.set_xlabel("longitude (deg E)")
-        ax.set_ylabel("latitude (deg N)")
-        return
+def lat_text(lat: float, digits: int = 4) -> str:
+    """``47.3000 N`` / ``32.4800 S``."""
+    return f"{abs(lat):.{digits}f} {'N' if lat >= 0 else 'S'}"
+
+
+def lon_text(lon: float, digits: int = 4) -> str:
+    """``122.4526 W`` / ``112.6630 E``."""
+    return f"{abs(lon):.{digits}f} {'E' if lon >= 0 else 'W'}"
+
+
+def _degree_step(span_deg: float) -> float:
+    """A round tick step giving 3-7 ticks over the span (1, 2 or 5 times a power of ten degrees)."""
+    target = max(span_deg / 5.0, 1e-7)
+    power = 10.0 ** np.floor(np.log10(target))
+    return float(min((m * power for m in (1, 2, 5, 10)), key=lambda v: abs(v - target)))
+
+
+def latlon_ticks(ax: Any, frame: Any) -> None:
+    """
+    Latitude and longitude ticks with hemisphere letters on a map in ``frame`` (metric or degrees): round values
+    placed where they fall along the view's middle line (in a transverse Mercator frame, north up, meridians and
+    parallels are straight and square to within a fraction of a cell over a chart).
+    """
+    x0, x1 = ax.get_xlim()
+    y0, y1 = ax.get_ylim()
+    xm, ym = (x0 + x1) / 2, (y0 + y1) / 2
+    lon0, latm = frame.to_lonlat(x0, ym)
+    lon1, _ = frame.to_lonlat(x1, ym)
+    lonm, lat0 = frame.to_lonlat(xm, y0)
+    _, lat1 = frame.to_lonlat(xm, y1)
+    for axis, lo, hi, fixed, is_lon in ((ax.xaxis, float(lon0), float(lon1), float(latm), True),
+                                        (ax.yaxis, float(lat0), float(lat1), float(lonm), False)):
+        step = _degree_step(abs(hi - lo))
+        digits = max(0, int(-np.floor(np.log10(step)))) if step < 1 else 0
+        values = np.arange(np.ceil(min(lo, hi) / step) * step, max(lo, hi) + 1e-12, step)
+        if is_lon:
+            pos = frame.to_xy(values, np.full(values.shape, fixed))[0]
+            labels = [lon_text(float(v), digits) for v in values]
+        else:
+            pos = frame.to_xy(np.full(values.shape, fixed), values)[1]
+            labels = [lat_text(float(v), digits) for v in values]
+        axis.set_ticks(np.asarray(pos, dtype=float), labels)
+    ax.tick_params(labelsize=7)
+    ax.set_xlabel("longitude")
+    ax.set_ylabel("latitude")
+
+
+def _scale_and_north(ax: Any) -> None:
+    """A scale bar and a north arrow (a metric frame's +y is true north)."""
     from mpl_toolkits.axes_grid1.anchored_artists import AnchoredSizeBar
 
     x0, x1 = ax.get_xlim()
@@ -179,21 +258,49 @@ def _map_furniture(ax: Any, model: Model) -> None:
     ax.add_artist(AnchoredSizeBar(ax.transData, length, text, "lower left", pad=0.6, frameon=True, size_vertical=0))
     ax.annotate("N", xy=(0.96, 0.97), xytext=(0.96, 0.88), xycoords="axes fraction", ha="center", va="center",
                 fontsize=11, weight="bold", arrowprops={"arrowstyle": "-|>", "color": "black"})
-    lon, lat = model.frame.to_lonlat(*[(a + b) / 2 for a, b in (ax.get_xlim(), ax.get_ylim())])
-    ax.set_xticks([])
-    ax.set_yticks([])
-    ax.set_xlabel(f"transverse Mercator metres around {float(lat):.4f} N, {float(lon):.4f} E (north up)")
 
 
-def _legend(ax: Any, extra: Sequence[Any] = ()) -> None:
+def _map_furniture(ax: Any, model: Model) -> None:
+    """Latitude/longitude ticks with hemisphere letters; on a metric grid also a scale bar and a north arrow."""
+    latlon_ticks(ax, model.frame)
+    if model.frame.unit == "m":
+        _scale_and_north(ax)
+
+
+def place_labels(ax: Any, texts: Sequence[Any]) -> None:
+    """
+    Move annotation labels (offset-point annotations) so that no two boxes overlap: each tries a ring of offsets
+    round its point, nearest first, and keeps the first that overlaps no label already placed.
+    """
+    if not texts:
+        return
+    fig = ax.figure
+    renderer = fig.canvas.get_renderer()
+    placed: list[Any] = []
+    tries = [(4, 4), (4, -12), (-4, 4), (-4, -12), (4, 16), (-4, 16), (4, -24), (-4, -24), (14, 28), (-14, 28),
+             (14, -36), (-14, -36), (24, 40), (-24, 40), (24, -48), (-24, -48)]
+    for text in texts:
+        for dx, dy in tries:
+            text.set_position((dx, dy))
+            text.set_horizontalalignment("left" if dx >= 0 else "right")
+            box = text.get_window_extent(renderer).padded(2.0)
+            if not any(box.overlaps(other) for other in placed):
+                break
+        placed.append(text.get_window_extent(renderer).padded(2.0))
+
+
+def _legend(ax: Any, extra: Sequence[Any] = (), cells: bool = True) -> None:
+    """The legend beside the map (outside the axes: it never covers a route point), an entry for every colour."""
     from matplotlib.patches import Patch
 
     handles = [Patch(facecolor=(0.82, 0.9, 1.0), edgecolor=(0.6, 0.65, 0.7), label="navigable cell (darker: higher eq. 2 weight)"),
-               Patch(facecolor=(0.08, 0.08, 0.1), label="unnavigable cell"),
-               Patch(facecolor=(0.85, 0.75, 0.55), edgecolor=(0.4, 0.3, 0.2), label="charted land"),
-               Patch(facecolor=(0.8, 0.1, 0.1, 0.6), edgecolor=(0.8, 0.1, 0.1), label="obstacle (kept clear by the hazard clearance)"),
-               *extra]
-    ax.legend(handles=handles, loc="upper left", fontsize=7, framealpha=0.9)
+               *[Patch(facecolor=colour, label=text) for _, colour, text in UNNAVIGABLE],
+               ] if cells else []
+    handles += [Patch(facecolor=(0.85, 0.75, 0.55), edgecolor=(0.4, 0.3, 0.2), label="charted land"),
+                Patch(facecolor=(0.8, 0.1, 0.1, 0.6), edgecolor=(0.8, 0.1, 0.1), label="obstacle (kept clear by the hazard clearance)"),
+                *extra]
+    ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0, fontsize=7,
+              framealpha=0.95)
 
 
 def _finish(fig: Any, ax: Any, model: Model, path: str | Path, title: str, extra: Sequence[Any] = ()) -> None:
@@ -204,6 +311,7 @@ def _finish(fig: Any, ax: Any, model: Model, path: str | Path, title: str, extra
     ax.set_title(title, fontsize=9)
     _map_furniture(ax, model)
     _legend(ax, extra)
+    place_labels(ax, [t for t in ax.texts if getattr(t, "_usv_label", False)])
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=150, bbox_inches="tight", format="png")
     _plt().close(fig)
@@ -259,7 +367,9 @@ def route_picture(
         ax.plot(items_xy[:, 0], items_xy[:, 1], "x", color=(0.1, 0.1, 0.6), markersize=3, label="mission items")
     for text, x, y in labels:
         ax.plot([x], [y], "o", color="black", markersize=5)
-        ax.annotate(text, (x, y), xytext=(4, 4), textcoords="offset points", fontsize=8, weight="bold")
+        label = ax.annotate(text, (x, y), xytext=(4, 4), textcoords="offset points", fontsize=8, weight="bold",
+                            bbox={"boxstyle": "round,pad=0.15", "fc": (1, 1, 1, 0.75), "ec": "none"})
+        label._usv_label = True
     _finish(fig, ax, model, path, title, extra)
 
 
@@ -290,13 +400,27 @@ def check_picture(report: CheckReport, path: str | Path, title: str = "") -> Non
                   Patch(facecolor=(0.85, 0.75, 0.55), label="charted land"),
                   Patch(facecolor=(0.8, 0.1, 0.1, 0.6), label="obstacle")]
     ax.plot(xy[:, 0], xy[:, 1], "-", color=(0.1, 0.3, 0.9), linewidth=1.4, marker=".", markersize=4)
-    extra.append(Line2D([], [], color=(0.1, 0.3, 0.9), marker=".", label="route checked"))
+    extra.append(Line2D([], [], color=(0.1, 0.3, 0.9), marker=".", label="route checked (arrows: direction of travel)"))
+    labels: list[Any] = []
+    for k in range(len(xy) - 1):  # direction of travel at each leg's middle
+        (ax0, ay0), (bx, by) = xy[k], xy[k + 1]
+        if np.hypot(bx - ax0, by - ay0) > 0:
+            ax.annotate("", xy=(ax0 + 0.55 * (bx - ax0), ay0 + 0.55 * (by - ay0)),
+                        xytext=(ax0 + 0.45 * (bx - ax0), ay0 + 0.45 * (by - ay0)),
+                        arrowprops={"arrowstyle": "-|>", "color": (0.1, 0.3, 0.9), "lw": 1.2})
+    names = report.point_names or [("start" if k == 0 else f"WP{k}") for k in range(len(xy))]
+    for (x, y), name in zip(xy, names):
+        note = ax.annotate(name, (float(x), float(y)), xytext=(4, 4), textcoords="offset points", fontsize=7,
+                           color=(0.05, 0.2, 0.6), bbox={"boxstyle": "round,pad=0.15", "fc": (1, 1, 1, 0.7), "ec": "none"})
+        labels.append(note)
     alarms = report.alarms
     for k, f in enumerate(alarms, 1):
         x, y = report.frame.to_xy(f.lon_deg, f.lat_deg)
         ax.plot([x], [y], "o", markersize=9, markerfacecolor="none", markeredgecolor=(0.9, 0.0, 0.0), markeredgewidth=1.6)
-        ax.annotate(str(k), (float(x), float(y)), xytext=(5, 5), textcoords="offset points", fontsize=8, weight="bold",
-                    color=(0.8, 0.0, 0.0))
+        labels.append(ax.annotate(str(k), (float(x), float(y)), xytext=(5, 5), textcoords="offset points", fontsize=8,
+                                  weight="bold", color=(0.8, 0.0, 0.0),
+                                  bbox={"boxstyle": "round,pad=0.1", "fc": (1, 1, 1, 0.8), "ec": (0.8, 0.0, 0.0),
+                                        "lw": 0.5}))
     if alarms:
         extra.append(Line2D([], [], color=(0.9, 0.0, 0.0), marker="o", markerfacecolor="none", linestyle="",
                             label="alarm (numbered as in the report)"))
@@ -305,10 +429,11 @@ def check_picture(report: CheckReport, path: str | Path, title: str = "") -> Non
     ax.set_ylim(float(xy[:, 1].min()) - pad, float(xy[:, 1].max()) + pad)
     ax.set_aspect("equal")
     ax.set_title(title, fontsize=9)
-    ax.set_xticks([])
-    ax.set_yticks([])
-    ax.set_xlabel("transverse Mercator metres round the route (north up)")
-    ax.legend(handles=extra, loc="upper left", fontsize=7, framealpha=0.9)
+    latlon_ticks(ax, report.frame)
+    _scale_and_north(ax)
+    ax.legend(handles=extra, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0, fontsize=7,
+              framealpha=0.95)
+    place_labels(ax, labels)
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=150, bbox_inches="tight", format="png")
     plt.close(fig)

@@ -81,6 +81,7 @@ class CheckReport:
     frame: LocalFrame
     area: NavigableArea | None
     route_xy: np.ndarray
+    point_names: tuple[str, ...] = ()
 
     @property
     def alarms(self) -> list[Finding]:
@@ -149,6 +150,7 @@ def check_route(
     """
     pts = [(float(a), float(b)) for a, b in route_latlon]
     legs = list(leg_ids) if leg_ids is not None else list(range(1, len(pts)))
+    names = ("start", *(f"WP{leg}" for leg in legs))  # each point after the first ends the leg of that item
     lats = [p[0] for p in pts]
     lons = [p[1] for p in pts]
     given = area if area is not None and area.frame.kind == "tmerc" else None
@@ -168,7 +170,7 @@ def check_route(
     if area is None:
         for k in range(len(pts) - 1):
             findings.append(Finding("alarm", "M_COVR", "outside chart coverage", legs[k], *pts[k], 0.0))
-        return CheckReport(tuple(findings), len(pts) - 1, length, frame, None, xy)
+        return CheckReport(tuple(findings), len(pts) - 1, length, frame, None, xy, names)
     shallow = shapely.difference(shapely.difference(area.coverage, area.deep), area.land)
     for g in (area.land, shallow, area.coverage):
         shapely.prepare(g)
@@ -234,7 +236,7 @@ def check_route(
             findings.append(Finding("warning", "M_QUAL", f"{metres:.0f} m in zone of confidence {name} (positions "
                                     f"+-{accuracy:g} m, coarser than the {c:g} m clearance)", 0, lats[0], lons[0], 0.0,
                                     attributes={"CATZOC": category, "metres": round(metres, 1)}))
-    return CheckReport(tuple(_merge(findings)), len(pts) - 1, length, frame, area, xy)
+    return CheckReport(tuple(_merge(findings)), len(pts) - 1, length, frame, area, xy, names)
 
 
 def _merge(findings: list[Finding]) -> list[Finding]:

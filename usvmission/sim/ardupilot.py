@@ -14,6 +14,7 @@ import shutil
 import signal
 import socket
 import subprocess
+import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -64,6 +65,23 @@ class ArduPilotSitl:
         except subprocess.TimeoutExpired:
             self.process.kill()
             self.process.wait(timeout=5)
+
+    def serial0_client(self) -> socket.socket:
+        """
+        A TCP client on SERIAL0 that reads and discards: the simulation starts only once SERIAL0 has a client,
+        so a vehicle used only through another port (``serial1``) needs one. Close it when done.
+        """
+        sock = socket.create_connection(("127.0.0.1", self.port), timeout=10)
+
+        def drain() -> None:
+            try:
+                while sock.recv(65536):
+                    pass
+            except OSError:
+                pass
+
+        threading.Thread(target=drain, daemon=True).start()
+        return sock
 
     def output(self) -> str:
         """What the autopilot printed (its PANIC messages among them)."""

@@ -368,11 +368,10 @@ class MavlinkLink:
                     return MavResult(msg.result), texts
         raise LinkTimeout(f"COMMAND_ACK for {cmd.name}", retries)
 
-    def get_param(self, name: str, timeout_s: float = 1.0, retries: int = 2) -> float:
-        """PARAM_REQUEST_READ by name; the vehicle's value."""
-        v = self.target
+    def _param_exchange(self, name: str, send: Any, timeout_s: float, retries: int) -> float:
+        """Send (``send()``) until the PARAM_VALUE of ``name`` comes back; its value."""
         for _ in range(retries + 1):
-            self.send("param_request_read_send", v.system, v.component, name.encode("ascii"), -1)
+            send()
             end = time.monotonic() + timeout_s
             while time.monotonic() < end:
                 msg = self.recv({"PARAM_VALUE"}, end - time.monotonic())
@@ -383,20 +382,19 @@ class MavlinkLink:
                     return float(msg.param_value)
         raise LinkTimeout(f"PARAM_VALUE for {name}", retries)
 
+    def get_param(self, name: str, timeout_s: float = 1.0, retries: int = 2) -> float:
+        """PARAM_REQUEST_READ by name; the vehicle's value."""
+        v = self.target
+        return self._param_exchange(
+            name, lambda: self.send("param_request_read_send", v.system, v.component, name.encode("ascii"), -1),
+            timeout_s, retries)
+
     def set_param(self, name: str, value: float, timeout_s: float = 2.0, retries: int = 3) -> float:
         """PARAM_SET, then the PARAM_VALUE read back; returns the vehicle's value."""
         v = self.target
-        for _ in range(retries + 1):
-            self.send("param_set_send", v.system, v.component, name.encode("ascii"), float(value), 9)
-            end = time.monotonic() + timeout_s
-            while time.monotonic() < end:
-                msg = self.recv({"PARAM_VALUE"}, end - time.monotonic())
-                if msg is None:
-                    break
-                pid = msg.param_id if isinstance(msg.param_id, str) else msg.param_id.decode()
-                if pid.rstrip("\x00") == name:
-                    return float(msg.param_value)
-        raise LinkTimeout(f"PARAM_VALUE for {name}", retries)
+        return self._param_exchange(
+            name, lambda: self.send("param_set_send", v.system, v.component, name.encode("ascii"), float(value), 9),
+            timeout_s, retries)
 
 
 class MavlinkPort:

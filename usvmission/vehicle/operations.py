@@ -29,7 +29,15 @@ from dataclasses import dataclass, field
 from usvmission.errors import LinkTimeout, MonitorError, StartRefused, VehicleRefused
 from usvmission.mission.geometry import sailed_points
 from usvmission.mission.items import Mission
-from usvmission.mission.mavenums import NOT_READY_STATES, MavCmd, MavMsgId, MavResult, MissionState, MissionType, RoverMode
+from usvmission.mission.mavenums import (
+    NOT_READY_STATES,
+    MavCmd,
+    MavMsgId,
+    MavResult,
+    MissionState,
+    MissionType,
+    RoverMode,
+)
 from usvmission.vehicle.link import MavlinkLink
 from usvmission.vehicle.protocol import TransferParams, download
 from usvmission.vehicle.transfer import mission_from_download
