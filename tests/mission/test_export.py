@@ -8,18 +8,10 @@ import numpy as np
 import pytest
 import shapely
 
-from tests.conftest import ROOT
 from usvmission.errors import MissionLimitError
 from usvmission.mission.export import mission_from_plan
 from usvmission.mission.items import MissionParams, to_e7
 from usvmission.mission.mavenums import MavCmd, MavFrame, MissionType
-from usvmission.planner import plan
-from usvmission.spec import load_spec
-
-
-@pytest.fixture(scope="module")
-def paper_result():  # type: ignore[no-untyped-def]
-    return plan(load_spec(ROOT / "missions" / "paper.toml"))
 
 
 @pytest.fixture(scope="module")

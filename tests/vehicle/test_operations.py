@@ -321,3 +321,32 @@ def test_monitor_with_chart_warns_near_dangers(tmp_path, capsys) -> None:  # typ
         assert "safety warnings" in out.out
     finally:
         vehicle.stop()
+
+
+def test_start_never_sends_the_boat_across_charted_shallows(capsys, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    """
+    The issue's second mission: the boat is at the paper mission's goal (where mission 1 ended) and the paper
+    mission is uploaded again. With the plan, start refuses (the boat is not at its start); with the chart, it
+    refuses because the straight leg to item 2 is unsafe by the chart; the boat stays where it is, disarmed.
+    """
+    from tests.conftest import DEMO_CHART, ROOT
+    from usvmission.sim.grounding import grounding_area
+
+    plan = ROOT / "missions" / "paper" / "paper.plan"
+    water, frame = grounding_area([str(DEMO_CHART)], 1.2)
+    vehicle, port = start_boat(home_lat=21.9256, home_lon=112.8218, speedup=100, water=water, frame=frame)
+    url = f"udpout:127.0.0.1:{port}"
+    try:
+        assert main(["upload", "--connect", url, str(plan)]) == 0
+        capsys.readouterr()
+        assert main(["start", "--connect", url, "--plan", str(plan)]) == 1
+        err = capsys.readouterr().err
+        assert "StartRefused: the boat is" in err and "from the mission's start" in err and "--from-vehicle" in err
+        assert main(["start", "--connect", url, "--chart", str(DEMO_CHART)]) == 1
+        err = capsys.readouterr().err
+        assert "the straight leg there is not safe: LNDARE: crosses land at" in err and err.count("\n") == 1
+        time.sleep(0.5)
+        lon, lat = vehicle.position_lonlat()
+        assert not vehicle.armed and abs(lat - 21.9256) < 1e-5 and abs(lon - 112.8218) < 1e-5 and not vehicle.groundings
+    finally:
+        vehicle.stop()

@@ -160,7 +160,12 @@ def leg_check_from_args(args: argparse.Namespace) -> Any:
 
     def leg(a: tuple[float, float], b: tuple[float, float]) -> str | None:
         report = check_route(chart, vessel, [a, b], [1], policy)
-        return report.alarms[0].line() if report.alarms else None
+        if not report.alarms:
+            return None
+        f = report.alarms[0]
+        name = f" {f.name!r}" if f.name else ""
+        more = f" (and {len(report.alarms) - 1} more alarms)" if len(report.alarms) > 1 else ""
+        return f"{f.object_class}{name}: {f.rule} at {f.lat_deg:.6f}, {f.lon_deg:.6f}{more}"
 
     return leg
 
