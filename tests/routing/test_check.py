@@ -140,3 +140,15 @@ def test_report_files_and_picture(tmp_path: Path) -> None:
     data = json.loads((tmp_path / "report.json").read_text())
     assert any(f["class"] == "LNDARE" for f in data["alarms"])
     assert (tmp_path / "report.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_an_unset_home_at_zero_zero_is_not_a_point_of_the_route(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    """QGC writes item 0 at 0, 0 when no home is set: the route starts at item 1 (one leg, not a leg from 0, 0)."""
+    from usvmission.cli.main import main
+
+    wp = tmp_path / "nohome.waypoints"
+    wp.write_text("QGC WPL 110\n0\t1\t0\t16\t0\t0\t0\t0\t0\t0\t0\t1\n1\t0\t3\t16\t0\t0\t0\t0\t21.83\t112.663\t0\t1\n"
+                  "2\t0\t3\t16\t0\t0\t0\t0\t21.71449\t112.573625\t0\t1\n")
+    assert main(["check", str(wp), str(DEMO_CHART)]) == 4
+    out = capsys.readouterr().out
+    assert "1 leg, 8.5" in out and "M_COVR" not in out and "leg 2: LNDARE" in out

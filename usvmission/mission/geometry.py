@@ -25,8 +25,10 @@ def sailed_points(mission: Mission, item_limit: int = 655) -> tuple[list[tuple[f
     pts: list[tuple[float, float]] = [home] if has_home else []
     ends: list[int] = []
     notes: list[str] = []
-    start = 1 if mission.dialect == "ardupilot" and mission.items and mission.items[0].command == MavCmd.NAV_WAYPOINT \
-        and has_home and (mission.items[0].lat_deg, mission.items[0].lon_deg) == home else 0
+    first = mission.items[0] if mission.items else None
+    item0_home = first is not None and mission.dialect == "ardupilot" and first.command == MavCmd.NAV_WAYPOINT and (
+        (has_home and (first.lat_deg, first.lon_deg) == home) or (first.x == 0 and first.y == 0))  # 0, 0: home unset
+    start = 1 if item0_home else 0
     for it in mission.items[start:]:
         if it.command in POSITIONAL:
             pts.append((it.lat_deg, it.lon_deg))
