@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 
 import pytest
 
@@ -29,6 +31,17 @@ def as_mission(items: tuple[MissionItem, ...]) -> Mission:
     return Mission(items[0].lat_deg, items[0].lon_deg, items)
 
 
+@contextmanager
+def ready(port: int, items: tuple[MissionItem, ...] | None = None) -> Iterator[MavlinkLink]:
+    """A link to the boat once it says it is ready, with ``items`` uploaded as its mission (if given)."""
+    with MavlinkLink(f"udpout:127.0.0.1:{port}") as link:
+        link.connect(timeout_s=5)
+        link.wait_ready()
+        if items is not None:
+            upload(link.port(), items, MissionType.MISSION)
+        yield link
+
+
 def test_start_without_mission_is_refused(capsys) -> None:  # type: ignore[no-untyped-def]
     """The CLI refuses before touching the vehicle (one line, exit 1); unchecked, AUTO is refused with its text."""
     vehicle, port = start_boat()
@@ -48,10 +61,7 @@ def test_arming_refused_until_ready_then_deadline() -> None:
     """A vehicle that never becomes ready: refusal with its PreArm text once the deadline passes."""
     vehicle, port = start_boat(ready_after_s=60)
     try:
-        with MavlinkLink(f"udpout:127.0.0.1:{port}") as link:
-            link.connect(timeout_s=5)
-            link.wait_ready()
-            upload(link.port(), short_mission(), MissionType.MISSION)
+        with ready(port, short_mission()) as link:
             t0 = time.monotonic()
             with pytest.raises(VehicleRefused, match="PreArm"):
                 start_mission(link, ready_timeout_s=1.5, check=StartCheck(expected=as_mission(short_mission())))
@@ -64,10 +74,7 @@ def test_monitor_without_until_complete_watches_for_the_timeout() -> None:
     """Without --until-complete the timeout is how long to watch: it returns then, not before, not much after."""
     vehicle, port = start_boat()
     try:
-        with MavlinkLink(f"udpout:127.0.0.1:{port}") as link:
-            link.connect(timeout_s=5)
-            link.wait_ready()
-            upload(link.port(), short_mission(), MissionType.MISSION)
+        with ready(port, short_mission()) as link:
             t0 = time.monotonic()
             result = monitor_mission(link, timeout_s=2, until_complete=False)
             assert 2 <= time.monotonic() - t0 < 4 and not result.completed and result.waypoints == 2
@@ -79,10 +86,7 @@ def test_monitor_of_a_mission_never_started_says_so() -> None:
     """--until-complete on an uploaded mission nobody started: an error naming `usvmission start`, after stall_s."""
     vehicle, port = start_boat(speedup=20)
     try:
-        with MavlinkLink(f"udpout:127.0.0.1:{port}") as link:
-            link.connect(timeout_s=5)
-            link.wait_ready()
-            upload(link.port(), short_mission(), MissionType.MISSION)
+        with ready(port, short_mission()) as link:
             with pytest.raises(MonitorError, match=r"has not started after \d+ s of vehicle time.*usvmission start"):
                 monitor_mission(link, timeout_s=1, stall_s=10)
     finally:
@@ -99,10 +103,7 @@ def test_monitor_has_no_wall_deadline_at_real_speed() -> None:
              MissionItem(1, MavFrame.GLOBAL_RELATIVE_ALT_INT, MavCmd.NAV_WAYPOINT, x=218301000, y=1126630000),
              MissionItem(2, MavFrame.GLOBAL_RELATIVE_ALT_INT, MavCmd.NAV_WAYPOINT, x=218301000, y=1126631200))
     try:
-        with MavlinkLink(f"udpout:127.0.0.1:{port}") as link:
-            link.connect(timeout_s=5)
-            link.wait_ready()
-            upload(link.port(), items, MissionType.MISSION)
+        with ready(port, items) as link:
             start_mission(link)
             result = monitor_mission(link, timeout_s=3, until_complete=True)
         assert result.completed and result.wall_s > 3 and result.reached == [1, 2] and result.waypoints == 2
@@ -114,10 +115,7 @@ def test_monitor_reports_a_stopped_boat_as_not_progressing() -> None:
     """A boat that stops short of its waypoint (motor failure: speed 0) is not progressing, by vehicle time."""
     vehicle, port = start_boat(speedup=50)
     try:
-        with MavlinkLink(f"udpout:127.0.0.1:{port}") as link:
-            link.connect(timeout_s=5)
-            link.wait_ready()
-            upload(link.port(), short_mission(), MissionType.MISSION)
+        with ready(port, short_mission()) as link:
             start_mission(link, check=OPEN_WATER)
             import threading
 
@@ -132,10 +130,7 @@ def test_monitor_reports_a_vehicle_that_goes_silent() -> None:
     """A vehicle that stops sending anything mid-mission (it crashed): one error saying so, not a hang."""
     vehicle, port = start_boat(speedup=5)
     try:
-        with MavlinkLink(f"udpout:127.0.0.1:{port}") as link:
-            link.connect(timeout_s=5)
-            link.wait_ready()
-            upload(link.port(), short_mission(), MissionType.MISSION)
+        with ready(port, short_mission()) as link:
             start_mission(link, check=OPEN_WATER)
             import threading
 
@@ -155,10 +150,7 @@ def test_start_refuses_a_boat_away_from_the_mission_start() -> None:
     """
     vehicle, port = start_boat(home_lat=21.81)
     try:
-        with MavlinkLink(f"udpout:127.0.0.1:{port}") as link:
-            link.connect(timeout_s=5)
-            link.wait_ready()
-            upload(link.port(), short_mission(), MissionType.MISSION)
+        with ready(port, short_mission()) as link:
             with pytest.raises(StartRefused, match=r"the boat is 23\d\d m from the mission's first waypoint \(item 1\).*"
                                                    r"--from-vehicle"):
                 start_mission(link)
@@ -177,9 +169,7 @@ def test_start_refuses_no_mission_and_another_mission() -> None:
     """No mission on the vehicle, or not the one given: a clear refusal, the vehicle left as it was."""
     vehicle, port = start_boat()
     try:
-        with MavlinkLink(f"udpout:127.0.0.1:{port}") as link:
-            link.connect(timeout_s=5)
-            link.wait_ready()
+        with ready(port) as link:
             with pytest.raises(StartRefused, match="holds no mission: upload one first"):
                 start_mission(link)
             upload(link.port(), short_mission(), MissionType.MISSION)
@@ -196,10 +186,8 @@ def test_start_and_monitor_to_completion(tmp_path) -> None:  # type: ignore[no-u
     """start then monitor (separate commands, as a user runs them): completion, every item reached, track written."""
     vehicle, port = start_boat(speedup=20)
     try:
-        with MavlinkLink(f"udpout:127.0.0.1:{port}") as link:
-            link.connect(timeout_s=5)
-            link.wait_ready()
-            upload(link.port(), short_mission(), MissionType.MISSION)
+        with ready(port, short_mission()):
+            pass
         wp = tmp_path / "short.waypoints"
         from usvmission.mission.formats.wpl import write_waypoints
 
@@ -217,10 +205,7 @@ def test_monitor_reports_a_mode_change() -> None:
     """Leaving AUTO mid-mission ends monitoring with an error naming the new mode."""
     vehicle, port = start_boat(speedup=1)
     try:
-        with MavlinkLink(f"udpout:127.0.0.1:{port}") as link:
-            link.connect(timeout_s=5)
-            link.wait_ready()
-            upload(link.port(), short_mission(), MissionType.MISSION)
+        with ready(port, short_mission()) as link:
             start_mission(link, check=OPEN_WATER)
             import threading
 
@@ -240,9 +225,7 @@ def test_two_missions_in_a_row_both_fly() -> None:
     """Upload, start, monitor; then a second mission: start restarts it from item 1 and it completes too (7.1)."""
     vehicle, port = start_boat(speedup=200)
     try:
-        with MavlinkLink(f"udpout:127.0.0.1:{port}") as link:
-            link.connect(timeout_s=5)
-            link.wait_ready()
+        with ready(port) as link:
             for k, target in enumerate([(218310000, 1126640000), (218300000, 1126650000), (218310000, 1126630000)]):
                 upload(link.port(), mission_to(*target), MissionType.MISSION)
                 start_mission(link, check=OPEN_WATER)
@@ -258,10 +241,7 @@ def test_monitor_does_not_take_a_stale_complete_for_the_new_mission() -> None:
     """After a finished mission, a new upload started the old way (AUTO + arm only) does not move: monitor says so."""
     vehicle, port = start_boat(speedup=200)
     try:
-        with MavlinkLink(f"udpout:127.0.0.1:{port}") as link:
-            link.connect(timeout_s=5)
-            link.wait_ready()
-            upload(link.port(), mission_to(218310000, 1126640000), MissionType.MISSION)
+        with ready(port, mission_to(218310000, 1126640000)) as link:
             start_mission(link, check=OPEN_WATER)
             monitor_mission(link, timeout_s=30)
             upload(link.port(), mission_to(218300000, 1126650000), MissionType.MISSION)
