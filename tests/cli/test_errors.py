@@ -173,6 +173,34 @@ def test_a_vehicle_that_dies_mid_upload_is_named_silent(capsys, tmp_path: Path) 
         vehicle.stop()
 
 
+def test_a_fence_over_the_storage_is_refused_with_the_vehicles_reason(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    """64 + 9 + 10 vertices (674 bytes) sent anyway: the line names "Fence exceeds storage size", sent after the ACK."""
+    import math as m
+
+    from usvmission.mission.formats.qgc_plan import write_plan
+    from usvmission.mission.items import Mission, MissionItem, renumber, to_e7
+    from usvmission.mission.mavenums import MavCmd, MavFrame, MissionType
+
+    fence = []
+    for k, n in enumerate((64, 9, 10)):
+        cmd = MavCmd.NAV_FENCE_POLYGON_VERTEX_INCLUSION if k == 0 else MavCmd.NAV_FENCE_POLYGON_VERTEX_EXCLUSION
+        r = 0.02 if k == 0 else 0.002
+        fence += [MissionItem(0, MavFrame.GLOBAL, cmd, autocontinue=0, param1=float(n),
+                              x=to_e7(21.83 + r * m.sin(2 * m.pi * j / n)), y=to_e7(112.663 + 0.004 * k + r * m.cos(2 * m.pi * j / n)))
+                  for j in range(n)]
+    home = MissionItem(0, MavFrame.GLOBAL, MavCmd.NAV_WAYPOINT, x=to_e7(21.83), y=to_e7(112.663))
+    plan = tmp_path / "over.plan"
+    write_plan(Mission(21.83, 112.663, (home,), renumber(fence, MissionType.FENCE)), plan)
+    vehicle, port = start_boat()
+    try:
+        line = run(capsys, ["upload", "--connect", f"udpout:127.0.0.1:{port}", str(plan), "--fence-storage-bytes", "1024"])
+        assert line.startswith("error: MissionRejected: vehicle rejected fence upload") and "ERROR" in line
+        assert "(Fence exceeds storage size)" in line and "Field Elevation" not in line
+        assert "nothing else was sent" in line
+    finally:
+        vehicle.stop()
+
+
 def test_every_error_class_is_exercised() -> None:
     """The tree in errors.py has no class this file forgets (add a case when adding an error)."""
     leaves = {c for c in vars(errors).values() if isinstance(c, type) and issubclass(c, errors.UsvMissionError)

@@ -272,9 +272,9 @@ def test_grounding_fails_monitor_naming_where(tmp_path) -> None:  # type: ignore
 
         err = io.StringIO()
         with contextlib.redirect_stderr(err):
-            code = main(["monitor", "--connect", url, "--until-complete", "--timeout-s", "60"])
-        line = err.getvalue().strip()
-        assert code == 1 and "aground at" in line and "\n" not in line
+            code = main(["monitor", "--connect", url, "--until-complete", "--chart", str(DEMO_CHART)])
+        line = err.getvalue().strip().splitlines()[-1]
+        assert code == 1 and "vehicle aground at 21." in line and ("charted depth" in line or "on charted land" in line)
         assert vehicle.aground and vehicle.reached == []
     finally:
         vehicle.stop()
@@ -328,5 +328,21 @@ def test_start_never_sends_the_boat_across_charted_shallows(capsys, tmp_path) ->
         time.sleep(0.5)
         lon, lat = vehicle.position_lonlat()
         assert not vehicle.armed and abs(lat - 21.9256) < 1e-5 and abs(lon - 112.8218) < 1e-5 and not vehicle.groundings
+    finally:
+        vehicle.stop()
+
+
+def test_a_vehicle_that_reboots_mid_mission_is_named(capsys) -> None:  # type: ignore[no-untyped-def]
+    """Its clock goes back to zero (what a reboot looks like in GLOBAL_POSITION_INT): one line, exit 1."""
+    vehicle, port = start_boat(speedup=5)
+    try:
+        with ready(port, short_mission()) as link:
+            start_mission(link, check=OPEN_WATER)
+        import threading
+
+        threading.Timer(1.5, lambda: setattr(vehicle, "sim_time_s", 0.0)).start()
+        assert main(["monitor", "--connect", f"udpout:127.0.0.1:{port}", "--until-complete"]) == 1
+        line = capsys.readouterr().err.strip()
+        assert line.startswith("error: MonitorError: the vehicle rebooted (its clock went back") and "\n" not in line
     finally:
         vehicle.stop()
