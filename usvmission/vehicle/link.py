@@ -350,8 +350,14 @@ class MavlinkLink:
         with self.lock:
             getattr(self.conn.mav, fn_name)(*args)
 
-    def command(self, cmd: MavCmd, *params: float, timeout_s: float = 3.0, retries: int = 3) -> tuple[MavResult, list[str]]:
-        """COMMAND_LONG with retries; the COMMAND_ACK result and any STATUSTEXT seen meanwhile."""
+    def command(self, cmd: MavCmd, *params: float, timeout_s: float = 3.0, retries: int = 6) -> tuple[MavResult, list[str]]:
+        """
+        COMMAND_LONG with retries; the COMMAND_ACK result and any STATUSTEXT seen meanwhile.
+
+        Six re-sends: through a radio losing 20 % each way one try fails 36 % of the time, so four tries (the
+        earlier default) failed 1.7 % of commands; seven fail under 0.1 %. The commands sent (modes, arming,
+        mission start, current item) do the same thing when repeated.
+        """
         v = self.target
         p = list(params) + [0.0] * (7 - len(params))
         texts: list[str] = []

@@ -50,6 +50,9 @@ Watch = Callable[[float, float], str | None]
 #: A straight-leg check: ((lat, lon) from, (lat, lon) to) -> why it is unsafe, or None.
 LegCheck = Callable[[tuple[float, float], tuple[float, float]], str | None]
 GLOBAL_POSITION_INT_ID = MavMsgId.GLOBAL_POSITION_INT
+#: Least wall time before a mission counts as not started: at a high SITL speed-up (2000x) the vehicle's states
+#: arrive about every 200 of its seconds, so its clock alone would call a running mission not started.
+NOT_STARTED_WALL_S = 3.0
 _LOITER = re.compile(r"Loiter for (\d+) seconds")
 _AGROUND = re.compile(r"aground", re.IGNORECASE)
 
@@ -366,7 +369,8 @@ def monitor_mission(
                 progress_t = first_t = t
             if leg_t < 0 and seen_running:
                 leg_t = t  # the leg's clock starts at the first position after it began
-            if not seen_running and stale_complete_seq is None and t - first_t > stall_s:
+            if (not seen_running and stale_complete_seq is None and t - first_t > stall_s and samples >= 3
+                    and time.monotonic() - t0 > NOT_STARTED_WALL_S):  # a sped-up SITL: states come ~1/10 s apart
                 raise MonitorError(f"the mission has not started after {t - first_t:.0f} s of vehicle time "
                                    "(run `usvmission start`)")
             target = legs.targets.get(seq)
