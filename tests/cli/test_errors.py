@@ -69,6 +69,10 @@ def bad_plan(tmp: Path, edit: Callable[[dict], None]) -> str:  # type: ignore[ty
 
 
 OFFLINE = [  # (error class, argv builder, words the line must hold)
+    (errors.InputError, lambda t: ["upload", "--connect", "udpout:127.0.0.1:9", str(PLAN), "--fence-storage-bytes", "10"],
+     ["--fence-storage-bytes 10", "cannot hold one triangle (31 bytes)"]),
+    (errors.InputError, lambda t: ["bridge", "--connect", "udpout:127.0.0.1:9", "--nmea-out", "udpout:127.0.0.1:10110",
+                                   "--nmea-rate-hz", "0"], ["--nmea-rate-hz 0", "more than 0"]),
     (errors.InputError, lambda t: ["route", str(DEMO_CHART), "--from", "112.663,21.83", "--to", "21.66,112.75"],
      ["--from '112.663,21.83'", "latitude 112.663 is outside -90..90", "swapped?", "--from 21.83,112.663"]),
     (errors.InputError, lambda t: ["route", str(DEMO_CHART), "--from", "95,-122.47", "--to", "21.66,112.75"],

@@ -54,7 +54,7 @@ def test_an_area_whose_kind_is_its_action_is_named_once() -> None:
     text = AreaFeature("CTNARE", "caution", "caution", shapely.Point(0, 0), "Shoal").describe()
     assert text == "CTNARE 'Shoal' (caution)"
     text = AreaFeature("RESARE", "entry_restricted", "avoid", shapely.Point(0, 0), restrn="8").describe()
-    assert text.endswith("; avoid)") and text.count("avoid") == 1
+    assert text == "RESARE (entry restricted; avoid)"
 
 
 def test_the_chart_age_warning_is_printed_once_by_check(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]

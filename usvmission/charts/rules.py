@@ -191,7 +191,7 @@ class AreaFeature:
         restr = ", ".join(RESTRN_NAMES.get(r, f"RESTRN {r}") for r in self.restrn.split(",") if r)
         label = f"{self.object_class} {self.name!r}" if self.name else self.object_class
         kind = self.kind.replace('_', ' ')
-        parts = [kind, *([restr] if restr else []), *([self.action] if self.action != kind else [])]
+        parts = dict.fromkeys([kind, *([restr] if restr else []), self.action])  # each said once, in order
         return f"{label} ({'; '.join(parts)})"
 
 

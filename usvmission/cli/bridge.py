@@ -13,6 +13,7 @@ from usvmission.cli.common import (
     policy_from_args,
     vessel_from_args,
 )
+from usvmission.errors import InputError
 
 
 def _watch(args: argparse.Namespace) -> Any:
@@ -48,6 +49,9 @@ def cmd_bridge(args: argparse.Namespace) -> int:
     from usvmission.vehicle.router import Router
 
     nmea = None
+    if not args.nmea_rate_hz > 0:
+        raise InputError(f"--nmea-rate-hz {args.nmea_rate_hz:g}: must be more than 0 sentences a second (OpenCPN "
+                         "expects 1-2)")
     if args.nmea_out:
         from usvmission.vehicle.nmea import NmeaFeed
 

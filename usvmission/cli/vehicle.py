@@ -15,7 +15,7 @@ from usvmission.cli.common import (
     policy_from_args,
     vessel_from_args,
 )
-from usvmission.errors import UsvMissionError
+from usvmission.errors import InputError, UsvMissionError
 from usvmission.mission.files import read_mission_file
 
 
@@ -42,7 +42,11 @@ def _limits(args: argparse.Namespace) -> Any:
     from usvmission.mission.fencestore import FenceStorage
     from usvmission.vehicle.preflight import VehicleLimits
 
-    return VehicleLimits(fence_storage=FenceStorage(getattr(args, "fence_storage_bytes", 672)))
+    size = getattr(args, "fence_storage_bytes", 672)
+    try:
+        return VehicleLimits(fence_storage=FenceStorage(size))
+    except ValueError as exc:
+        raise InputError(f"--fence-storage-bytes {size}: {exc}") from None
 
 
 def do_upload(link: Any, mission: Any, fence: bool, rally: bool, transfer: Any, set_params: bool,
@@ -82,9 +86,10 @@ def cmd_upload(args: argparse.Namespace) -> int:
                               f"{param_file_of(args.source)} does not exist (usvmission export and plan write one)")
     if args.backend == "mavsdk":
         return _upload_with_mavsdk(args, mission)
+    limits = _limits(args)  # a bad option is refused before any link is opened
     with _link(args) as link:
         summary = do_upload(link, mission, not args.no_fence, not args.no_rally, _transfer(args), args.set_params,
-                            _limits(args))
+                            limits)
     if args.json:
         json.dump(summary, sys.stdout, indent=2)
         print()

@@ -51,8 +51,9 @@ class FenceStorage:
     end_marker_bytes: int = 1
 
     def __post_init__(self) -> None:
-        if self.capacity_bytes < self.header_bytes + self.end_marker_bytes:
-            raise ValueError(f"fence storage of {self.capacity_bytes} bytes cannot hold its own header")
+        least = self.polygons_bytes([3]) + self.end_marker_bytes
+        if self.capacity_bytes < least:
+            raise ValueError(f"a fence storage of {self.capacity_bytes} bytes cannot hold one triangle ({least} bytes)")
 
     @property
     def usable_bytes(self) -> int:
