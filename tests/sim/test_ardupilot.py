@@ -17,6 +17,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
+import shapely
 
 from tests.conftest import DEMO_CHART, ROOT, ardurover, sitl_instance
 
@@ -165,10 +166,19 @@ def test_short_mission_then_a_second_planned_from_the_boat(sitl, tmp_path: Path)
             lat, lon = vehicle_position(link) or (0.0, 0.0)
             spec = result.spec.from_position(lat, lon)
             spec = type(spec)(**{**spec.__dict__, "tasks": (), "goal": first.spec.tasks[0]})
+    chart = read_chart(DEMO_CHART)
+    land = shapely.union_all(chart.layer("LNDARE").of_dimension(2).geometries)
+    depare = chart.layer("DEPARE")
+    drval1 = depare.attributes["DRVAL1"]
+    deep = shapely.union_all([g for g, d in zip(depare.geometries, drval1) if d >= first.spec.vessel.required_depth_m])
     for track in tracks:
         assert len(track) > 50
         outside = [(la, lo, watch(la, lo)) for _, la, lo in track if watch(la, lo)]
         assert not outside, outside[:3]
+        # and straight from the chart's own features, not through our navigable-water model
+        lon, lat = [lo for _, _, lo in track], [la for _, la, _ in track]
+        assert not shapely.contains_xy(land, lon, lat).any()
+        assert shapely.contains_xy(deep, lon, lat).all()
 
 
 def test_uploads_through_a_lossy_radio_link(tmp_path: Path) -> None:
