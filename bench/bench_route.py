@@ -392,6 +392,59 @@ def plan22() -> None:
     print("targets: the 1e7 network in <= 3 s, its pictures in <= 5 s")
 
 
+def harbour() -> None:
+    """
+    Points where boats start and end (issue 22): inside Commencement Bay's waterways and beside its piers, each
+    keeping the 20 m clearance by the chart while its 50 m cell (the default hex side) touches unnavigable water.
+    How many pairs the grid alone plans, how many the planner plans (anchors and the exact corridor), the time
+    per query of each (the ratio is against the grid-only search in the same run), and every route checked.
+    """
+    from usvmission.errors import NoPathError
+    from usvmission.routing.check import check_route
+
+    print(f"\n== harbour points at the default 50 m hex side on US5WA22M (draft 2 m, clearance 20 m), {cpu_note()} ==")
+    chart = read_chart(cell("US5WA22M.000"))
+    vessel = VesselProfile(draft_m=2.0, hazard_clearance_m=20.0)
+    model = build_model(chart, vessel, parse_hex_side("50 m"), (-122.45, 47.24, -122.36, 47.30))
+    exact = model.exact
+    rng = np.random.default_rng(22)
+    w, s_, e, n = shapely.bounds(model.area.water)
+    big = int(np.argmax(shapely.area(exact.parts)))
+    pts = []
+    while len(pts) < 60:
+        p = np.array([rng.uniform(w, e), rng.uniform(s_, n)])
+        r, c = (int(v) for v in model.grid.cell_of(p[0], p[1]))
+        if model.grid.contains(r, c) and not model.env.navigable[r, c] and exact.point_ok(p) and exact.part_of(p) == big:
+            pts.append(p)
+    grid_ok = planned = clean = corridors = 0
+    grid_s, plan_s = [], []
+    for a, b in zip(pts[::2], pts[1::2]):
+        (la, lo_a), (lb, lo_b) = [tuple(reversed([float(v) for v in model.frame.to_lonlat(*q)])) for q in (a, b)]
+        ra, ca = (int(v) for v in model.grid.cell_of(*a))
+        rb, cb = (int(v) for v in model.grid.cell_of(*b))
+        t0 = time.perf_counter()
+        near = [model.grid.neighbours(ra, ca), model.grid.neighbours(rb, cb)]  # what the old planner could do at best:
+        starts = [x for x in near[0] if model.grid.contains(*x) and model.env.navigable[x]]  # a neighbouring cell
+        goals = [x for x in near[1] if model.grid.contains(*x) and model.env.navigable[x]]
+        try:
+            if starts and goals:
+                astar(model.env, starts[0], goals[0])
+                grid_ok += 1
+        except NoPathError:
+            pass
+        grid_s.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        route = plan_route(model, (la, lo_a), (lb, lo_b))
+        plan_s.append(time.perf_counter() - t0)
+        planned += 1
+        corridors += route.corridor
+        clean += not check_route(chart, vessel, route.waypoints_latlon, area=model.area).alarms
+    print(f"{len(plan_s)} pairs: the grid alone joins {grid_ok} (even from a neighbouring navigable cell), the planner "
+          f"{planned} ({corridors} by the exact corridor), {clean} pass `check` with no alarm")
+    print(f"time per query: grid {np.mean(grid_s) * 1e3:.1f} ms mean; planner {np.mean(plan_s) * 1e3:.1f} ms mean, "
+          f"{max(plan_s) * 1e3:.1f} ms worst ({np.mean(plan_s) / max(np.mean(grid_s), 1e-9):.1f}x the grid's)")
+
+
 if __name__ == "__main__":
     if len(sys.argv) > 1 and sys.argv[1] == "--speed-child":
         speed_child(float(sys.argv[2]), sys.argv[3])
@@ -401,4 +454,4 @@ if __name__ == "__main__":
         if part.startswith("optimality="):
             optimality(float(part.split("=")[1]))
             continue
-        {"table2": table2, "optimality": optimality, "speed": speed, "plan22": plan22}[part]()
+        {"table2": table2, "optimality": optimality, "speed": speed, "plan22": plan22, "harbour": harbour}[part]()

@@ -36,6 +36,11 @@ class VesselProfile:
     zoc
         Add each zone of confidence's depth uncertainty (``M_QUAL`` ``CATZOC``) to the
         under-keel allowance.
+    berth_clearance_m
+        A smaller clearance the first and last legs may keep near their point, to leave and reach a berth
+        alongside a pier or inside the clearance band; None keeps the full clearance everywhere.
+    berth_distance_m
+        How far from its point a leg may keep only the berth clearance.
     """
 
     draft_m: float = 1.2
@@ -48,6 +53,8 @@ class VesselProfile:
     air_draft_margin_m: float = 1.0
     buoy_clearance_m: float = 5.0
     zoc: bool = False
+    berth_clearance_m: float | None = None
+    berth_distance_m: float = 150.0
 
     def __post_init__(self) -> None:
         for name in ("draft_m", "under_keel_m", "hazard_clearance_m", "arrived_radius_m", "min_turn_radius_m",
@@ -55,6 +62,12 @@ class VesselProfile:
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0):
                 raise ValueError(f"{name} must be a finite length >= 0, got {value}")
+        if self.berth_clearance_m is not None and not (
+                math.isfinite(self.berth_clearance_m) and 0 < self.berth_clearance_m <= self.hazard_clearance_m):
+            raise ValueError(f"berth_clearance_m must be > 0 and at most hazard_clearance_m ({self.hazard_clearance_m:g}),"
+                             f" got {self.berth_clearance_m}")
+        if not (math.isfinite(self.berth_distance_m) and self.berth_distance_m > 0):
+            raise ValueError(f"berth_distance_m must be > 0, got {self.berth_distance_m}")
         if not (math.isfinite(self.cruise_speed_mps) and self.cruise_speed_mps > 0):
             raise ValueError(f"cruise_speed_mps must be > 0, got {self.cruise_speed_mps}")
 

@@ -127,3 +127,57 @@ def test_coverage_holes_are_unnavigable(tmp_path: Path) -> None:
     model = build_model(read_chart([one, two]), VESSEL, parse_hex_side("50 m"))
     with pytest.raises(NoPathError):
         plan_route(model, (0.05, 0.02), (0.05, 0.09))
+
+
+def _seam_legs(pair: tuple[str, ...], fine: str, coarse: str, legs: list[tuple[tuple[float, float], tuple[float, float]]],
+               box: tuple[float, float, float, float]) -> tuple[int, int]:
+    """
+    Legs across a seam that each cell alone finds clean on its own side, and how many of those the quilt alarms.
+
+    The part of a leg inside the detailed cell's coverage is checked against that cell alone, the rest against
+    the coarse cell alone (leaving its coverage is the only alarm allowed there); where both are clean the
+    quilt, in either order of the cells, must raise no alarm and its navigable water must hold the whole leg.
+    """
+    from usvmission.charts.navigable import navigable_area
+    from usvmission.geo import metric_frame
+    from usvmission.routing.check import check_route
+
+    frame = metric_frame((box[0] + box[2]) / 2, (box[1] + box[3]) / 2)
+    alone = {name: navigable_area(_read(name), VESSEL, frame, box) for name in (fine, coarse)}
+    inner = frame.geometry_to_xy(_read(fine).coverage())
+
+    def clean_alone(name: str, part: shapely.Geometry) -> bool:
+        lon, lat = frame.to_lonlat(*shapely.get_coordinates(part).T)
+        report = check_route(_read(name), VESSEL, list(zip(lat, lon)), area=alone[name])
+        return not [f for f in report.alarms if f.object_class != "M_COVR"]
+
+    clean = alarmed = 0
+    quilts = [navigable_area(_read(*order), VESSEL, frame, box) for order in (pair, pair[::-1])]
+    for a, b in legs:
+        line = shapely.LineString(np.column_stack(frame.to_xy([a[1], b[1]], [a[0], b[0]])))
+        inside, outside = shapely.intersection(line, inner), shapely.difference(line, inner)
+        assert shapely.length(inside) > 100 and shapely.length(outside) > 100  # it really crosses
+        if not (clean_alone(fine, inside) and clean_alone(coarse, outside)):
+            continue
+        clean += 1
+        for order, quilted in zip((pair, pair[::-1]), quilts):
+            report = check_route(_read(*order), VESSEL, [a, b], area=quilted)
+            alarmed += bool(report.alarms) or not shapely.covers(quilted.water, line)
+    return clean, alarmed
+
+
+def test_legs_across_the_annapolis_seam_see_deep_water_in_both_orders() -> None:
+    coarse, fine = str(shared_cell("US4MD81M.000")), str(shared_cell("US5MD1MC.000"))
+    south = [((38.9215, lon), (38.9285, lon)) for lon in np.arange(-76.4975, -76.4300, 0.0025)]  # the southern edge
+    east = [((lat, -76.4290), (lat, -76.4210)) for lat in np.arange(38.930, 38.998, 0.004)]  # the eastern edge
+    clean, alarmed = _seam_legs((coarse, fine), fine, coarse, south + east, (-76.51, 38.91, -76.41, 39.01))
+    assert clean >= 10 and alarmed == 0
+
+
+def test_legs_across_the_exchange_set_seam_see_deep_water_in_both_orders() -> None:
+    shared_cell("S64_2_1_1/ENC_ROOT/CATALOG.031")
+    coarse, fine = str(EXCHANGE / "GB4X0000.000"), str(EXCHANGE / "GB5X01SW.000")
+    south = [((-32.5560, lon), (-32.5490, lon)) for lon in np.arange(60.880, 60.965, 0.003)]
+    east = [((lat, 60.9630), (lat, 60.9710)) for lat in np.arange(-32.549, -32.502, 0.003)]
+    clean, alarmed = _seam_legs((coarse, fine), fine, coarse, south + east, (60.86, -32.57, 60.98, -32.49))
+    assert clean >= 5 and alarmed == 0

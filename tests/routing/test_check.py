@@ -152,3 +152,38 @@ def test_an_unset_home_at_zero_zero_is_not_a_point_of_the_route(capsys, tmp_path
     assert main(["check", str(wp), str(DEMO_CHART)]) == 4
     out = capsys.readouterr().out
     assert "1 leg, 8.5" in out and "M_COVR" not in out and "leg 2: LNDARE" in out
+
+
+@pytest.mark.parametrize("cell", ["US5WA22M.000", "US4MD81M.000"])
+def test_the_clearance_is_kept_to_a_tenth_of_a_metre(cell: str) -> None:
+    """A leg passing a charted danger 19.9 m off at a 20 m clearance alarms; 20.1 m off it does not."""
+    import shapely
+
+    from usvmission.geo import metric_frame
+
+    chart = _chart(cell)
+    points = [(k, g) for k in ("WRECKS", "UWTROC", "OBSTRN") for g in chart.layer(k).of_dimension(0).geometries]
+    tried = 0
+    for klass, point in points:
+        lon0, lat0 = shapely.get_coordinates(point)[0]
+        frame = metric_frame(float(lon0), float(lat0))
+        x0, y0 = frame.to_xy(lon0, lat0)
+
+        def leg(offset_m: float) -> list[tuple[float, float]]:
+            lon, lat = frame.to_lonlat([x0 - 80.0, x0 + 80.0], [y0 + offset_m, y0 + offset_m])  # an east-west leg passing north of it
+            return [(float(lat[0]), float(lon[0])), (float(lat[1]), float(lon[1]))]
+
+        if check_route(chart, VESSEL, leg(20.1)).alarms:
+            continue  # something else is near: not a clean case
+        near = check_route(chart, VESSEL, leg(19.9))
+        assert near.area is not None
+        here = near.area.frame.geometry_to_xy(point)
+        if not any(shapely.distance(f.geometry, here) < 0.01 for f in near.area.features if f.object_class == klass):
+            continue  # not a danger to this vessel (a wreck charted deep enough, say)
+        assert [f.object_class for f in near.alarms] == [klass], [f.line() for f in near.alarms]
+        assert abs(near.alarms[0].distance_m - 19.9) < 0.02
+        assert near.as_dict()["tolerance_m"] <= 0.1
+        tried += 1
+        if tried == 2:
+            break
+    assert tried == 2

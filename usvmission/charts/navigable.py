@@ -26,6 +26,7 @@ whatever the plane of the grid.
 from __future__ import annotations
 
 import datetime as dt
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 from typing import Any
@@ -57,6 +58,14 @@ _MIN_POINT_BUFFER_M = 1.0
 Project = Callable[[Any], Any]
 #: Precision (m) of the overlay that joins depth areas of several cells along their seams.
 SEAM_GRID_M = 1e-3
+#: Gaps narrower than twice this (m) between deep water of two cells along their seam are closed: the cells'
+#: edges along a seam are different chords of the same line once projected, which leaves slivers between them.
+SEAM_GAP_M = 1.0
+#: Segments per quarter circle of the clearance buffers (at 20 m the polygon's chords err by 0.1 m at most,
+#: and always outward: see :func:`clear_buffer`).
+BUFFER_QUAD_SEGS = 8
+#: GEOS simplifies a buffer's input by this share of the distance first (JTS's default simplify factor).
+GEOS_SIMPLIFY_FACTOR = 0.01
 
 
 @dataclass(frozen=True)
@@ -81,6 +90,9 @@ class NavigableArea:
         Traffic-lane parts with their direction of traffic.
     zones
         Zones of confidence ``(CATZOC, polygon)``.
+    free
+        Deep water less land, dangers, structures and closed areas, before the clearance is taken (floating
+        marks have their own clearance and are not taken out).
     """
 
     frame: LocalFrame
@@ -94,6 +106,7 @@ class NavigableArea:
     lanes: tuple[Lane, ...] = ()
     zones: tuple[tuple[int, shapely.Geometry], ...] = ()
     policy: AreaPolicy = AreaPolicy()
+    free: shapely.Geometry = shapely.Polygon()
 
 
 def _deep(layer: ChartLayer, required_m: float, zoc: tuple[float, float] = (0.0, 0.0)) -> npt.NDArray[np.object_]:
@@ -105,6 +118,33 @@ def _deep(layer: ChartLayer, required_m: float, zoc: tuple[float, float] = (0.0,
 
 
 def _deep_water(chart: Chart, vessel: VesselProfile, to_m: Project, coverage: shapely.Geometry) -> shapely.Geometry:
+    deep = _deep_water_of_cells(chart, vessel, to_m, coverage)
+    return close_seams(deep, chart.regions, to_m, coverage) if len(chart.regions) > 1 else deep
+
+
+def close_seams(deep: shapely.Geometry, regions: tuple[shapely.Geometry, ...], to_m: Project,
+                coverage: shapely.Geometry) -> shapely.Geometry:
+    """
+    Deep water with the slivers along quilting seams closed.
+
+    Where two cells meet, each cell's depth areas end on the seam, but once projected their edges are
+    different chords of the same line, so a gap of millimetres (up to a fraction of a metre on long edges)
+    opens between them; eroded by the clearance it would become a false barrier twice the clearance wide.
+    Within :data:`SEAM_GAP_M` of a seam, gaps narrower than twice that are closed (a morphological closing
+    of the deep water near the seam only); a real depth contour meeting the seam moves by no more.
+    """
+    seams_ll = shapely.union_all([shapely.boundary(r) for r in regions])
+    seams = to_m(shapely.segmentize(seams_ll, 1e-4))  # ~10 m steps: the projected seam follows its curve
+    band = shapely.intersection(shapely.buffer(seams, SEAM_GAP_M, quad_segs=2), coverage)
+    if shapely.is_empty(band):
+        return deep
+    near = shapely.intersection(deep, shapely.buffer(band, 3 * SEAM_GAP_M, quad_segs=2))
+    closed = shapely.buffer(shapely.buffer(near, SEAM_GAP_M, quad_segs=2), -SEAM_GAP_M, quad_segs=2)
+    patch = _polygonal(shapely.intersection(closed, band))
+    return _polygonal(shapely.union(deep, patch)) if not shapely.is_empty(patch) else deep
+
+
+def _deep_water_of_cells(chart: Chart, vessel: VesselProfile, to_m: Project, coverage: shapely.Geometry) -> shapely.Geometry:
     need = vessel.required_depth_m
     layers = (chart.layer("DEPARE"), chart.layer("DRGARE"))
     # cells quilted together meet along seams: snap-round to 1 mm so no sliver of a gap opens between them
@@ -130,6 +170,19 @@ def _deep_water(chart: Chart, vessel: VesselProfile, to_m: Project, coverage: sh
     if not parts:
         return shapely.Polygon()
     return _polygonal(shapely.intersection(shapely.union_all(parts, grid_size=grid_size), coverage, grid_size=grid_size))
+
+
+def clear_buffer(geom: Any, distance_m: float, quad_segs: int = BUFFER_QUAD_SEGS) -> Any:
+    """
+    A buffer whose every point keeps at least ``|distance_m|`` from what it grows from (or erodes).
+
+    GEOS errs toward the input twice: the vertices of a round join lie on the circle, so its chords come
+    ``D (1 - cos(pi / 4q))`` nearer, and it first simplifies the input, dropping concavities shallower than
+    ``D / 100`` (JTS ``BufferParameters`` simplify factor). The distance ``D`` asked of GEOS is grown so both
+    together still keep ``|distance_m|``: ``D = d / (cos(pi / 4q) - 0.01)``, 0.3 m more at 20 m.
+    """
+    return shapely.buffer(geom, distance_m / (math.cos(math.pi / (4 * quad_segs)) - GEOS_SIMPLIFY_FACTOR),
+                          quad_segs=quad_segs)
 
 
 def _polygonal(geom: shapely.Geometry) -> shapely.Geometry:
@@ -209,14 +262,14 @@ def navigable_area(
     solid = _solid(geoms[shapely.intersects(deep, geoms)] if geoms.size else geoms, _MIN_POINT_BUFFER_M)
     closed = shapely.union_all([a.geometry for a in areas if a.action == "closed"]) if areas else shapely.Polygon()
     raw = shapely.difference(shapely.difference(shapely.difference(deep, land), solid), closed)
-    water = shapely.buffer(raw, -c, quad_segs=4) if c > 0 else raw
+    water = clear_buffer(raw, -c) if c > 0 else raw
     buoy_geoms = np.array([f.geometry for f in marks], dtype=object)
-    buoys = (shapely.union_all(shapely.buffer(buoy_geoms, max(vessel.buoy_clearance_m, _MIN_POINT_BUFFER_M), quad_segs=4))
+    buoys = (shapely.union_all(clear_buffer(buoy_geoms, max(vessel.buoy_clearance_m, _MIN_POINT_BUFFER_M)))
              if buoy_geoms.size else shapely.Polygon())
     water = shapely.make_valid(shapely.difference(water, buoys))
     hazards = shapely.GeometryCollection([g for g in (solid, buoys) if not shapely.is_empty(g)])
 
-    parts = (water, land, hazards, coverage, deep)
+    parts = (water, land, hazards, coverage, deep, raw)
     features = tuple(found + marks)
     if frame.kind != "tmerc":
         back = metric.geometry_to_lonlat
@@ -225,6 +278,6 @@ def navigable_area(
         areas = [replace(a, geometry=back(a.geometry)) for a in areas]
         lanes = [replace(lane, geometry=back(lane.geometry)) for lane in lanes]
         zones = [(cat, back(g)) for cat, g in zones]
-    water, land, hazards, coverage, deep = parts
+    water, land, hazards, coverage, deep, raw = parts
     return NavigableArea(frame, water, land, hazards, coverage, deep, features, tuple(areas), tuple(lanes),
-                         tuple(zones), policy)
+                         tuple(zones), policy, raw)

@@ -80,6 +80,11 @@ def add_vessel_options(p: argparse.ArgumentParser, spec: bool = False) -> None:
                         f"clearance is at least this plus {base.air_draft_margin_m:g} m ({default(base.air_draft_m)})")
     p.add_argument("--buoy-clearance-m", type=float, default=None,
                    help=f"distance in metres kept from buoys ({default(base.buoy_clearance_m)})")
+    p.add_argument("--berth-clearance-m", type=float, default=None,
+                   help="a smaller clearance in metres the first and last legs may keep within --berth-distance-m of "
+                        "their point, to leave or reach a berth alongside a pier (default: none, the full clearance)")
+    p.add_argument("--berth-distance-m", type=float, default=None,
+                   help=f"how far from its point a leg may keep only the berth clearance ({default(base.berth_distance_m)})")
     p.add_argument("--zoc", action="store_true", default=None,
                    help="add each zone of confidence's depth uncertainty (M_QUAL CATZOC) to the under-keel allowance")
     p.add_argument("--area", action="append", default=[], metavar="KIND=ACTION",
@@ -120,7 +125,8 @@ def chart_from_args(args: argparse.Namespace, paths: Any = None, print_notes: bo
     return chart
 
 
-_VESSEL_OPTIONS = ("draft_m", "under_keel_m", "hazard_clearance_m", "air_draft_m", "buoy_clearance_m", "zoc")
+_VESSEL_OPTIONS = ("draft_m", "under_keel_m", "hazard_clearance_m", "air_draft_m", "buoy_clearance_m", "zoc",
+                   "berth_clearance_m", "berth_distance_m")
 
 
 def vessel_from_args(args: argparse.Namespace, base: Any = None) -> Any:

@@ -73,6 +73,8 @@ def cmd_route(args: argparse.Namespace) -> int:
         "waypoints": [[round(lat, 8), round(lon, 8)] for lat, lon in route.waypoints_latlon],
         "turns": [t.as_dict() for t in route.turns],
         "passage": passage(model, route.xy, route.turns).as_dict(),
+        "corridor": route.corridor,
+        "berth_m": round(route.berth_m, 1),
         "timings_s": timings,
     }
     if args.json:
@@ -82,6 +84,12 @@ def cmd_route(args: argparse.Namespace) -> int:
               f"{data['turning_times']} turns, {data['potential_hazards']} potential hazards")
         for warning in data["passage"]["warnings"]:
             print(f"warning: {warning}", file=sys.stderr)
+        if route.corridor:
+            print(f"note: the {args.hex_side} grid's cells block this water, so the route follows the chart's exact "
+                  "corridor (no cell to blame)", file=sys.stderr)
+        if route.berth_m:
+            print(f"note: {route.berth_m:.0f} m sailed with the {model.vessel.berth_clearance_m:g} m berth clearance "
+                  "only, at the route's ends", file=sys.stderr)
         for lat, lon in route.waypoints_latlon:
             print(f"  {lat:.7f}, {lon:.7f}")
         if args.output:

@@ -11,7 +11,8 @@ import math
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import TypeVar
+from functools import cached_property
+from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
 import shapely
@@ -33,6 +34,9 @@ from usvmission.grid.squaregrid import EQUAL_AREA_FACTOR, SquareGrid
 from usvmission.units import HexSide
 from usvmission.vessel import VesselProfile
 
+if TYPE_CHECKING:
+    from usvmission.routing.exact import ExactWater
+
 
 @dataclass(frozen=True)
 class Model:
@@ -53,6 +57,15 @@ class Model:
     def frame(self) -> LocalFrame:
         """The plane of the grid."""
         return self.area.frame
+
+    @cached_property
+    def exact(self) -> ExactWater | None:
+        """Exact clearance tests on the chart's polygons (None in a lon/lat plane, where only the grid answers)."""
+        if self.frame.kind != "tmerc" or shapely.is_empty(self.area.free):
+            return None
+        from usvmission.routing.exact import ExactWater
+
+        return ExactWater(self.area, self.vessel.hazard_clearance_m, max(self.vessel.buoy_clearance_m, 1.0))
 
     def cell_of_lonlat(self, lon: float, lat: float) -> tuple[int, int]:
         """The cell holding a lon/lat point."""

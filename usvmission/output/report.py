@@ -20,7 +20,8 @@ def plan_report(result: PlanResult) -> dict[str, Any]:
     names = net.names
     legs = []
     for leg in result.route.legs:
-        legs.append({"from": leg.start_name, "to": leg.goal_name, **leg.metrics.as_dict(),
+        legs.append({"from": leg.start_name, "to": leg.goal_name, **leg.metrics.as_dict(), "corridor": leg.corridor,
+                     "berth_m": round(leg.berth_m, 1),
                      "waypoints": [[round(a, 8), round(b, 8)] for a, b in leg.waypoints_latlon]})
     return {
         "name": result.spec.name,

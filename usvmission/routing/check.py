@@ -20,7 +20,7 @@ from __future__ import annotations
 import datetime as dt
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Literal
 
 import numpy as np
@@ -33,8 +33,9 @@ from usvmission.errors import OutsideChartError
 from usvmission.geo import LocalFrame, geodesic_length_m, metric_frame
 from usvmission.vessel import VesselProfile
 
-#: A leg must come this much closer than a clearance to raise an alarm (geometry and grids round).
-TOLERANCE_M = 0.5
+#: A leg must come this much closer than a clearance to raise an alarm (floating-point rounding and the
+#: projection; stated in the report as ``tolerance_m``).
+TOLERANCE_M = 0.05
 #: Shortest stretch (m) against a traffic lane or outside coverage that raises an alarm.
 MIN_STRETCH_M = 1.0
 Level = Literal["alarm", "warning"]
@@ -58,7 +59,7 @@ class Finding:
         """JSON-ready: ``class, name, rule, leg, lat, lon, distance_m`` and the feature's key attributes."""
         return {"level": self.level, "class": self.object_class, "name": self.name, "rule": self.rule,
                 "leg": self.leg, "lat": round(self.lat_deg, 7), "lon": round(self.lon_deg, 7),
-                "distance_m": round(self.distance_m, 1), "attributes": self.attributes}
+                "distance_m": round(self.distance_m, 2), "attributes": self.attributes}
 
     def line(self) -> str:
         """One line for people."""
@@ -68,7 +69,7 @@ class Finding:
         depth = next((self.attributes[k] for k in ("DEPTH", "VALSOU", "DRVAL1") if self.attributes.get(k) is not None), None)
         charted = f", charted depth {float(depth):g} m" if isinstance(depth, (int, float)) and depth == depth else ""
         return (f"{self.level}: leg {self.leg}: {self.object_class}{name}: {self.rule} at {self.lat_deg:.6f}, "
-                f"{self.lon_deg:.6f} ({self.distance_m:.1f} m away{charted})")
+                f"{self.lon_deg:.6f} ({self.distance_m:.2f} m away{charted})")
 
 
 @dataclass(frozen=True)
@@ -96,7 +97,7 @@ class CheckReport:
     def as_dict(self) -> dict[str, object]:
         """JSON-ready report."""
         return {"legs": self.legs, "length_m": round(self.length_m, 1), "alarms": [f.as_dict() for f in self.alarms],
-                "warnings": [f.as_dict() for f in self.warnings], "safe": not self.alarms}
+                "warnings": [f.as_dict() for f in self.warnings], "safe": not self.alarms, "tolerance_m": TOLERANCE_M}
 
 
 def _at(frame: LocalFrame, x: float, y: float) -> tuple[float, float]:
@@ -176,10 +177,9 @@ def check_route(
         shapely.prepare(g)
     tree = shapely.STRtree([f.geometry for f in area.features]) if area.features else None
     per_m: dict[str, float] = {}
-    for k in range(len(pts) - 1):
-        seg = xy[k : k + 2]
+    for seg, leg_id, berth in _segments(xy, legs, vessel):
         leg = shapely.LineString(seg)
-        leg_id = legs[k]
+        first = len(findings)
         outside = shapely.difference(leg, area.coverage)
         if shapely.length(outside) > MIN_STRETCH_M:
             lat, lon = _at(frame, *shapely.get_coordinates(outside)[0])
@@ -226,6 +226,8 @@ def check_route(
                 lat, lon = _at(frame, *shapely.get_coordinates(part)[0])
                 findings.append(Finding("alarm", "TSSLPT", "runs against the traffic lane", leg_id, lat, lon, 0.0,
                                         lane.name, {"ORIENT": lane.orient_deg, "against_m": round(against, 1)}))
+        if berth:  # near a berth the smaller berth clearance is what must be kept: closer than the full one warns
+            findings[first:] = [_as_berth(f, vessel) for f in findings[first:]]
         for category, geom in area.zones:
             if shapely.intersects(leg, geom):
                 name = ZOC_NAMES.get(category, str(category))
@@ -237,6 +239,43 @@ def check_route(
                                     f"+-{accuracy:g} m, coarser than the {c:g} m clearance)", 0, lats[0], lons[0], 0.0,
                                     attributes={"CATZOC": category, "metres": round(metres, 1)}))
     return CheckReport(tuple(_merge(findings)), len(pts) - 1, length, frame, area, xy, names)
+
+
+def _segments(xy: np.ndarray, legs: list[int], vessel: VesselProfile) -> list[tuple[np.ndarray, int, bool]]:
+    """
+    The legs as segments, each with its leg id and whether it lies within the berth distance of the route's
+    first or last point (the first and last legs split there) when the vessel has a berth clearance.
+    """
+    out = [(xy[k : k + 2], legs[k], False) for k in range(len(xy) - 1)]
+    if vessel.berth_clearance_m is None or not out:
+        return out
+    reach = vessel.berth_distance_m
+
+    def split(seg: np.ndarray, leg_id: int, from_start: bool) -> list[tuple[np.ndarray, int, bool]]:
+        a, b = (seg[0], seg[1]) if from_start else (seg[1], seg[0])
+        length = float(np.hypot(*(b - a)))
+        if length <= reach:
+            return [(seg, leg_id, True)]
+        cut = a + (b - a) * (reach / length)
+        near, far = np.array([a, cut]), np.array([cut, b])
+        return [(near, leg_id, True), (far, leg_id, False)] if from_start else [(far[::-1], leg_id, False),
+                                                                               (near[::-1], leg_id, True)]
+
+    head = split(*out[0][:2], True)
+    if len(out) == 1:
+        far = [x for x in head if not x[2]]
+        tail = split(*far[0][:2], False) if far else []
+        return [x for x in head if x[2]] + tail
+    return head + out[1:-1] + split(*out[-1][:2], False)
+
+
+def _as_berth(f: Finding, vessel: VesselProfile) -> Finding:
+    """An alarm within the clearance, on a berth segment, that keeps the berth clearance: a warning."""
+    b = vessel.berth_clearance_m
+    if b is None or f.level != "alarm" or not f.rule.startswith("within the") or f.distance_m < b - TOLERANCE_M:
+        return f
+    return replace(f, level="warning", rule=f"{f.rule} (near a berth: keeps the {b:g} m berth clearance within "
+                                            f"{vessel.berth_distance_m:g} m of the route's end)")
 
 
 def _merge(findings: list[Finding]) -> list[Finding]:

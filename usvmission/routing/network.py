@@ -30,7 +30,13 @@ import numpy.typing as npt
 
 from usvmission.errors import NoPathError
 from usvmission.grid.model import Model
-from usvmission.routing.route import Route, reversed_route, route_from_path
+from usvmission.routing.anchor import anchor_point
+from usvmission.routing.route import (
+    Route,
+    corridor_route,
+    reversed_route,
+    route_from_path,
+)
 from usvmission.routing.search import GridPath, astar, lanes_matter, one_to_many
 
 FloatArray = npt.NDArray[np.float64]
@@ -88,7 +94,8 @@ def build_network(
         A point cannot be reached from the others (a closed basin); names it.
     """
     t0 = time.perf_counter()
-    cells = [model.check_point(p.name, p.lat_deg, p.lon_deg) for p in points]
+    anchors = [anchor_point(model, p.name, p.lat_deg, p.lon_deg) for p in points]
+    cells = [a.cell if a.cell is not None else (-1, -1) for a in anchors]
     n = len(points)
     chosen = strategy if strategy != "auto" else ("pairwise" if n <= crossover else "one_to_all")
     directed = model.env.directional
@@ -98,6 +105,8 @@ def build_network(
     if chosen == "pairwise":
         def run(pair: tuple[int, int]) -> tuple[tuple[int, int], GridPath | None]:
             i, j = pair
+            if anchors[i].cell is None or anchors[j].cell is None:
+                return pair, None
             try:
                 return pair, astar(model.env, cells[i], cells[j], "guided", (points[i].name, points[j].name))
             except NoPathError:
@@ -114,24 +123,38 @@ def build_network(
     else:
         def run_src(i: int) -> list[tuple[tuple[int, int], GridPath | None]]:
             targets = [j for j in range(n) if (j != i if directed else j > i)]
-            got = one_to_many(model.env, cells[i], [cells[j] for j in targets])
-            return [((i, j), p) for j, p in zip(targets, got)]
+            if anchors[i].cell is None:
+                return [((i, j), None) for j in targets]
+            ok = [j for j in targets if anchors[j].cell is not None]
+            got = dict(zip(ok, one_to_many(model.env, cells[i], [cells[j] for j in ok])))
+            return [((i, j), got.get(j)) for j in targets]
         sources = range(n) if directed else range(n - 1)
         with ThreadPoolExecutor(workers) as pool:
             for k, results in enumerate(pool.map(run_src, sources)):
                 found.update(results)
                 if progress:
                     progress(k + 1, len(sources))
+    corridors: dict[tuple[int, int], Route] = {}
+    blocked = [pair for pair, path in found.items() if path is None]
+    if blocked and model.exact is not None:  # where the cells block, the exact corridor may still join them
+        for i, j in blocked:
+            try:
+                corridors[(i, j)] = corridor_route(model, anchors[i], anchors[j])
+            except NoPathError:
+                continue
     t1 = time.perf_counter()
     reach = np.eye(n, dtype=bool)
     for (i, j), path in found.items():
-        reach[i, j] = path is not None
+        reach[i, j] = path is not None or (i, j) in corridors
         if (j, i) not in found:
             reach[j, i] = reach[i, j]
     for i in range(n):
         if n > 1 and (reach[i].sum() == 1 or reach[:, i].sum() == 1):
-            raise NoPathError(points[0].name if i else points[1].name, points[i].name,
-                              "it cannot be reached from any other point (a closed basin?)")
+            other = 0 if i else 1
+            if model.exact is not None:  # say why: the enclosing water, and any passage too narrow
+                corridor_route(model, anchors[other], anchors[i])
+            raise NoPathError(points[other].name, points[i].name,
+                              f"{points[i].name} cannot be reached from any other point: it is enclosed at this clearance")
     dist = np.full((n, n), np.inf)
     cost = np.full((n, n), np.inf)
     np.fill_diagonal(dist, 0.0)
@@ -142,8 +165,7 @@ def build_network(
 
     def smooth(item: tuple[tuple[int, int], GridPath]) -> list[tuple[int, int, Route]]:
         (i, j), path = item
-        fwd = route_from_path(model, path, (points[i].lat_deg, points[i].lon_deg),
-                              (points[j].lat_deg, points[j].lon_deg), "guided", names=(points[i].name, points[j].name))
+        fwd = route_from_path(model, path, anchors[i], anchors[j], "guided")
         legs = [(i, j, fwd)]
         if (j, i) not in found:  # the same cells backwards are the best way back
             legs.append((j, i, reversed_route(model, fwd, _reverse(path, w[i], w[j]))))
@@ -152,6 +174,10 @@ def build_network(
     todo = [(pair, path) for pair, path in found.items() if path is not None]
     with ThreadPoolExecutor(workers) as pool:  # the smoothing kernels release the GIL too
         smoothed = [leg for legs in pool.map(smooth, todo) for leg in legs]
+    for (i, j), r in corridors.items():
+        smoothed.append((i, j, r))
+        if (j, i) not in found:
+            smoothed.append((j, i, reversed_route(model, r, r.search)))
     for a, b, r in smoothed:
         routes[(a, b)] = r
         dist[a, b] = r.metrics.distance_nmi

@@ -11,12 +11,16 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 import numpy.typing as npt
+import shapely
 
+from usvmission.errors import NoPathError
 from usvmission.geo import METRES_PER_NMI, LocalFrame, geodesic_length_m, metric_frame
 from usvmission.grid.costs import SQUARE8, EnvironmentModel
 from usvmission.grid.hexgrid import EVEN_ROW_NEIGHBOURS, ODD_ROW_NEIGHBOURS, HexGrid
 from usvmission.grid.model import Model
 from usvmission.grid.raster import segment_cells
+from usvmission.routing.anchor import Anchor, anchor_point, checker_for
+from usvmission.routing.exact import ExactWater, corridor_path, narrowest_passage
 from usvmission.routing.search import GridPath, Method, astar
 from usvmission.routing.smooth import (
     Checker,
@@ -105,6 +109,8 @@ class Route:
     turns: tuple[RouteTurn, ...]
     metrics: RouteMetrics
     timings_s: dict[str, float] = field(default_factory=dict, compare=False)
+    berth_m: float = 0.0
+    corridor: bool = False
 
     @property
     def waypoints_latlon(self) -> list[tuple[float, float]]:
@@ -239,32 +245,94 @@ def plan_route(
     """
     Plan between two lat/lon points on a model.
 
+    Each point joins the grid by a straight leg checked on the chart's exact geometry
+    (:func:`~usvmission.routing.anchor.anchor_point`); where the grid's cells block a passage the water has,
+    the leg follows the exact corridor instead (:func:`corridor_route`).
+
     Raises
     ------
     OutsideChartError, BlockedPointError
         A point is off the chart or not navigable.
     NoPathError
-        No navigable path joins them.
+        No navigable path joins them at the clearance (naming the enclosed point and any narrow passage).
     """
     t0 = time.perf_counter()
-    s_cell = model.check_point(names[0], *start_latlon)
-    g_cell = model.check_point(names[1], *goal_latlon)
-    path = astar(model.env, s_cell, g_cell, method, names)
-    t1 = time.perf_counter()
-    return route_from_path(model, path, start_latlon, goal_latlon, method, smooth, smooth_params, names, t1 - t0)
+    s = anchor_point(model, names[0], *start_latlon)
+    g = anchor_point(model, names[1], *goal_latlon)
+    return route_between(model, s, g, method, smooth, smooth_params, t0)
+
+
+def route_between(model: Model, s: Anchor, g: Anchor, method: Method = "guided", smooth: bool = True,
+                  smooth_params: SmoothParams = SmoothParams(), t0: float | None = None) -> Route:
+    """The route between two anchored points: the grid's search where it connects them, else the exact corridor."""
+    t0 = time.perf_counter() if t0 is None else t0
+    names = (s.name, g.name)
+    blocked: NoPathError | None = None
+    if s.cell is not None and g.cell is not None:
+        try:
+            path = astar(model.env, s.cell, g.cell, method, names)
+        except NoPathError as exc:
+            blocked = exc
+        else:
+            return route_from_path(model, path, s, g, method, smooth, smooth_params, search_s=time.perf_counter() - t0)
+    if model.exact is None:
+        raise blocked or NoPathError(*names, "a point's cell touches unnavigable area (use a smaller hex side)")
+    return corridor_route(model, s, g, method)
+
+
+def corridor_route(model: Model, s: Anchor, g: Anchor, method: str = "guided") -> Route:
+    """
+    The route along the exact corridor of the navigable water, where the grid's cells block it.
+
+    Raises
+    ------
+    NoPathError
+        The water does not connect the points at the clearance: names the enclosed point and, where the
+        water is joined only by a passage narrower than twice the clearance, where it is and how wide.
+    """
+    exact = model.exact
+    assert exact is not None
+    t0 = time.perf_counter()
+    a, b = s.outer, g.outer
+    core = corridor_path(exact, a, b)
+    if core is None:
+        raise NoPathError(s.name, g.name, _enclosed(model, exact, s, g, a, b))
+    xy = np.concatenate([s.lead[: s.outer_index], core, g.lead[: g.outer_index][::-1]])
+    elapsed = time.perf_counter() - t0
+    length = float(np.hypot(*np.diff(xy, axis=0).T).sum())
+    pitch = math.sqrt(3.0) * model.grid.side if isinstance(model.grid, HexGrid) else model.grid.side
+    empty = np.empty(0, dtype=np.int64)
+    path = GridPath(empty, empty, length / pitch, 0, 0, elapsed)
+    return _finish(model, path, xy, xy, method, (s.name, g.name), elapsed, 0.0, s.berth_m + g.berth_m, True)
+
+
+def _enclosed(model: Model, exact: ExactWater, s: Anchor, g: Anchor, a: FloatArray, b: FloatArray) -> str:
+    parts = exact.parts
+    ka, kb = exact.part_of(a), exact.part_of(b)
+    area_of = {k: float(shapely.area(parts[k])) if k >= 0 else 0.0 for k in (ka, kb)}
+    inner = s if area_of[ka] <= area_of[kb] else g
+    text = (f"no navigable path: {inner.name} ({inner.lat_deg:.6f}, {inner.lon_deg:.6f}) is enclosed: the water that keeps the "
+            f"{exact.clearance_m:g} m clearance round it ({area_of[min((ka, kb), key=lambda k: area_of[k])] / 1e6:.3f} "
+            "km2) does not reach the other point")
+    narrow = narrowest_passage(exact, a, b)
+    if narrow is not None:
+        lon, lat = model.frame.to_lonlat(narrow.x, narrow.y)
+        text += (f"; the water joins them through a passage {narrow.width_m:.0f} m wide at {float(lat):.6f}, "
+                 f"{float(lon):.6f}, narrower than twice the clearance ({2 * exact.clearance_m:g} m)")
+    return text
 
 
 def route_from_path(
-    model: Model, path: GridPath, start_latlon: tuple[float, float], goal_latlon: tuple[float, float],
+    model: Model, path: GridPath, start: Anchor | tuple[float, float], goal: Anchor | tuple[float, float],
     method: str, smooth: bool = True, smooth_params: SmoothParams = SmoothParams(),
     names: tuple[str, str] = ("start", "goal"), search_s: float | None = None,
 ) -> Route:
-    """Smooth a searched cell path and add its turns and metrics."""
+    """Smooth a searched cell path, join each point's lead to it, and add its turns and metrics."""
     t1 = time.perf_counter()
     env = model.env
-    sx, sy = model.frame.to_xy(start_latlon[1], start_latlon[0])
-    gx, gy = model.frame.to_xy(goal_latlon[1], goal_latlon[0])
-    pts = raw_points(env, path.rows, path.cols, np.array([sx, sy]), np.array([gx, gy]))
+    s = start if isinstance(start, Anchor) else _direct(model, names[0], start)
+    g = goal if isinstance(goal, Anchor) else _direct(model, names[1], goal)
+    pts = raw_points(env, path.rows, path.cols, s.lead[-1], g.lead[-1])
     weights = env.weights_at(path.rows, path.cols)
     checker = Checker(env)
     if smooth and len(pts) > 2:
@@ -274,24 +342,60 @@ def route_from_path(
             idx, xy = refine(checker, pts, weights, idx, smooth_params)
     else:
         xy = pts
+    if len(s.lead) > 1 or len(g.lead) > 1:
+        pts = np.concatenate([s.lead[:-1], pts, g.lead[:-1][::-1]])
+        xy = np.concatenate([s.lead[:-1], xy, g.lead[:-1][::-1]])
+        if smooth:
+            xy = _shortcut_ends(checker_for(model), xy, len(s.lead) - 1, len(g.lead) - 1)
+    search_time = path.time_s if search_s is None else search_s
+    return _finish(model, path, pts, xy, method, (s.name, g.name), search_time, time.perf_counter() - t1,
+                   s.berth_m + g.berth_m, smooth)
+
+
+def _direct(model: Model, name: str, latlon: tuple[float, float]) -> Anchor:
+    x, y = model.frame.to_xy(latlon[1], latlon[0])
+    return Anchor(name, latlon[0], latlon[1], None, np.array([[float(x), float(y)]]))
+
+
+def _shortcut_ends(checker: Checker, xy: FloatArray, lead_s: int, lead_g: int) -> FloatArray:
+    """Drop waypoints after a start lead (and before a goal lead) that a straight leg clears."""
+    pts = list(xy)
+    for end in ("start", "goal"):
+        lead = lead_s if end == "start" else lead_g
+        if not lead:
+            continue
+        seq = pts if end == "start" else pts[::-1]
+        a = lead - 1 if lead > 1 else 0  # a berth lead keeps its own leg; shortcut from where it ends
+        best = a + 1
+        for j in range(min(len(seq) - 1, a + 12), a + 1, -1):
+            if checker.max_weight(seq[a], seq[j]) < np.inf:
+                best = j
+                break
+        seq = seq[: a + 1] + seq[best:]
+        pts = seq if end == "start" else seq[::-1]
+    return np.array(pts)
+
+
+def _finish(model: Model, path: GridPath, pts: FloatArray, xy: FloatArray, method: str, names: tuple[str, str],
+            search_time: float, smooth_time: float, berth_m: float, with_turns: bool) -> Route:
     t2 = time.perf_counter()
     lon, lat = model.frame.to_lonlat(xy[:, 0], xy[:, 1])
     lonlat = np.column_stack([lon, lat])
-    turns = route_turns(model, checker, xy, lonlat) if smooth else ()
+    turns = route_turns(model, checker_for(model), xy, lonlat) if with_turns else ()
     t3 = time.perf_counter()
-    search_time = path.time_s if search_s is None else search_s
     metrics = RouteMetrics(
         distance_nmi=geodesic_length_m(lon, lat) / METRES_PER_NMI,
         waypoint_count=len(xy),
         traversed=path.traversed,
         extended=path.extended,
         average=path.average,
-        computation_s=search_time + (t2 - t1),
-        potential_hazards=potential_hazards(env, xy),
+        computation_s=search_time + smooth_time,
+        potential_hazards=potential_hazards(model.env, xy),
         turning_times=heading_changes(xy),
     )
-    timings = {"search": search_time, "smooth": t2 - t1, "turns": t3 - t2}
-    return Route(names[0], names[1], method, path, pts, xy, lonlat, turns, metrics, timings)
+    timings = {"search": search_time, "smooth": smooth_time, "turns": t3 - t2}
+    return Route(names[0], names[1], method, path, pts, xy, lonlat, turns, metrics, timings, berth_m,
+                 corridor=not path.rows.size)
 
 
 def reversed_route(model: Model, route: Route, path: GridPath) -> Route:
@@ -299,8 +403,8 @@ def reversed_route(model: Model, route: Route, path: GridPath) -> Route:
     xy = route.xy[::-1].copy()
     lonlat = route.lonlat[::-1].copy()
     t0 = time.perf_counter()
-    turns = route_turns(model, Checker(model.env), xy, lonlat)
+    turns = route_turns(model, checker_for(model), xy, lonlat)
     metrics = replace(route.metrics, traversed=path.traversed, extended=path.extended, average=path.average)
     timings = {**route.timings_s, "turns": time.perf_counter() - t0}
     return Route(route.goal_name, route.start_name, route.method, path, route.raw_xy[::-1].copy(), xy, lonlat,
-                 turns, metrics, timings)
+                 turns, metrics, timings, route.berth_m, route.corridor)

@@ -1,0 +1,334 @@
+"""
+The chart's exact geometry as a planner: points, straight legs and a corridor search that no grid blocks.
+
+The hex grid is the paper's model and plans most of every route; it can only be as fine as its cells. Three
+things here answer from the navigable polygons themselves, in the model's metric plane:
+
+* :meth:`ExactWater.point_clearance_m` and :meth:`ExactWater.leg_ok`: whether a point or a straight leg keeps a
+  clearance from every unsafe boundary (land, the safety contour, dangers, structures, closed areas) and the
+  buoy clearance from floating marks, to within :data:`TOLERANCE_M`;
+* :func:`corridor_path`: the shortest path through a constrained Delaunay triangulation of the connected part
+  of the navigable water holding both points, pulled taut (the funnel algorithm); it exists whenever the water
+  connects them, whatever the hex side;
+* :func:`narrowest_passage`: where the water, clearance aside, joins two points that the clearance
+  separates, and how wide that passage is.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+from dataclasses import dataclass, field, replace
+from functools import cached_property
+
+import numpy as np
+import numpy.typing as npt
+import shapely
+import shapely.ops
+
+from usvmission.charts.navigable import NavigableArea, clear_buffer
+
+FloatArray = npt.NDArray[np.float64]
+#: Legs and points may come this much nearer than a clearance (floating point), as in ``check``.
+TOLERANCE_M = 0.05
+
+
+@dataclass(frozen=True)
+class ExactWater:
+    """
+    Exact clearance tests on a navigable area in a metric plane.
+
+    Attributes
+    ----------
+    area
+        The navigable area (its ``water`` is eroded by the clearance; ``free`` below is not).
+    clearance_m, buoy_clearance_m
+        What is kept from every unsafe boundary, and from floating marks.
+    """
+
+    area: NavigableArea
+    clearance_m: float
+    buoy_clearance_m: float
+    _triangles: dict[int, tuple[npt.NDArray[np.object_], FloatArray, npt.NDArray[np.int64]]] = field(
+        default_factory=dict, repr=False, compare=False)
+
+    @cached_property
+    def free(self) -> shapely.Geometry:
+        """Deep water inside the coverage, less land, dangers, structures and closed areas (no clearance)."""
+        free = self.area.free
+        shapely.prepare(free)
+        return free
+
+    @cached_property
+    def edges(self) -> shapely.Geometry:
+        """The unsafe boundary: the boundary of :attr:`free`."""
+        edge = shapely.boundary(self.free)
+        shapely.prepare(edge)
+        return edge
+
+    @cached_property
+    def marks(self) -> shapely.Geometry:
+        """The floating marks, kept clear by the buoy clearance."""
+        m = shapely.union_all([f.geometry for f in self.area.features if f.rule == "floating mark"])
+        shapely.prepare(m)
+        return m
+
+    @cached_property
+    def parts(self) -> npt.NDArray[np.object_]:
+        """The connected parts of the navigable water (at the clearance)."""
+        parts: npt.NDArray[np.object_] = shapely.get_parts(self.area.water)
+        shapely.prepare(parts)
+        return parts
+
+    def point_clearance_m(self, xy: FloatArray) -> float:
+        """Metres from a point to the nearest unsafe boundary (0 if outside the free water)."""
+        p = shapely.Point(float(xy[0]), float(xy[1]))
+        if not shapely.covers(self.free, p):
+            return 0.0
+        return float(shapely.distance(self.edges, p))
+
+    def point_ok(self, xy: FloatArray, clearance_m: float | None = None) -> bool:
+        """Whether a point keeps the clearance (or ``clearance_m``) and the buoy clearance."""
+        c = self.clearance_m if clearance_m is None else clearance_m
+        p = shapely.Point(float(xy[0]), float(xy[1]))
+        return bool(shapely.covers(self.free, p) and not shapely.dwithin(self.edges, p, c - TOLERANCE_M)
+                    and not shapely.dwithin(self.marks, p, self.buoy_clearance_m - TOLERANCE_M))
+
+    def leg_ok(self, p: FloatArray, q: FloatArray, clearance_m: float | None = None) -> bool:
+        """Whether the straight leg ``p -> q`` keeps the clearance (or ``clearance_m``) all along."""
+        c = self.clearance_m if clearance_m is None else clearance_m
+        leg = shapely.LineString([(float(p[0]), float(p[1])), (float(q[0]), float(q[1]))])
+        return bool(shapely.covers(self.free, leg) and not shapely.dwithin(self.edges, leg, c - TOLERANCE_M)
+                    and not shapely.dwithin(self.marks, leg, self.buoy_clearance_m - TOLERANCE_M))
+
+    def part_of(self, xy: FloatArray) -> int:
+        """Index of the connected part of the navigable water holding a point (-1 if none does)."""
+        hits = np.nonzero(shapely.covers(self.parts, shapely.Point(float(xy[0]), float(xy[1]))))[0]
+        return int(hits[0]) if hits.size else -1
+
+    def triangulation(self, k: int) -> tuple[npt.NDArray[np.object_], FloatArray, npt.NDArray[np.int64]]:
+        """Triangles of water part ``k``: ``(polygons, (n, 3, 2) corners, (n, 3) neighbour across each edge or -1)``."""
+        if k not in self._triangles:
+            tris = shapely.get_parts(shapely.constrained_delaunay_triangles(self.parts[k]))
+            corners = shapely.get_coordinates(shapely.get_exterior_ring(tris)).reshape(-1, 4, 2)[:, :3]
+            self._triangles[k] = (tris, corners, _neighbours(corners))
+        return self._triangles[k]
+
+
+def _neighbours(corners: FloatArray) -> npt.NDArray[np.int64]:
+    """For each triangle and each edge k (corner k to k+1), the triangle across it, or -1 on the boundary."""
+    n = len(corners)
+    flat = corners.reshape(-1, 2)
+    _, vid = np.unique(np.round(flat, 6), axis=0, return_inverse=True)
+    vid = vid.reshape(n, 3)
+    a = vid
+    b = np.roll(vid, -1, axis=1)
+    lo, hi = np.minimum(a, b).ravel(), np.maximum(a, b).ravel()
+    key = lo.astype(np.int64) * (int(vid.max()) + 1) + hi
+    order = np.argsort(key, kind="stable")
+    ks = key[order]
+    out = np.full(3 * n, -1, dtype=np.int64)
+    same = np.nonzero(ks[1:] == ks[:-1])[0]
+    first, second = order[same], order[same + 1]
+    out[first] = second // 3
+    out[second] = first // 3
+    return out.reshape(n, 3)
+
+
+def _cross(o: FloatArray, a: FloatArray, b: FloatArray) -> float:
+    return float((a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]))
+
+
+def funnel(start: FloatArray, goal: FloatArray, portals: list[tuple[FloatArray, FloatArray]]) -> FloatArray:
+    """
+    The taut path through a sequence of portals ``(left, right)`` as seen travelling, start to goal.
+
+    The "simple stupid funnel" of Mononen (Recast's string pulling), with ``x`` east and ``y`` north.
+    """
+    pts = [(start, start), *portals, (goal, goal)]
+    path = [start]
+    apex = left = right = start
+    apex_i = left_i = right_i = 0
+    i = 1
+    while i < len(pts):
+        pl, pr = pts[i]
+        if _cross(apex, right, pr) >= 0.0:  # the new right is not outside the funnel's right side
+            if np.array_equal(apex, right) or _cross(apex, left, pr) < 0.0:
+                right, right_i = pr, i
+            else:  # it crosses over the left side: the left corner is a waypoint
+                path.append(left)
+                apex, apex_i = left, left_i
+                left = right = apex
+                left_i = right_i = apex_i
+                i = apex_i + 1
+                continue
+        if _cross(apex, left, pl) <= 0.0:  # the new left is not outside the funnel's left side
+            if np.array_equal(apex, left) or _cross(apex, right, pl) > 0.0:
+                left, left_i = pl, i
+            else:
+                path.append(right)
+                apex, apex_i = right, right_i
+                left = right = apex
+                left_i = right_i = apex_i
+                i = apex_i + 1
+                continue
+        i += 1
+    if len(path) == 1 or not np.array_equal(path[-1], goal):
+        path.append(goal)
+    return np.array(path, dtype=np.float64)
+
+
+def corridor_path(water: ExactWater, start: FloatArray, goal: FloatArray) -> FloatArray | None:
+    """
+    The shortest way from ``start`` to ``goal`` through the navigable water's triangulation, pulled taut.
+
+    None if the two points do not lie in one connected part of the water (at the clearance).
+    """
+    start, goal = np.asarray(start, dtype=np.float64), np.asarray(goal, dtype=np.float64)
+    s_in, g_in = _into_water(water, start), _into_water(water, goal)
+    if s_in is None or g_in is None:
+        return None
+    part = water.part_of(s_in)
+    if part < 0 or water.part_of(g_in) != part:
+        return None
+    core = _through(water, part, s_in, g_in)
+    if core is None:
+        return None
+    head = [start] if not np.array_equal(s_in, start) else []
+    tail = [goal] if not np.array_equal(g_in, goal) else []
+    return np.array([*head, *core, *tail])
+
+
+def _into_water(water: ExactWater, xy: FloatArray) -> FloatArray | None:
+    """The point, or the nearest point of the navigable polygon when the point keeps the clearance just outside it."""
+    if water.part_of(xy) >= 0:
+        return xy
+    p = shapely.Point(float(xy[0]), float(xy[1]))
+    if shapely.distance(water.area.water, p) > 1.0:  # the polygon errs inward by at most 0.3 m at 20 m (clear_buffer)
+        return None
+    _, q = shapely.ops.nearest_points(p, water.area.water)
+    qx, qy = shapely.get_coordinates(q)[0]
+    inner = np.array([qx, qy]) + (np.array([qx, qy]) - xy) / max(float(np.hypot(*(np.array([qx, qy]) - xy))), 1e-9) * 0.01
+    return inner if water.part_of(inner) >= 0 and water.leg_ok(xy, inner) else None
+
+
+def _through(water: ExactWater, part: int, start: FloatArray, goal: FloatArray) -> FloatArray | None:
+    tris, corners, nbr = water.triangulation(part)
+    tree = shapely.STRtree(tris)
+    s_tri = _triangle_at(tree, tris, start)
+    g_tri = _triangle_at(tree, tris, goal)
+    if s_tri < 0 or g_tri < 0:
+        return None
+    seq = _triangle_chain(corners, nbr, s_tri, g_tri, start, goal)
+    if seq is None:
+        return None
+    portals = []
+    for t, u in zip(seq[:-1], seq[1:]):
+        k = int(np.nonzero(nbr[t] == u)[0][0])
+        a, b = corners[t, k], corners[t, (k + 1) % 3]
+        # the triangle's corners run one way round; seen from inside it, edge a -> b has a on one side
+        if _cross(corners[t].mean(axis=0), a, b) > 0:  # counter-clockwise: a is on the right going out
+            portals.append((b, a))
+        else:
+            portals.append((a, b))
+    return funnel(np.asarray(start, dtype=np.float64), np.asarray(goal, dtype=np.float64), portals)
+
+
+def _triangle_at(tree: shapely.STRtree, tris: npt.NDArray[np.object_], xy: FloatArray) -> int:
+    p = shapely.Point(float(xy[0]), float(xy[1]))
+    hits = tree.query(p, predicate="intersects")
+    return int(hits[0]) if hits.size else -1
+
+
+def _triangle_chain(corners: FloatArray, nbr: npt.NDArray[np.int64], s: int, g: int, start: FloatArray,
+                    goal: FloatArray) -> list[int] | None:
+    """A* over triangles, moving between edge midpoints (the channel the funnel then pulls taut)."""
+    if s == g:
+        return [s]
+    mids = (corners + np.roll(corners, -1, axis=1)) / 2  # (n, 3, 2): midpoint of edge k
+    best: dict[tuple[int, int], float] = {}
+    came: dict[tuple[int, int], tuple[int, int] | None] = {}
+    heap: list[tuple[float, float, int, int]] = []
+    gx, gy = float(goal[0]), float(goal[1])
+    for k in range(3):
+        u = int(nbr[s, k])
+        if u < 0:
+            continue
+        m = mids[s, k]
+        d = math.hypot(m[0] - start[0], m[1] - start[1])
+        best[(s, k)] = d
+        came[(s, k)] = None
+        heapq.heappush(heap, (d + math.hypot(m[0] - gx, m[1] - gy), d, s, k))
+    while heap:
+        _, d, t, k = heapq.heappop(heap)
+        if d > best.get((t, k), math.inf) + 1e-9:
+            continue
+        u = int(nbr[t, k])
+        m = mids[t, k]
+        if u == g:
+            chain = [g]
+            node: tuple[int, int] | None = (t, k)
+            while node is not None:
+                chain.append(node[0])
+                node = came[node]
+            return chain[::-1]
+        for j in range(3):
+            v = int(nbr[u, j])
+            if v < 0 or v == t:
+                continue
+            n2 = mids[u, j]
+            nd = d + math.hypot(n2[0] - m[0], n2[1] - m[1])
+            if nd < best.get((u, j), math.inf) - 1e-9:
+                best[(u, j)] = nd
+                came[(u, j)] = (t, k)
+                heapq.heappush(heap, (nd + math.hypot(n2[0] - gx, n2[1] - gy), nd, u, j))
+    return None
+
+
+@dataclass(frozen=True)
+class Passage:
+    """A narrow passage: where it is (plane x, y) and how wide the water is there, clearance aside."""
+
+    x: float
+    y: float
+    width_m: float
+
+
+def narrowest_passage(water: ExactWater, start: FloatArray, goal: FloatArray, steps: int = 7) -> Passage | None:
+    """
+    Where the free water joins two points that the clearance separates, and its width there.
+
+    None if even the free water (no clearance) does not join them. The largest clearance that still joins
+    them is found by halving (``steps`` rounds); the passage is the narrowest place on the corridor path at
+    that clearance, and its width twice that place's distance to the unsafe boundary.
+    """
+    free = water.free
+
+    def joined(c: float) -> shapely.Geometry | None:
+        eroded = clear_buffer(free, -c) if c > 0 else free
+        for part in shapely.get_parts(eroded):
+            if shapely.covers(part, shapely.Point(*start)) and shapely.covers(part, shapely.Point(*goal)):
+                return part
+        return None
+
+    if joined(0.0) is None:
+        return None
+    lo, hi = 0.0, water.clearance_m
+    for _ in range(steps):
+        mid = (lo + hi) / 2
+        if joined(mid) is not None:
+            lo = mid
+        else:
+            hi = mid
+    part = joined(lo)
+    if part is None:
+        return None
+    sub = ExactWater(replace(water.area, water=part), lo, water.buoy_clearance_m)
+    path = corridor_path(sub, start, goal)
+    if path is None:
+        return None
+    probes = shapely.points(shapely.get_coordinates(shapely.segmentize(shapely.LineString(path), 2.0)))
+    d = shapely.distance(water.edges, probes)
+    k = int(np.argmin(d))
+    x, y = shapely.get_coordinates(probes[k])[0]
+    return Passage(float(x), float(y), 2.0 * float(d[k]))
