@@ -330,6 +330,7 @@ def monitor_mission(
     samples = 0  # positions since the last progress
     progress_t = -1.0  # vehicle time of the last progress
     leg_t = first_t = -1.0  # vehicle time the current leg began, and of the first position
+    confirm_t = -1.0  # vehicle time the vehicle last said (MISSION_CURRENT) it is still on the current item
     allowance = stall_s
     warned: str | None = None
     heard = time.monotonic()
@@ -382,15 +383,17 @@ def monitor_mission(
             elif d < best_d - 2.0:
                 best_d, progress_t, samples = d, t, 0
             running = seen_running or stale_complete_seq is not None
-            if running and t - progress_t > allowance and samples >= 3:  # sparse reports: judge on several
+            # judged only once the vehicle itself has said, since, that it is still on this item: on a lossy link
+            # a lost MISSION_CURRENT would otherwise leave us timing a leg it has already finished
+            if running and confirm_t - progress_t > allowance and samples >= 3:  # sparse reports: judge on several
                 if stale_complete_seq is not None and not seen_running:
                     raise MonitorError(f"the mission is not progressing: the vehicle still reports its previous mission "
                                        f"complete at item {stale_complete_seq} (run `usvmission start` to fly the new one)")
                 raise fail(f"the mission is not progressing: {t - progress_t:.0f} s without coming nearer item {seq} "
                            f"({d:.0f} m away)")
             need = legs.expected_s(seq)
-            if seen_running and leg_t >= 0 and need > 0 and t - leg_t > leg_factor * need + stall_s:
-                raise fail(f"the mission is not progressing: the leg to item {seq} has taken {t - leg_t:.0f} s, "
+            if seen_running and leg_t >= 0 and need > 0 and confirm_t - leg_t > leg_factor * need + stall_s:
+                raise fail(f"the mission is not progressing: the leg to item {seq} has taken {confirm_t - leg_t:.0f} s, "
                            f"more than {leg_factor:g} x the {need:.0f} s it needs at {legs.speed_mps:g} m/s")
             if watch is not None:
                 note = watch(lat, lon)
@@ -404,13 +407,20 @@ def monitor_mission(
                 seen_running = True
                 mark({int(msg.seq)})
                 progress_t = out.last_sim_time_s
+                if int(msg.seq) >= seq:  # done with it, whether or not its MISSION_CURRENT reaches us
+                    seq = int(msg.seq) + 1
+                    leg_t, samples, best_d = -1.0, 0, math.inf
+                    allowance = stall_s + legs.holds_s.get(seq, 0.0)
         elif kind == "MISSION_CURRENT":
             state = int(getattr(msg, "mission_state", 0))
             new_seq = int(msg.seq)
             if state == MissionState.ACTIVE:
                 seen_running = True
                 stale_complete_seq = None
+            if new_seq == seq:
+                confirm_t = out.last_sim_time_s
             if new_seq != seq:
+                confirm_t = out.last_sim_time_s
                 if seen_running and seq >= 1 and new_seq > seq:
                     mark(set(range(seq, new_seq)))  # the items passed on the way
                 seq = new_seq
