@@ -445,6 +445,47 @@ def harbour() -> None:
           f"{max(plan_s) * 1e3:.1f} ms worst ({np.mean(plan_s) / max(np.mean(grid_s), 1e-9):.1f}x the grid's)")
 
 
+def penalised() -> None:
+    """
+    A route wholly inside an avoided area (US4MD81M, the Naval Research Laboratory's military and entry-restricted
+    areas, x10), beside its twin with those areas allowed, at 15 m cells; and the same search without the
+    penalty-depth heuristic (the plain distance bound), in the same process. Search time only (model built once).
+    """
+    import argparse
+
+    import usvmission.routing.search as search_module
+    from usvmission.cli.common import policy_from_args
+    from usvmission.grid.model import build_for_points
+
+    print(f"\n== a route inside an avoided region, US4MD81M, 15 m cells, {cpu_note()} ==")
+    chart = read_chart(cell("US4MD81M.000"))
+    vessel = VesselProfile(draft_m=2.0, hazard_clearance_m=20.0)
+    pairs = [((38.62, -76.47), (38.72, -76.44), None), ((38.63, -76.50), (38.70, -76.46), None),
+             ((38.60, -76.44), (38.73, -76.45), None),
+             ((38.635, -76.47), (38.695, -76.455), (-76.48, 38.63, -76.45, 38.70))]  # the box wholly inside the area
+    print("(pairs 0-2: the grid round the points reaches water outside the area, so the best path leaves it; pair 3: "
+          "every navigable cell is avoided, as when one area covers a whole sound)")
+    print(f"{'pair':>4} {'cells':>8} {'allowed s':>10} {'avoided s':>10} {'ratio':>6} {'plain-bound s':>14} {'ratio':>6}")
+    for k, (a, b, box) in enumerate(pairs):
+        times = {}
+        for name, areas in (("allowed", ["military=allow", "entry_restricted=allow"]), ("avoided", [])):
+            policy = policy_from_args(argparse.Namespace(area=areas))
+            model, _ = build_for_points(chart, vessel, parse_hex_side("15 m"), [a, b], lambda m: None, box, policy=policy)
+            s_cell, g_cell = model.check_point("a", *a), model.check_point("b", *b)
+            _ = model.env.penalty_depth
+            times[name] = timed(astar, model.env, s_cell, g_cell)[0]
+            if name == "avoided":
+                real = model.env.__dict__["penalty_depth"]
+                model.env.__dict__["penalty_depth"] = search_module._NO_DEPTH
+                try:
+                    times["plain"] = timed(astar, model.env, s_cell, g_cell)[0]
+                finally:
+                    model.env.__dict__["penalty_depth"] = real
+        print(f"{k:>4} {model.grid.size:>8} {times['allowed']:>10.3f} {times['avoided']:>10.3f} "
+              f"{times['avoided'] / times['allowed']:>5.1f}x {times['plain']:>14.3f} {times['plain'] / times['allowed']:>5.1f}x")
+    print("target (issue 22): avoided <= 2x allowed")
+
+
 if __name__ == "__main__":
     if len(sys.argv) > 1 and sys.argv[1] == "--speed-child":
         speed_child(float(sys.argv[2]), sys.argv[3])
@@ -454,4 +495,5 @@ if __name__ == "__main__":
         if part.startswith("optimality="):
             optimality(float(part.split("=")[1]))
             continue
-        {"table2": table2, "optimality": optimality, "speed": speed, "plan22": plan22, "harbour": harbour}[part]()
+        {"table2": table2, "optimality": optimality, "speed": speed, "plan22": plan22, "harbour": harbour,
+         "penalised": penalised}[part]()

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import itertools
 import os
+import tempfile
 from pathlib import Path
 
 import pytest
@@ -13,6 +14,9 @@ SHARED_CHARTS = ROOT.parent / "shared" / "charts"
 DEMO_CHART = ROOT / "charts" / "demo"
 SHARED_SITL = ROOT.parent / "shared" / "sitl" / "ardupilot-rover-4.6.2"
 REAL_CELLS = ["US5AK3MM.000", "US5OH10M.000", "US4MD81M.000", "US5WA22M.000", "GB5X01SW.000"]
+# the commands the tests run keep their cache beside the other test files, shared by the workers (which also
+# exercises two processes sharing one folder), never in the user's own cache folder
+os.environ.setdefault("USVMISSION_CACHE_DIR", os.path.join(tempfile.gettempdir(), f"usvmission-test-cache-{os.getuid()}"))
 
 
 def shared_cell(name: str) -> Path:

@@ -22,7 +22,8 @@ EDGES = {
     "argparse": {f"cli/{p.name}" for p in (PKG / "cli").glob("*.py")},
 }
 SUBPACKAGES = {"charts", "grid", "routing", "tour", "mission", "mission/formats", "vehicle", "sim", "output", "cli"}
-TOP_LEVEL = {"__init__.py", "__main__.py", "errors.py", "units.py", "geo.py", "vessel.py", "atomic.py", "spec.py", "planner.py"}
+TOP_LEVEL = {"__init__.py", "__main__.py", "errors.py", "units.py", "geo.py", "vessel.py", "atomic.py", "spec.py", "planner.py",
+             "cache.py"}
 
 
 def modules() -> dict[str, Path]:

@@ -18,7 +18,7 @@ from usvmission.charts.chart import Chart
 from usvmission.charts.reader import read_chart
 from usvmission.errors import SpecError
 from usvmission.geo import METRES_PER_NMI, geodesic_length_m
-from usvmission.grid.model import Model, build_for_points
+from usvmission.grid.model import Model, ModelBuilder, build_for_points
 from usvmission.routing.check import CheckReport, check_route
 from usvmission.routing.network import CostNetwork, Point, build_network
 from usvmission.routing.route import Route, RouteTurn, potential_hazards, route_turns
@@ -89,13 +89,13 @@ def join_legs(model: Model, network: CostNetwork, order: tuple[int, ...]) -> Joi
 
 
 def plan(spec: MissionSpec, progress: Callable[[str, int, int], None] | None = None,
-         chart: Chart | None = None) -> PlanResult:
+         chart: Chart | None = None, builder: ModelBuilder | None = None) -> PlanResult:
     """
     Plan a mission spec end to end.
 
     The grid covers the spec's ``bbox``, or else the points' box with a margin grown until every
     point can be reached (:func:`~usvmission.grid.model.build_for_points`). ``chart`` is the spec's
-    charts already read (else they are read here).
+    charts already read (else they are read here); ``builder`` builds the models (a disk cache, say).
 
     Raises
     ------
@@ -117,7 +117,7 @@ def plan(spec: MissionSpec, progress: Callable[[str, int, int], None] | None = N
         return build_network(model, spec.points, progress=net_progress)
 
     model, network = build_for_points(chart, spec.vessel, spec.hex_side, [(p.lat_deg, p.lon_deg) for p in spec.points],
-                                      attempt, spec.bbox, policy=spec.areas)
+                                      attempt, spec.bbox, policy=spec.areas, builder=builder)
     t2 = stage["network"]
     t3 = time.perf_counter()
     matrix = network.distance_nmi if spec.cost == "distance" else network.sailing_cost

@@ -104,3 +104,22 @@ def test_demo_generator_is_deterministic(tmp_path: Path, demo_chart) -> None:  #
     for name in fresh.counts():
         a, b = fresh.layer(name).geometries, demo_chart.layer(name).geometries
         assert all(shapely.equals_exact(x, y, 1e-12) for x, y in zip(a, b))
+
+
+def test_gdal_warnings_from_the_reading_threads_become_notes_not_raw_lines(tmp_path: Path) -> None:
+    """GDAL's default handler on a worker thread printed "Warning 1: ..." straight to the terminal (issue 24)."""
+    import json
+    import subprocess
+    import sys
+
+    chart = tmp_path / "LNDARE.geojson"
+    chart.write_text(json.dumps({"type": "FeatureCollection", "name": "LNDARE", "features": [
+        {"type": "Feature", "properties": {},
+         "geometry": {"type": "Polygon", "coordinates": [[[0, 0], [0.01, 0], [0.01, 0.01], [0, 0.01], [0, 0]]]}},
+        {"type": "Feature", "properties": {},  # five coordinates: GDAL warns and ignores the extra ones
+         "geometry": {"type": "Point", "coordinates": [0.005, 0.005, 1, 1, 1]}}]}))
+    run = subprocess.run([sys.executable, "-m", "usvmission", "chart", "info", str(chart), "--no-cache"],
+                         capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stderr
+    assert "Warning 1" not in run.stderr
+    assert "warning: GDAL, reading LNDARE.geojson: OGRGeoJSONReadRawPoint(): too many members" in run.stderr

@@ -187,3 +187,13 @@ def test_the_clearance_is_kept_to_a_tenth_of_a_metre(cell: str) -> None:
         if tried == 2:
             break
     assert tried == 2
+
+
+def test_route_wide_findings_name_no_leg_zero() -> None:
+    """Zones of confidence and notes belong to the whole route: their line says no "leg 0" (a leg is 1 or more)."""
+    from usvmission.routing.check import Finding
+
+    whole = Finding("warning", "M_QUAL", "58408 m in zone of confidence B", 0, 38.93, -76.455, 0.0)
+    one = Finding("alarm", "WRECKS", "within the 20 m clearance of a danger", 3, 38.93, -76.455, 12.0)
+    assert "leg 0" not in whole.line() and whole.line().startswith("warning: M_QUAL: ")
+    assert one.line().startswith("alarm: leg 3: WRECKS: ")

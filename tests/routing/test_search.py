@@ -117,3 +117,30 @@ def test_one_to_many_matches_pairwise() -> None:
             assert got is None
             continue
         assert got is not None and got.cost == pytest.approx(ref.cost)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 10_000), st.integers(0, 10_000), st.floats(1.0, 30.0), st.floats(1.0, 30.0))
+def test_the_penalty_depth_heuristic_keeps_the_search_optimal(map_seed: int, pair_seed: int, caution: float,
+                                                               avoid: float) -> None:
+    """Whole regions penalised (caution and avoided discs, any factors): guided A* costs what Dijkstra does."""
+    from dataclasses import replace
+
+    _, env = random_env(map_seed)
+    rng = np.random.default_rng(map_seed + 1)
+    rows, cols = np.indices(env.navigable.shape)
+    level = np.zeros(env.navigable.shape, dtype=np.uint8)
+    for lv in (1, 2, 1, 2):
+        r0, c0, rad = rng.integers(0, rows.shape[0]), rng.integers(0, rows.shape[1]), rng.integers(3, 25)
+        level[(rows - r0) ** 2 + (cols - c0) ** 2 < rad * rad] = lv
+    env = replace(env, penalty=level, factors=(1.0, caution, avoid))
+    depth, _ = env.penalty_depth
+    assert depth.shape[0] >= 1 or caution <= 1.0
+    a, b = random_navigable_cells(env, pair_seed)
+    try:
+        fast = astar(env, a, b, "guided")
+    except NoPathError:
+        with pytest.raises(NoPathError):
+            astar(env, a, b, "dijkstra")
+        return
+    assert fast.cost == pytest.approx(astar(env, a, b, "dijkstra").cost, rel=1e-9)

@@ -209,3 +209,36 @@ def test_uploads_through_a_lossy_radio_link(tmp_path: Path) -> None:
             primary.close()
             sim.stop()
             relay.close()
+
+
+def test_a_survey_flies_with_every_position_in_navigable_water(sitl, tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    """A survey of about 400 x 330 m beside the start, laid by `usvmission survey`, flown to its end on the SITL."""
+    import json
+
+    from usvmission.charts.reader import read_chart
+    from usvmission.charts.watch import DangerWatch
+    from usvmission.cli.main import main
+    from usvmission.mission.files import read_mission_file
+    from usvmission.vehicle.link import MavlinkLink
+    from usvmission.vehicle.operations import StartCheck, monitor_mission, start_mission
+    from usvmission.vehicle.transfer import upload_and_verify
+    from usvmission.vessel import VesselProfile
+
+    area = tmp_path / "box.geojson"
+    ring = [[112.6635, 21.8265], [112.6670, 21.8265], [112.6670, 21.8295], [112.6635, 21.8295], [112.6635, 21.8265]]
+    area.write_text(json.dumps({"type": "Polygon", "coordinates": [ring]}))
+    out = tmp_path / "survey"
+    assert main(["survey", str(area), str(DEMO_CHART), "--line-spacing-m", "60", "--from", f"{HOME[0]},{HOME[1]}",
+                 "-o", str(out), "--json"]) == 0
+    lines = json.loads(capsys.readouterr().out)["survey"][0]["lines"]
+    mission = read_mission_file(str(out / "box.plan"))
+    watch = DangerWatch(read_chart(DEMO_CHART), VesselProfile())
+    with MavlinkLink(sitl.url) as link:
+        link.connect(timeout_s=30)
+        assert upload_and_verify(link.port(), mission, readiness=link).verified
+        start_mission(link, ready_timeout_s=60, check=StartCheck(expected=mission))
+        mon = monitor_mission(link, mission=mission, depth_at=watch.charted_depth)
+    assert lines >= 5 and mon.completed and len(mon.reached) == len(mission.waypoints())
+    assert len(mon.track) > 50
+    outside = [(la, lo, watch(la, lo)) for _, la, lo in mon.track if watch(la, lo)]
+    assert not outside, outside[:3]

@@ -57,8 +57,10 @@ def read_cell(path: Path, classes: Mapping[str, tuple[str, ...]] = OBJECT_CLASSE
     ChartReadError
         The file is unreadable, truncated or not a vector source.
     """
+    log_file = _gdal_log()
+    start = log_file.stat().st_size if log_file is not None and log_file.exists() else 0
     layers, info = _read_source(path, classes)
-    chart = Chart(layers, (info,))
+    chart = Chart(layers, (info,), notes=_gdal_notes(path, log_file, start))
     if any(len(chart.layer(c)) for c in ESSENTIAL_CLASSES):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
@@ -112,6 +114,53 @@ def read_chart(
     notes += dropped + age_notes([c.cells[0] for c in charts], today, max_age_years)
     chart = quilt(charts) if quilting else merge(charts)
     return replace(chart, notes=tuple(notes) + chart.notes)
+
+
+_GDAL_LOG: list[Path | None] = []
+
+
+def _gdal_log() -> Path | None:
+    """
+    Where GDAL's own messages go: a file of this process's, read back into chart notes.
+
+    pyogrio turns GDAL's warnings into Python warnings in the thread that imported it only; the layers are read
+    on worker threads, where GDAL's default handler would print ``Warning 1: ...`` straight onto the user's
+    terminal. GDAL's ``CPL_LOG`` sends that handler to a file instead (it is read once, at GDAL's first message,
+    so it is set before any read).
+    """
+    if not _GDAL_LOG:
+        import atexit
+        import tempfile
+
+        import pyogrio
+
+        path: Path | None = Path(tempfile.gettempdir()) / f"usvmission-gdal-{os.getpid()}.log"
+        try:
+            pyogrio.set_gdal_config_options({"CPL_LOG": str(path)})
+            atexit.register(lambda p=path: p.unlink(missing_ok=True))  # type: ignore[misc]
+        except Exception:  # noqa: BLE001 - without the option GDAL prints as before
+            path = None
+        _GDAL_LOG.append(path)
+    return _GDAL_LOG[0]
+
+
+def _gdal_notes(path: Path, log_file: Path | None, start: int) -> tuple[str, ...]:
+    """GDAL's messages written while ``path`` was read, as chart notes (each once)."""
+    if log_file is None or not log_file.exists():
+        return ()
+    with open(log_file, encoding="utf-8", errors="replace") as fh:
+        fh.seek(start)
+        text = fh.read()
+    out: list[str] = []
+    for line in text.splitlines():
+        line = line.strip()
+        if not line:
+            continue
+        msg = line.split(":", 1)[1].strip() if line.split(":", 1)[0].startswith(("Warning", "ERROR")) else line
+        note = f"GDAL, reading {path.name}: {msg[:300]}"
+        if note not in out:
+            out.append(note)
+    return tuple(out)
 
 
 def _read_source(path: Path, classes: Mapping[str, tuple[str, ...]]) -> tuple[dict[str, ChartLayer], CellInfo]:

@@ -5,9 +5,11 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 import time
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 from usvmission.errors import InputError, UsvMissionError
@@ -107,22 +109,77 @@ def add_chart_options(p: argparse.ArgumentParser) -> None:
                    help="plan with the updates before a missing update file (GDAL stops at the gap) instead of refusing")
     p.add_argument("--max-chart-age-years", type=float, default=2.0,
                    help="warn about cells issued longer ago than this (default 2)")
+    p.add_argument("--cache-dir", default=None, metavar="DIR",
+                   help="where read charts and built models are kept between runs, keyed by the chart files' contents, "
+                        "the vessel, the hex side and the area policy (default $USVMISSION_CACHE_DIR, else "
+                        "$XDG_CACHE_HOME/usvmission or ~/.cache/usvmission)")
+    p.add_argument("--no-cache", action="store_true", help="read the charts and build the model anew, keeping nothing")
+    p.add_argument("--cache-max-mb", type=float, default=2048.0,
+                   help="bound on the cache folder in megabytes; the least recently used entries go first (default 2048)")
+
+
+def cache_from_args(args: argparse.Namespace) -> Any:
+    """The disk cache a command uses (None with ``--no-cache`` or ``USVMISSION_NO_CACHE=1``), made once per command."""
+    from usvmission.cache import DiskCache, default_folder
+    from usvmission.cli.progress import warn
+
+    if getattr(args, "no_cache", False) or os.environ.get("USVMISSION_NO_CACHE") == "1":
+        return None
+    if getattr(args, "_cache", None) is None:
+        if getattr(args, "cache_max_mb", 1.0) <= 0:
+            raise InputError(f"--cache-max-mb must be > 0, got {args.cache_max_mb:g}")
+        folder = Path(args.cache_dir) if getattr(args, "cache_dir", None) else default_folder()
+        args._cache = DiskCache(folder, int(getattr(args, "cache_max_mb", 2048.0) * 1024**2), notice=warn)
+        args._chart_keys = {}
+    return args._cache
 
 
 def chart_from_args(args: argparse.Namespace, paths: Any = None, print_notes: bool = True) -> Any:
     """
     Read the charts a command names (quilted by scale), printing the catalogue's notes as warnings (unless the
-    command reports them itself: ``print_notes`` False).
+    command reports them itself: ``print_notes`` False). With the cache, a chart read before from the same
+    bytes is loaded instead.
     """
     from usvmission.charts.reader import read_chart
     from usvmission.cli.progress import warn
 
-    chart = read_chart(args.charts if paths is None else paths, allow_update_gap=getattr(args, "allow_update_gap", False),
-                       max_age_years=getattr(args, "max_chart_age_years", 2.0))
+    sources = args.charts if paths is None else paths
+    items = [sources] if isinstance(sources, (str, Path)) else list(sources)
+    gap, age = getattr(args, "allow_update_gap", False), getattr(args, "max_chart_age_years", 2.0)
+
+    def read() -> Any:
+        return read_chart(items, allow_update_gap=gap, max_age_years=age)
+
+    cache = cache_from_args(args)
+    if cache is None:
+        chart = read()
+    else:
+        from usvmission.cache import contents_key
+
+        key = (contents_key(items), [str(Path(i).resolve()) for i in items], gap, age)
+        chart = cache.get_or_make("chart", key, read)
+        args._chart_keys[id(chart)] = key
     if print_notes:
         for note in chart.notes:
             warn(note)
     return chart
+
+
+def builder_from_args(args: argparse.Namespace) -> Any:
+    """A model builder that keeps what it builds in the cache (None without a cache: build each time)."""
+    cache = cache_from_args(args)
+    if cache is None:
+        return None
+    from usvmission.grid.model import build_model
+
+    def build(chart: Any, vessel: Any, side: Any, box: Any, square: int, policy: Any) -> Any:
+        key = args._chart_keys.get(id(chart))
+        if key is None:  # a chart the cache did not read: nothing to key it by
+            return build_model(chart, vessel, side, box, square, policy)
+        return cache.get_or_make("model", (key, vessel, side, box, square, policy),
+                                 lambda: build_model(chart, vessel, side, box, square, policy))
+
+    return build
 
 
 _VESSEL_OPTIONS = ("draft_m", "under_keel_m", "hazard_clearance_m", "air_draft_m", "buoy_clearance_m", "zoc",
@@ -181,8 +238,8 @@ def model_from_args(args: argparse.Namespace, square: int = 0) -> tuple[Any, dic
     t0 = time.perf_counter()
     chart = chart_from_args(args)
     t1 = time.perf_counter()
-    model = build_model(chart, vessel_from_args(args), side, getattr(args, "bbox", None), square=square,
-                        policy=policy_from_args(args))
+    build = builder_from_args(args) or build_model
+    model = build(chart, vessel_from_args(args), side, getattr(args, "bbox", None), square, policy_from_args(args))
     t2 = time.perf_counter()
     return model, {"chart": t1 - t0, "grid": t2 - t1}
 

@@ -16,6 +16,7 @@ from usvmission.cli.common import (
     add_vessel_args,
     add_vessel_options,
     bbox,
+    builder_from_args,
     chart_from_args,
     policy_from_args,
     print_json,
@@ -37,8 +38,6 @@ def cmd_route(args: argparse.Namespace) -> int:
     """``usvmission route CHART... --from LAT,LON --to LAT,LON``."""
     from usvmission.cli.progress import compile_notice
     from usvmission.grid.model import Model, build_for_points
-    from usvmission.output.plot import route_picture
-    from usvmission.output.route_geojson import write_route_geojson
     from usvmission.routing.passage import passage
     from usvmission.routing.route import Route, plan_route
     from usvmission.units import parse_hex_side
@@ -53,9 +52,16 @@ def cmd_route(args: argparse.Namespace) -> int:
         return plan_route(m, args.from_, args.to, args.method, smooth=not args.no_smooth)
 
     model, route = build_for_points(chart, vessel_from_args(args), parse_hex_side(args.hex_side), [args.from_, args.to],
-                                    attempt, args.bbox, square, policy_from_args(args))
-    timings = {"chart": t1 - t0, "grid": sum(model.timings_s.values()), **route.timings_s}
+                                    attempt, args.bbox, square, policy_from_args(args), builder_from_args(args))
+    t2 = time.perf_counter()
+    cache = getattr(args, "_cache", None)
+    timings = {"chart": t1 - t0, "grid": t2 - t1 - sum(route.timings_s.values()), **route.timings_s}
+    if cache is not None:
+        timings["cached"] = sorted(set(cache.hits))  # type: ignore[assignment]
     if args.output:
+        from usvmission.output.plot import route_picture
+        from usvmission.output.route_geojson import write_route_geojson
+
         out = Path(args.output)
         stem = out.with_suffix("") if out.suffix.lower() in (".geojson", ".png", ".json") else out
         write_route_geojson(model, route, stem.with_suffix(".geojson"))
@@ -125,7 +131,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
     chart = chart_from_args(args, spec.charts)
     update, close = bar_callback()
     try:
-        result = plan(spec, progress=update, chart=chart)
+        result = plan(spec, progress=update, chart=chart, builder=builder_from_args(args))
     finally:
         close()
     out_dir = Path(args.output) if args.output else Path("out") / spec.name

@@ -132,6 +132,9 @@ class Model:
 
 
 T = TypeVar("T")
+#: What builds a model: :func:`build_model`'s signature (a cache may stand in for it).
+ModelBuilder = Callable[[Chart, VesselProfile, HexSide, "tuple[float, float, float, float] | None", int, AreaPolicy],
+                        "Model"]
 #: Least margin kept round the job's points when the grid covers only what the job needs.
 MIN_MARGIN_M = 2000.0
 
@@ -154,6 +157,7 @@ def build_for_points(
     bbox_lonlat: tuple[float, float, float, float] | None = None,
     square: int = 0,
     policy: AreaPolicy = AreaPolicy(),
+    builder: ModelBuilder | None = None,
 ) -> tuple[Model, T]:
     """
     A model covering what a job needs, and the job's result on it.
@@ -168,8 +172,9 @@ def build_for_points(
     NoPathError
         No path even on the whole coverage; and whatever ``attempt`` or :func:`build_model` raise.
     """
+    build = builder or build_model
     if bbox_lonlat is not None:
-        model = build_model(chart, vessel, hex_side, bbox_lonlat, square, policy)
+        model = build(chart, vessel, hex_side, bbox_lonlat, square, policy)
         return model, attempt(model)
     cw, cs, ce, cn = (float(v) for v in shapely.bounds(chart.coverage()))
     lats = [p[0] for p in points_latlon]
@@ -183,7 +188,7 @@ def build_for_points(
         box = (max(w, cw), max(s, cs), min(e, ce), min(n, cn))
         if not (box[0] < box[2] and box[1] < box[3]):
             box, whole = (cw, cs, ce, cn), True
-        model = build_model(chart, vessel, hex_side, box, square, policy)
+        model = build(chart, vessel, hex_side, box, square, policy)
         try:
             return model, attempt(model)
         except NoPathError:

@@ -409,3 +409,42 @@ def segment_cells(
     """``(rows, cols)`` of every cell a segment touches (conservatively), off-grid cells included."""
     kind, x0, y0, s, _, _ = grid_params(grid)
     return segment_cells_kernel(kind, x0, y0, s, float(x1), float(y1), float(x2), float(y2), tol)
+
+
+@numba.njit(cache=True, nogil=True)
+def hex_depth_kernel(inside: npt.NDArray[np.bool_], offs: npt.NDArray[np.int64], out: npt.NDArray[np.uint16]) -> None:
+    """
+    Per cell, the hex distance (steps) to the nearest cell not ``inside`` (a breadth-first search from all of
+    them at once, through every cell); 65535 where none is reachable, capped there.
+    """
+    nrows, ncols = inside.shape
+    n = nrows * ncols
+    queue = np.empty(n, dtype=np.int64)
+    head = 0
+    tail = 0
+    for r in range(nrows):
+        for c in range(ncols):
+            if inside[r, c]:
+                out[r, c] = 65535
+            else:
+                out[r, c] = 0
+                queue[tail] = r * ncols + c
+                tail += 1
+    while head < tail:
+        u = queue[head]
+        head += 1
+        ur = u // ncols
+        uc = u % ncols
+        du = out[ur, uc]
+        if du >= 65534:
+            continue
+        par = ur & 1
+        for k in range(offs.shape[1]):
+            vr = ur + offs[par, k, 0]
+            vc = uc + offs[par, k, 1]
+            if vr < 0 or vr >= nrows or vc < 0 or vc >= ncols:
+                continue
+            if out[vr, vc] > du + 1:
+                out[vr, vc] = du + 1
+                queue[tail] = vr * ncols + vc
+                tail += 1

@@ -21,14 +21,16 @@ GLOBAL_FRAMES = frozenset({MavFrame.GLOBAL, MavFrame.GLOBAL_RELATIVE_ALT, MavFra
 COMMANDS = {
     MissionType.MISSION: frozenset({MavCmd.NAV_WAYPOINT, MavCmd.NAV_LOITER_UNLIM, MavCmd.NAV_LOITER_TURNS,
                                     MavCmd.NAV_LOITER_TIME, MavCmd.NAV_RETURN_TO_LAUNCH, MavCmd.DO_CHANGE_SPEED,
-                                    MavCmd.DO_JUMP}),
+                                    MavCmd.DO_JUMP, MavCmd.DO_SET_RELAY, MavCmd.DO_SET_SERVO,
+                                    MavCmd.DO_SET_CAM_TRIGG_DIST}),
     MissionType.FENCE: frozenset({MavCmd.NAV_FENCE_RETURN_POINT, MavCmd.NAV_FENCE_POLYGON_VERTEX_INCLUSION,
                                   MavCmd.NAV_FENCE_POLYGON_VERTEX_EXCLUSION, MavCmd.NAV_FENCE_CIRCLE_INCLUSION,
                                   MavCmd.NAV_FENCE_CIRCLE_EXCLUSION}),
     MissionType.RALLY: frozenset({MavCmd.NAV_RALLY_POINT}),
 }
 #: Commands whose item carries no position (x, y unused).
-NO_POSITION = frozenset({MavCmd.DO_CHANGE_SPEED, MavCmd.NAV_RETURN_TO_LAUNCH, MavCmd.DO_JUMP})
+NO_POSITION = frozenset({MavCmd.DO_CHANGE_SPEED, MavCmd.NAV_RETURN_TO_LAUNCH, MavCmd.DO_JUMP, MavCmd.DO_SET_RELAY,
+                         MavCmd.DO_SET_SERVO, MavCmd.DO_SET_CAM_TRIGG_DIST})
 
 
 def check_item(it: MissionItem, mission_type: MissionType, seq: int) -> None:

@@ -470,3 +470,29 @@ def convergence_picture(path: str | Path, history: Sequence[float], title: str =
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=150, bbox_inches="tight", format="png")
     plt.close(fig)
+
+
+def survey_picture(model: Model, path: str | Path, polygon_xy: npt.NDArray[np.float64],
+                   lines_xy: Sequence[npt.NDArray[np.float64]], path_xy: npt.NDArray[np.float64],
+                   uncovered: Any = None, title: str = "") -> None:
+    """A survey over the chart: the area's outline, its lines, the transits between them and what is not covered."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(9, 9))
+    extra = _chart_layers(ax, model)
+    if uncovered is not None and not shapely.is_empty(uncovered):
+        _draw_geometry(ax, uncovered, facecolors=(1.0, 0.55, 0.0, 0.45), edgecolors="none")
+        extra.append(Patch(facecolor=(1.0, 0.55, 0.0, 0.45), label="inside the area, not covered (unnavigable or unreached)"))
+    ring = np.vstack([polygon_xy, polygon_xy[:1]])
+    ax.plot(ring[:, 0], ring[:, 1], "-", color=(0.45, 0.0, 0.55), linewidth=1.2)
+    ax.plot(path_xy[:, 0], path_xy[:, 1], "--", color=(0.55, 0.55, 0.55), linewidth=0.7)
+    for line in lines_xy:
+        ax.plot(line[:, 0], line[:, 1], "-", color=(0.05, 0.25, 0.75), linewidth=1.1)
+    ax.plot([path_xy[0, 0]], [path_xy[0, 1]], "o", color="black", markersize=5)
+    extra += [Line2D([], [], color=(0.45, 0.0, 0.55), label="survey area"),
+              Line2D([], [], color=(0.05, 0.25, 0.75), label="survey lines (in navigable water)"),
+              Line2D([], [], color=(0.55, 0.55, 0.55), linestyle="--", label="transits and turns"),
+              Line2D([], [], color="black", marker="o", linestyle="", label="start")]
+    _finish(fig, ax, model, path, title, extra)

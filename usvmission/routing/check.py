@@ -68,7 +68,8 @@ class Finding:
         name = f" {self.name!r}" if self.name else ""
         depth = next((self.attributes[k] for k in ("DEPTH", "VALSOU", "DRVAL1") if self.attributes.get(k) is not None), None)
         charted = f", charted depth {float(depth):g} m" if isinstance(depth, (int, float)) and depth == depth else ""
-        return (f"{self.level}: leg {self.leg}: {self.object_class}{name}: {self.rule} at {self.lat_deg:.6f}, "
+        where = f"leg {self.leg}: " if self.leg > 0 else ""  # leg 0: the whole route (zones of confidence, notes)
+        return (f"{self.level}: {where}{self.object_class}{name}: {self.rule} at {self.lat_deg:.6f}, "
                 f"{self.lon_deg:.6f} ({self.distance_m:.2f} m away{charted})")
 
 

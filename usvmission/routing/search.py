@@ -113,6 +113,17 @@ def _heuristic(mode: int, r: int, c: int, gr: int, gc: int, sin_ax: float, sin_a
 
 
 @numba.njit(cache=True, inline="always")
+def _depth_term(n_depth: int, depth: npt.NDArray[np.uint16], add: npt.NDArray[np.float64], r: int, c: int,
+                gr: int, gc: int, d: float) -> float:
+    """What the steps a path must take inside penalised levels add to the distance ``d`` (see penalty_depth)."""
+    out = 0.0
+    for k in range(n_depth):
+        near = max(float(depth[k, r, c]) - 1.0, 0.0) + float(depth[k, gr, gc])
+        out += add[k] * min(d, near)
+    return out
+
+
+@numba.njit(cache=True, inline="always")
 def _tie(mode: int, h: float, sin_ax: float, sin_ay: float, cx: float, cy: float, gx: float, gy: float) -> float:
     """Secondary heap key: h, and for "guided" h + 1e-3 sin(theta) (D is a whole number of cells)."""
     if mode != 5 or h == 0.0:
@@ -172,6 +183,8 @@ def search_kernel(
     src: int, targets: npt.NDArray[np.int64], mode: int,
     g: npt.NDArray[np.float64], parent: npt.NDArray[np.uint8], stamp: npt.NDArray[np.int32], qid: int,
     lane: npt.NDArray[np.uint8], lane_dirs: npt.NDArray[np.float64], reverse: bool = False,
+    depth: npt.NDArray[np.uint16] = np.zeros((0, 1, 1), dtype=np.uint16),
+    depth_add: npt.NDArray[np.float64] = np.zeros(0, dtype=np.float64),
 ) -> tuple[int, int, int]:
     """
     Best-first search from ``src``; stops when every target is closed (all cells if none).
@@ -180,7 +193,9 @@ def search_kernel(
     neighbour index k of the step that reached v (``ROOT`` at the source). A step into or out of
     a traffic-lane cell more than 90 degrees against the lane's direction is not taken (``lane`` of
     shape (1, 1) means no lanes; with ``reverse`` the search runs from the goal back, so each step is judged
-    as the boat will sail it, the other way). Returns (traversed, extended, targets reached).
+    as the boat will sail it, the other way). ``depth`` and ``depth_add`` tighten the hex heuristics inside
+    penalised regions (:attr:`~usvmission.grid.costs.EnvironmentModel.penalty_depth`). Returns (traversed,
+    extended, targets reached).
     """
     nrows, ncols = nav.shape
     has_lanes = lane.shape[0] == nrows and lane.shape[1] == ncols
@@ -188,6 +203,7 @@ def search_kernel(
     gr = targets[0] // ncols if ntar == 1 else 0
     gc = targets[0] % ncols if ntar == 1 else 0
     h_mode = mode if ntar == 1 else 0
+    n_depth = depth.shape[0] if (h_mode == 1 or h_mode == 5) and depth.shape[1] == nrows else 0
     sr = src // ncols
     sc = src % ncols
     dxk = col_step(kind, s)
@@ -211,6 +227,7 @@ def search_kernel(
     parent[src] = ROOT
     stamp[src] = open_tag
     h0 = _heuristic(h_mode, sr, sc, gr, gc, ax, ay, sx, sy, gx, gy)
+    h0 += _depth_term(n_depth, depth, depth_add, sr, sc, gr, gc, h0)
     n = _push(hf, hh, hn, 0, h0, _tie(h_mode, h0, ax, ay, sx, sy, gx, gy), src)
     traversed = 1
     extended = 0
@@ -258,6 +275,7 @@ def search_kernel(
             parent[v] = k
             stamp[v] = open_tag
             hv = _heuristic(h_mode, vr, vc, gr, gc, ax, ay, vx, vy, gx, gy)
+            hv += _depth_term(n_depth, depth, depth_add, vr, vc, gr, gc, hv)
             traversed += 1
             if n == hf.size:
                 hf2 = np.empty(2 * n, dtype=np.float64)
@@ -345,10 +363,15 @@ def run_search(env: EnvironmentModel, src: int, targets: IntArray, method: Metho
                reverse: bool = False) -> tuple[int, int, int]:
     offs, stepc = _neighbour_tables(env, method)
     kind, x0, y0, s, _, _ = grid_params(env.grid)
+    depth, add = env.penalty_depth if method in ("hex", "guided") and targets.size == 1 else _NO_DEPTH
     return search_kernel(
         env.navigable, env.cost_class, env.cost_table, offs, stepc, kind, x0, y0, s,
         src, targets, _MODES[method], ws.g, ws.parent, ws.stamp, ws.next_query(), env.lanes, env.lane_dirs, reverse,
+        depth, add,
     )
+
+
+_NO_DEPTH = (np.zeros((0, 1, 1), dtype=np.uint16), np.zeros(0, dtype=np.float64))
 
 
 def search_backwards(env: EnvironmentModel, start: tuple[int, int], goal: tuple[int, int], method: Method) -> bool:

@@ -1,0 +1,71 @@
+"""
+Survey areas (issue 23): our lines over the navigable water beside a plain boustrophedon over the polygon, on
+the same real polygons and the same line spacing (20 m), draft 2 m, clearance 20 m.
+
+The plain pattern is what QGroundControl's Survey and Mission Planner's Survey (Grid) lay: parallel lines
+across the whole polygon, at our chosen heading, knowing nothing of the water. For each: metres of line over
+land, water too shallow for the draft, or within 1 m of a charted danger or structure (the free water with no
+clearance at all); metres within the 20 m clearance; the share of the navigable water within half a spacing
+of a line (for the plain pattern counting only its line that lies in navigable water, the rest not being
+sailable); planning time per area (a fresh model each, charts read once).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import shapely
+from common import cell, cpu_note
+
+from usvmission.charts.reader import read_chart
+from usvmission.grid.model import build_model, points_box
+from usvmission.routing.survey import SurveyParams, lay_lines, plan_survey
+from usvmission.units import parse_hex_side
+from usvmission.vessel import VesselProfile
+
+VESSEL = VesselProfile(draft_m=2.0, under_keel_m=0.5, hazard_clearance_m=20.0)
+SPACING_M = 20.0
+AREAS = {  # name: (cells, ring of (lat, lon))
+    "Severn mouth, Annapolis": (("US5MD1MC.000", "US4MD81M.000"),
+                                [(38.930, -76.455), (38.930, -76.435), (38.945, -76.435), (38.945, -76.455)]),
+    "Commencement Bay waterways, Tacoma": (("US5WA22M.000",),
+                                           [(47.262, -122.437), (47.262, -122.415), (47.280, -122.415), (47.280, -122.437)]),
+    "Put-in-Bay, South Bass Island": (("US5OH10M.000",),
+                                      [(41.648, -82.830), (41.648, -82.805), (41.662, -82.805), (41.662, -82.830)]),
+    "Burnett Inlet, Etolin Island": (("US5AK3MM.000",),
+                                     [(56.060, -132.485), (56.060, -132.460), (56.075, -132.460), (56.075, -132.485)]),
+}
+
+
+def main() -> None:
+    print(f"== survey lines at {SPACING_M:g} m: ours beside a plain boustrophedon over the polygon, {cpu_note()} ==")
+    print(f"{'area':<36} {'km2':>5} {'nav':>5} {'lines km':>9} {'bound km':>9} {'cover':>6} {'plan s':>7} | "
+          f"{'plain km':>8} {'unsafe m':>9} {'in clr m':>9} {'cover':>6}")
+    for name, (cells, ring) in AREAS.items():
+        chart = read_chart([cell(c) for c in cells])
+        ring = [*ring, ring[0]]
+        t0 = time.perf_counter()
+        box = points_box(ring, 620.0)
+        model = build_model(chart, VESSEL, parse_hex_side("50 m"), box)
+        survey = plan_survey(model, name, ring, SurveyParams(SPACING_M))
+        planned = time.perf_counter() - t0
+        x, y = model.frame.to_xy(np.array([p[1] for p in ring]), np.array([p[0] for p in ring]))
+        polygon = shapely.Polygon(np.column_stack([x, y]))
+        region = shapely.intersection(polygon, model.area.water)
+        plain = shapely.MultiLineString([ln for ln in lay_lines(polygon, SPACING_M, survey.heading_deg)])
+        free = model.exact.free
+        unsafe = float(shapely.length(shapely.difference(plain, free)))
+        in_clearance = float(shapely.length(shapely.difference(plain, model.area.water))) - unsafe
+        sailable = shapely.intersection(plain, model.area.water)
+        cover = float(shapely.area(shapely.intersection(shapely.buffer(sailable, SPACING_M / 2), region))) / shapely.area(region)
+        bound = 1.10 * survey.navigable_m2 / SPACING_M
+        print(f"{name:<36} {survey.area_m2 / 1e6:>5.2f} {survey.navigable_m2 / 1e6:>5.2f} {survey.line_length_m / 1e3:>9.2f} "
+              f"{bound / 1e3:>9.2f} {survey.coverage:>6.1%} {planned:>7.2f} | {shapely.length(plain) / 1e3:>8.2f} "
+              f"{unsafe:>9.0f} {in_clearance:>9.0f} {cover:>6.1%}")
+    print("targets (issue 23): coverage >= 99 %, line length <= 1.10 x navigable area / spacing, a 2 km2 harbour area "
+          "in <= 10 s")
+
+
+if __name__ == "__main__":
+    main()

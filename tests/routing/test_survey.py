@@ -1,0 +1,171 @@
+"""Survey areas on real charts: lines only in navigable water, covering it, not much longer than area / spacing."""
+
+from __future__ import annotations
+
+import functools
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import shapely
+
+from tests.conftest import shared_cell
+from usvmission.charts.reader import read_chart
+from usvmission.cli.main import main
+from usvmission.grid.model import build_model
+from usvmission.routing.survey import SurveyError, SurveyParams, lay_lines, plan_survey
+from usvmission.units import parse_hex_side
+from usvmission.vessel import VesselProfile
+
+VESSEL = VesselProfile(draft_m=2.0, under_keel_m=0.5, hazard_clearance_m=20.0)
+OPTS = ["--draft-m", "2", "--hazard-clearance-m", "20"]
+# Annapolis: the mouth of the Severn, a shoal and a point of land inside the area (about 2.9 km2, half navigable)
+ANNAPOLIS = [(38.930, -76.455), (38.930, -76.435), (38.945, -76.435), (38.945, -76.455), (38.930, -76.455)]
+
+
+@functools.lru_cache(maxsize=1)
+def _annapolis():  # type: ignore[no-untyped-def]
+    chart = read_chart([shared_cell("US5MD1MC.000"), shared_cell("US4MD81M.000")])
+    return chart, build_model(chart, VESSEL, parse_hex_side("50 m"), (-76.47, 38.92, -76.42, 38.955))
+
+
+def test_lines_cover_the_navigable_water_and_stay_in_it() -> None:
+    _, model = _annapolis()
+    t0 = time.perf_counter()
+    survey = plan_survey(model, "annapolis", ANNAPOLIS, SurveyParams(20.0))
+    planned = time.perf_counter() - t0
+    assert survey.coverage >= 0.99
+    assert 0 < survey.navigable_m2 < survey.area_m2  # the shoal and the land inside are not navigable
+    bound = 1.10 * survey.navigable_m2 / 20.0
+    assert survey.line_length_m <= bound, (survey.line_length_m, bound)
+    exact = model.exact
+    for a, b in survey.lines:
+        assert exact.leg_ok(a, b)  # every line keeps the clearance by the chart's polygons
+    for a, b in zip(survey.path_xy[:-1], survey.path_xy[1:]):
+        assert exact.leg_ok(a, b) or model.env.navigable[model.grid.cell_of(*(a + b) / 2)]
+    assert planned < 10.0
+
+
+@pytest.mark.parametrize("heading", [0.0, 45.0, 90.0, 135.0])
+def test_lines_run_along_the_heading_a_spacing_apart(heading: float) -> None:
+    region = shapely.Polygon([(0, 0), (1000, 0), (1000, 600), (0, 600)]).difference(shapely.Point(500, 300).buffer(120))
+    lines = lay_lines(region, 25.0, heading)
+    for a, b in lines:
+        d = b - a
+        course = np.degrees(np.arctan2(d[0], d[1])) % 180.0  # degrees true of the line (x east, y north)
+        assert min(abs(course - heading), 180 - abs(course - heading)) < 1e-6
+        assert shapely.covers(shapely.buffer(region, 1e-6), shapely.LineString([a, b]))
+    covered = shapely.union_all([shapely.buffer(shapely.LineString(ln), 12.5) for ln in lines])
+    assert shapely.area(shapely.intersection(covered, region)) / shapely.area(region) > 0.99
+
+
+def test_the_auto_heading_needs_no_more_lines_than_the_sides_of_a_long_box() -> None:
+    _, model = _annapolis()
+    auto = plan_survey(model, "auto", ANNAPOLIS, SurveyParams(25.0))
+    for heading in (0.0, 90.0):
+        fixed = plan_survey(model, "fixed", ANNAPOLIS, SurveyParams(25.0, heading))
+        assert len(auto.lines) <= len(fixed.lines)
+
+
+@pytest.mark.parametrize(("polygon", "why"), [
+    ([(38.93, -76.455), (38.93, -76.435), (38.945, -76.435)], "not closed"),
+    ([(38.93, -76.455), (38.93, -76.435), (38.93, -76.455)], "at least 3 distinct points"),
+    ([(38.93, -76.455), (38.945, -76.435), (38.93, -76.435), (38.945, -76.455), (38.93, -76.455)], "not a simple area"),
+    ([(38.9405, -76.4530), (38.9405, -76.4520), (38.9412, -76.4520), (38.9412, -76.4530), (38.9405, -76.4530)],
+     "no water inside the polygon is navigable"),
+    ([(10.0, 10.0), (10.0, 10.1), (10.1, 10.1), (10.1, 10.0), (10.0, 10.0)], "outside the charts"),
+])
+def test_bad_areas_are_refused_naming_the_survey_and_the_cause(polygon: list[tuple[float, float]], why: str) -> None:
+    _, model = _annapolis()
+    with pytest.raises(SurveyError, match=f"survey 'bad'.*{why}"):
+        plan_survey(model, "bad", polygon, SurveyParams(20.0))
+
+
+def _geojson(path: Path, ring: list[tuple[float, float]]) -> Path:
+    path.write_text(json.dumps({"type": "Feature", "properties": {},
+                                "geometry": {"type": "Polygon", "coordinates": [[[lon, lat] for lat, lon in ring]]}}))
+    return path
+
+
+def test_the_command_writes_a_mission_that_check_finds_clean(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    charts = [str(shared_cell("US5MD1MC.000")), str(shared_cell("US4MD81M.000"))]
+    area = _geojson(tmp_path / "severn.geojson", ANNAPOLIS)
+    out = tmp_path / "out"
+    assert main(["survey", str(area), *charts, "--line-spacing-m", "30", *OPTS, "-o", str(out), "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    entry = report["survey"][0]
+    assert entry["name"] == "severn" and entry["coverage"] >= 0.99 and entry["lines"] > 10
+    assert entry["duration_s"] > (entry["line_length_m"] + entry["transit_m"]) / VESSEL.cruise_speed_mps
+    assert {p.name for p in out.iterdir()} >= {"severn.plan", "severn.waypoints", "severn.gpx", "severn.rtz",
+                                              "severn.png", "severn.json"}
+    assert main(["check", str(out / "severn.plan"), *charts, *OPTS, "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["alarms"] == []
+
+
+def test_a_small_item_limit_splits_the_survey_into_missions_that_join(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    from usvmission.mission.files import read_mission_file
+
+    charts = [str(shared_cell("US5MD1MC.000")), str(shared_cell("US4MD81M.000"))]
+    area = _geojson(tmp_path / "severn.geojson", ANNAPOLIS)
+    out = tmp_path / "out"
+    assert main(["survey", str(area), *charts, "--line-spacing-m", "40", *OPTS, "--item-limit", "40", "-o", str(out)]) == 0
+    err = capsys.readouterr().err
+    parts = sorted(out.glob("severn-*.plan"))
+    assert len(parts) >= 2 and "missions, each starting where the last ended" in err
+    missions = [read_mission_file(str(p)) for p in parts]
+    assert all(len(m.items) <= 40 for m in missions)
+    for a, b in zip(missions[:-1], missions[1:]):
+        last = a.waypoints()[-1]
+        assert (round(b.home_lat_deg, 6), round(b.home_lon_deg, 6)) == (round(last.lat_deg, 6), round(last.lon_deg, 6))
+
+
+@pytest.mark.parametrize(("text", "why"), [("{}", "holds no polygon"), ("not json", "not a readable")])
+def test_an_area_file_without_a_polygon_is_one_line_and_writes_nothing(capsys, tmp_path: Path, text: str,  # type: ignore[no-untyped-def]
+                                                                        why: str) -> None:
+    area = tmp_path / "empty.geojson"
+    area.write_text(text)
+    out = tmp_path / "out"
+    assert main(["survey", str(area), str(shared_cell("US5MD1MC.000")), "--line-spacing-m", "20", "-o", str(out)]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[-1].startswith("error: InputError: survey 'empty'") and why in err[-1]
+    assert not out.exists()
+
+
+def test_a_spacing_of_zero_is_refused(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    area = _geojson(tmp_path / "a.geojson", ANNAPOLIS)
+    assert main(["survey", str(area), str(shared_cell("US5MD1MC.000")), "--line-spacing-m", "0"]) == 1
+    assert "--line-spacing-m must be > 0" in capsys.readouterr().err
+
+
+def test_the_sensor_is_switched_on_along_each_line_only(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    from usvmission.mission.files import read_mission_file
+    from usvmission.mission.mavenums import MavCmd
+
+    charts = [str(shared_cell("US5MD1MC.000")), str(shared_cell("US4MD81M.000"))]
+    area = _geojson(tmp_path / "severn.geojson", ANNAPOLIS)
+    for limit, out in ((655, tmp_path / "one"), (30, tmp_path / "split")):
+        assert main(["survey", str(area), *charts, "--line-spacing-m", "40", *OPTS, "--line-start", "DO_SET_RELAY,0,1",
+                     "--line-end", "DO_SET_RELAY,0,0", "--item-limit", str(limit), "-o", str(out), "--json"]) == 0
+        entry = json.loads(capsys.readouterr().out)["survey"][0]
+        lines = entry["lines"]
+        states = []
+        on_m = 0.0
+        for plan in sorted(out.glob("*.plan")):
+            mission = read_mission_file(str(plan))
+            relay_on = False
+            last = (mission.home_lat_deg, mission.home_lon_deg)
+            for it in mission.items[1:]:
+                if it.command == MavCmd.DO_SET_RELAY:
+                    assert it.param1 == 0
+                    relay_on = it.param2 == 1
+                    states.append(relay_on)
+                elif it.command == MavCmd.NAV_WAYPOINT:
+                    if relay_on:  # a leg sailed with the sensor on is part of a line: straight, within the area
+                        on_m += float(np.hypot(it.lat_deg - last[0], (it.lon_deg - last[1]) * np.cos(np.radians(last[0]))))
+                    last = (it.lat_deg, it.lon_deg)
+            assert not relay_on  # each mission ends with the sensor off
+        assert states[0] is True and states.count(False) >= lines
+        assert all(a != b for a, b in zip(states[:-1], states[1:])) or limit < 655  # on, off, on, off ... in one mission
+        assert abs(on_m * 111_320 - entry["line_length_m"]) < 0.02 * entry["line_length_m"]  # on exactly along lines

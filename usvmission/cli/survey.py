@@ -1,0 +1,258 @@
+"""Command-line handler for ``usvmission survey``: one survey area's lines over navigable water, as a mission."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+import xml.etree.ElementTree as ET
+from pathlib import Path
+from typing import Any
+
+from usvmission.cli.common import (
+    LatLon,
+    add_vessel_args,
+    builder_from_args,
+    chart_from_args,
+    policy_from_args,
+    print_json,
+    vessel_from_args,
+)
+from usvmission.errors import InputError
+
+#: Margin (m) of the model round a survey area, beyond the clearance, so transits may go round what is near.
+AREA_MARGIN_M = 600.0
+
+
+def read_area(path: Path, name: str) -> list[tuple[float, float]]:
+    """
+    The polygon of an area file as (lat, lon) points, closed: GeoJSON (a Polygon, or the first Polygon feature),
+    KML (the first ``<Polygon>``'s outer ring) or GPX (the first route or track, closed if it is not).
+
+    Raises
+    ------
+    InputError
+        The file is missing, unreadable or holds no polygon.
+    """
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise InputError(f"survey {name!r}: cannot read {path}: {exc.strerror or exc}") from None
+    suffix = path.suffix.lower()
+    try:
+        if suffix in (".geojson", ".json"):
+            ring = _geojson_ring(json.loads(text))
+        elif suffix == ".kml":
+            ring = _kml_ring(ET.fromstring(text))
+        elif suffix == ".gpx":
+            ring = _gpx_ring(ET.fromstring(text))
+        else:
+            raise InputError(f"survey {name!r}: {path}: an area file is .geojson, .kml or .gpx")
+    except (ValueError, ET.ParseError, KeyError, TypeError, IndexError) as exc:
+        raise InputError(f"survey {name!r}: {path} is not a readable {suffix[1:]} file ({exc})") from None
+    if not ring:
+        raise InputError(f"survey {name!r}: {path} holds no polygon")
+    return ring
+
+
+def _geojson_ring(data: Any) -> list[tuple[float, float]]:
+    geoms = [data] if data.get("type") in ("Polygon", "MultiPolygon") else [
+        f.get("geometry") or {} for f in (data.get("features") or [data] if data.get("type") != "Feature" else [data])]
+    for g in geoms:
+        if g.get("type") == "Polygon":
+            return [(float(lat), float(lon)) for lon, lat, *_ in g["coordinates"][0]]
+        if g.get("type") == "MultiPolygon":
+            return [(float(lat), float(lon)) for lon, lat, *_ in g["coordinates"][0][0]]
+    return []
+
+
+def _kml_ring(root: ET.Element) -> list[tuple[float, float]]:
+    for el in root.iter():
+        if el.tag.endswith("Polygon"):
+            for c in el.iter():
+                if c.tag.endswith("coordinates") and c.text:
+                    pts = [p.split(",") for p in c.text.split()]
+                    return [(float(p[1]), float(p[0])) for p in pts]
+    return []
+
+
+def _gpx_ring(root: ET.Element) -> list[tuple[float, float]]:
+    for tag in ("rtept", "trkpt"):
+        pts = [(float(el.attrib["lat"]), float(el.attrib["lon"])) for el in root.iter() if el.tag.endswith(tag)]
+        if len(pts) >= 3:
+            return pts if pts[0] == pts[-1] else [*pts, pts[0]]
+    return []
+
+
+def cmd_survey(args: argparse.Namespace) -> int:
+    """``usvmission survey AREA CHART... --line-spacing-m S [-o OUT]``."""
+    import numpy as np
+    import shapely
+
+    from usvmission.atomic import file_set, write_text
+    from usvmission.grid.model import build_model, points_box
+    from usvmission.mission.files import write_mission_files
+    from usvmission.mission.routepoints import RoutePoint
+    from usvmission.output.plot import survey_picture
+    from usvmission.routing.survey import SurveyError, SurveyParams, plan_survey
+    from usvmission.units import parse_hex_side
+
+    name = args.name or Path(args.area_file).stem
+    if not (math.isfinite(args.line_spacing_m) and args.line_spacing_m > 0):
+        raise InputError(f"survey {name!r}: --line-spacing-m must be > 0, got {args.line_spacing_m:g}")
+    heading = None if args.heading_deg == "auto" else _heading(args.heading_deg, name)
+    polygon = read_area(Path(args.area_file), name)
+    t0 = time.perf_counter()
+    chart = chart_from_args(args)
+    vessel = vessel_from_args(args)
+    pts = polygon + ([args.from_] if args.from_ else [])
+    box = points_box(pts, AREA_MARGIN_M + vessel.hazard_clearance_m)
+    cw, cs, ce, cn = (float(v) for v in shapely.bounds(chart.coverage()))
+    box = (max(box[0], cw), max(box[1], cs), min(box[2], ce), min(box[3], cn))
+    if not (box[0] < box[2] and box[1] < box[3]):
+        raise InputError(f"survey {name!r}: the polygon lies outside the charts' coverage")
+    build = builder_from_args(args) or build_model
+    model = build(chart, vessel, parse_hex_side(args.hex_side), box, 0, policy_from_args(args))
+    try:
+        survey = plan_survey(model, name, polygon, SurveyParams(args.line_spacing_m, heading), args.from_)
+    except SurveyError as exc:
+        raise InputError(str(exc)) from None
+    planned_s = time.perf_counter() - t0
+    lon, lat = model.frame.to_lonlat(survey.path_xy[:, 0], survey.path_xy[:, 1])
+    points = [RoutePoint(float(a), float(b), arrived_radius_m=vessel.arrived_radius_m) for a, b in zip(lat, lon)]
+    starts = {s for s, _ in survey.line_points}
+    ends = {e for _, e in survey.line_points}
+    chunks = _missions(points, starts, ends, args.line_start, args.line_end, args.item_limit, vessel.cruise_speed_mps)
+    report: dict[str, Any] = {"survey": [survey.as_dict()], "planned_s": round(planned_s, 2), "missions": len(chunks)}
+    out = Path(args.output) if args.output else Path("out") / name
+    with file_set(out) as stage:
+        files = {}
+        for k, chunk in enumerate(chunks, 1):
+            stem = stage / (name if len(chunks) == 1 else f"{name}-{k}")
+            mission = chunk
+            files.update({f"{fmt}{'' if len(chunks) == 1 else k}": p for fmt, p in
+                          write_mission_files(mission, stem, ("plan", "waypoints", "gpx", "rtz"),
+                                              xtd_m=vessel.hazard_clearance_m).items()})
+        x, y = model.frame.to_xy(np.array([p[1] for p in polygon]), np.array([p[0] for p in polygon]))
+        area_xy = np.column_stack([x, y])
+        region = shapely.intersection(shapely.Polygon(area_xy), model.area.water)
+        covered = shapely.union_all(shapely.buffer(np.array([shapely.LineString(ln) for ln in survey.lines], dtype=object),
+                                                   args.line_spacing_m / 2))
+        uncovered = shapely.difference(shapely.Polygon(area_xy), shapely.intersection(covered, region))
+        survey_picture(model, stage / f"{name}.png", area_xy, survey.lines, survey.path_xy, uncovered,
+                       f"{name}: {len(survey.lines)} lines, {survey.coverage:.1%} of the navigable water covered")
+        files["png"] = stage / f"{name}.png"
+        report["files"] = {k: str(out / p.name) for k, p in files.items()}
+        write_text(stage / f"{name}.json", json.dumps(report, indent=1))
+    if args.json:
+        print_json(report)
+        return 0
+    print(f"survey {name}: {len(survey.lines)} lines at {args.line_spacing_m:g} m, heading {survey.heading_deg:.0f} deg; "
+          f"{survey.line_length_m / 1000:.2f} km of line, {survey.transit_m / 1000:.2f} km of transit")
+    print(f"coverage {survey.coverage:.1%} of the navigable water in the area ({survey.navigable_m2 / 1e6:.3f} of "
+          f"{survey.area_m2 / 1e6:.3f} km2 navigable); about {survey.duration_s / 3600:.2f} h at "
+          f"{vessel.cruise_speed_mps:g} m/s")
+    if survey.skipped:
+        print(f"warning: {survey.skipped} line(s) could not be reached from the start and are left out", file=sys.stderr)
+    if len(chunks) > 1:
+        print(f"note: {len(points)} waypoints exceed the {args.item_limit}-item limit: {len(chunks)} missions, each "
+              "starting where the last ended", file=sys.stderr)
+    print(f"wrote {out}/ ({', '.join(sorted(p.name for p in files.values()))}, {name}.json)")
+    return 0
+
+
+def _heading(text: str, name: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise InputError(f"survey {name!r}: --heading-deg must be 'auto' or degrees, got {text!r}") from None
+    if not math.isfinite(value):
+        raise InputError(f"survey {name!r}: --heading-deg must be finite, got {text!r}")
+    return value
+
+
+#: The sensor commands a line may start and end with, and how many params each takes.
+LINE_ACTIONS = {"DO_SET_RELAY": 2, "DO_SET_SERVO": 2, "DO_SET_CAM_TRIGG_DIST": 3}
+
+
+def line_action(text: str) -> tuple[str, tuple[float, ...]]:
+    """``NAME,P1[,P2[,P3]]``: one of :data:`LINE_ACTIONS` with its params (argparse type)."""
+    name, *params = [p.strip() for p in text.split(",")]
+    name = name.upper().removeprefix("MAV_CMD_")
+    if name not in LINE_ACTIONS:
+        raise argparse.ArgumentTypeError(f"{text!r}: the command is one of {', '.join(LINE_ACTIONS)}")
+    try:
+        values = tuple(float(p) for p in params)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: its params must be numbers") from None
+    if not 1 <= len(values) <= LINE_ACTIONS[name]:
+        raise argparse.ArgumentTypeError(f"{text!r}: {name} takes 1 to {LINE_ACTIONS[name]} params")
+    return name, values
+
+
+def _missions(points: list[Any], starts: set[int], ends: set[int], on: Any, off: Any, item_limit: int,
+              speed_mps: float) -> list[Any]:
+    """
+    The survey's missions: home, a speed change, then a waypoint per point, the line-start action after each
+    line's first point and the line-end action after its last. Beyond ``item_limit`` items the waypoints are
+    split into several missions, each starting (its home) where the last ended; where a split falls inside a
+    line the sensor is switched off at the end of one mission and on again first in the next.
+    """
+    from usvmission.mission.items import Mission, MissionItem, renumber, to_e7, waypoint
+    from usvmission.mission.mavenums import MavCmd, MavFrame, MissionType
+
+    def act(spec: Any) -> Any:
+        name, params = spec
+        p = [*params, 0.0, 0.0, 0.0][:3]
+        return MissionItem(0, MavFrame.MISSION, MavCmd[name], param1=p[0], param2=p[1], param3=p[2])
+
+    def fresh(home: Any, active: bool) -> list[Any]:
+        items = [MissionItem(0, MavFrame.GLOBAL_INT, MavCmd.NAV_WAYPOINT, x=to_e7(home.lat_deg), y=to_e7(home.lon_deg)),
+                 MissionItem(0, MavFrame.MISSION, MavCmd.DO_CHANGE_SPEED, param1=1.0, param2=speed_mps, param3=-1.0)]
+        return items + ([act(on)] if active and on else [])
+
+    out: list[Any] = []
+    homes = [points[0]]
+    active = 0 in starts  # the first line may start where the boat does
+    items = fresh(points[0], active)
+    for k, p in enumerate(points[1:], 1):
+        extra = [act(on)] if k in starts and on else ([act(off)] if k in ends and off else [])
+        if len(items) + 1 + len(extra) > item_limit - (1 if off else 0):  # room to switch the sensor off at a split
+            if active and off:
+                items.append(act(off))
+            out.append(items)
+            homes.append(points[k - 1])
+            items = fresh(points[k - 1], active)
+        items.append(waypoint(p.lat_deg, p.lon_deg, 0.0, p.arrived_radius_m))
+        items.extend(extra)
+        active = (active or k in starts) and k not in ends
+    out.append(items)
+    return [Mission(h.lat_deg, h.lon_deg, renumber(its, MissionType.MISSION), cruise_speed_mps=speed_mps)
+            for h, its in zip(homes, out)]
+
+
+def add_commands(sub: Any) -> None:
+    """Register ``survey``."""
+    p = sub.add_parser("survey", help="lay a survey's parallel lines over the navigable water of an area, as a mission")
+    p.add_argument("area_file", metavar="AREA", help="the area: a .geojson, .kml or .gpx polygon")
+    p.add_argument("charts", nargs="+", metavar="CHART", help="chart files, folders or exchange sets")
+    p.add_argument("--line-spacing-m", type=float, required=True, help="distance between neighbouring lines, metres")
+    p.add_argument("--heading-deg", default="auto",
+                   help="direction of the lines, degrees true, or 'auto': the fewest lines, then the least length "
+                        "(default auto)")
+    p.add_argument("--from", dest="from_", action=LatLon, default=None, metavar="LAT,LON",
+                   help="where the boat starts (default: the first line's start)")
+    p.add_argument("--name", default=None, help="the survey's name (default: the area file's name)")
+    p.add_argument("--item-limit", type=int, default=655,
+                   help="mission items the vehicle holds; more are split into several missions (default 655, Rover)")
+    p.add_argument("--line-start", type=line_action, default=None, metavar="CMD,P1[,P2[,P3]]",
+                   help="a command at each line's start, e.g. DO_SET_RELAY,0,1 (relay 0 on), DO_SET_SERVO,9,1900 or "
+                        "DO_SET_CAM_TRIGG_DIST,5 (trigger every 5 m)")
+    p.add_argument("--line-end", type=line_action, default=None, metavar="CMD,P1[,P2[,P3]]",
+                   help="a command at each line's end, e.g. DO_SET_RELAY,0,0 or DO_SET_CAM_TRIGG_DIST,0")
+    p.add_argument("--json", action="store_true", help="print the report as JSON on stdout")
+    p.add_argument("-o", "--output", metavar="DIR", help="output folder (default out/NAME)")
+    add_vessel_args(p)
+    p.set_defaults(handler=cmd_survey)

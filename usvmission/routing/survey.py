@@ -1,0 +1,220 @@
+"""
+Survey areas: parallel lines over the navigable water inside a polygon, joined by safe transits.
+
+What a ground station's survey pattern lays over the polygon, laid only over water the vessel may use: the
+polygon is cut to the navigable area (every chart rule the router uses: depth for the draft, the clearance
+from every unsafe boundary, structures, soundings, closed areas), so each line runs only in safe water and
+an island, reef or concave part splits a line into the pieces either side of it. Lines are spaced
+``line_spacing_m`` apart across ``heading_deg`` (``None``: the direction needing the fewest lines, then the
+least length, of every 5 degrees); the pieces are sailed in turn, each from its end nearer the boat, and
+joined by a straight leg where the chart's exact geometry clears it, else by the router's route.
+
+Coverage is the share of the navigable water inside the polygon lying within half a spacing of a line.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+import shapely
+import shapely.affinity
+
+from usvmission.errors import NoPathError, PlanningError
+from usvmission.grid.model import Model
+from usvmission.routing.anchor import anchor_point
+from usvmission.routing.route import route_between
+
+FloatArray = npt.NDArray[np.float64]
+#: Pieces of line shorter than this (m) are not sailed (their water is counted uncovered).
+MIN_LINE_M = 1.0
+
+
+class SurveyError(PlanningError, ValueError):
+    """A survey area that cannot be surveyed (named, with the cause)."""
+
+
+@dataclass(frozen=True)
+class SurveyParams:
+    """
+    How to lay a survey.
+
+    Parameters
+    ----------
+    line_spacing_m
+        Distance between neighbouring lines.
+    heading_deg
+        Direction of the lines (degrees true, 0-180); None chooses it.
+    """
+
+    line_spacing_m: float
+    heading_deg: float | None = None
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.line_spacing_m) and self.line_spacing_m > 0):
+            raise ValueError(f"line_spacing_m must be > 0, got {self.line_spacing_m}")
+
+
+@dataclass(frozen=True)
+class Survey:
+    """
+    A planned survey: its lines in sailing order and the whole path, in the model's plane, with its figures.
+
+    ``line_points`` holds, per line, the indices in ``path_xy`` where it begins and ends.
+    """
+
+    name: str
+    heading_deg: float
+    lines: tuple[FloatArray, ...]
+    path_xy: FloatArray
+    line_length_m: float
+    transit_m: float
+    coverage: float
+    area_m2: float
+    navigable_m2: float
+    uncovered_m2: float
+    duration_s: float
+    skipped: int
+    line_points: tuple[tuple[int, int], ...] = ()
+
+    def as_dict(self) -> dict[str, object]:
+        """The report's entry."""
+        return {"name": self.name, "heading_deg": round(self.heading_deg, 1), "lines": len(self.lines),
+                "line_length_m": round(self.line_length_m, 1), "transit_m": round(self.transit_m, 1),
+                "coverage": round(self.coverage, 4), "area_m2": round(self.area_m2, 1),
+                "navigable_m2": round(self.navigable_m2, 1), "uncovered_m2": round(self.uncovered_m2, 1),
+                "duration_s": round(self.duration_s, 1), "unreachable_lines": self.skipped}
+
+
+def lay_lines(region: shapely.Geometry, spacing_m: float, heading_deg: float) -> list[FloatArray]:
+    """
+    The pieces of parallel lines ``spacing_m`` apart, along ``heading_deg`` (true), inside ``region``.
+
+    The lines are centred across the region, so no strip wider than half a spacing is left at either side.
+    """
+    angle = 90.0 - heading_deg  # degrees true to the plane's angle from +x
+    centre = shapely.centroid(region)
+    flat = shapely.affinity.rotate(region, -angle, origin=centre)
+    w, s, e, n = shapely.bounds(flat)
+    count = max(int(math.ceil((n - s) / spacing_m)), 1)
+    first = s + ((n - s) - (count - 1) * spacing_m) / 2
+    rows = [shapely.LineString([(w - 1.0, first + k * spacing_m), (e + 1.0, first + k * spacing_m)]) for k in range(count)]
+    cut = shapely.intersection(np.array(rows, dtype=object), flat)
+    out = []
+    for k, piece in enumerate(cut):
+        for part in shapely.get_parts(piece):
+            if shapely.get_type_id(part) != 1 or shapely.length(part) < MIN_LINE_M:
+                continue
+            xy = shapely.get_coordinates(part)
+            seg = np.array([xy[0], xy[-1]]) if xy[0, 0] <= xy[-1, 0] else np.array([xy[-1], xy[0]])
+            back = shapely.affinity.rotate(shapely.LineString(seg), angle, origin=centre)
+            out.append((k, float(seg[0, 0]), shapely.get_coordinates(back)))
+    out.sort(key=lambda item: (item[0], item[1]))
+    return [xy for _, _, xy in out]
+
+
+def best_heading(region: shapely.Geometry, spacing_m: float) -> float:
+    """The heading (every 5 degrees) with the fewest pieces of line, then the least length."""
+    best: tuple[int, float, float] | None = None
+    for heading in range(0, 180, 5):
+        lines = lay_lines(region, spacing_m, float(heading))
+        score = (len(lines), float(sum(np.hypot(*(xy[1] - xy[0])) for xy in lines)), float(heading))
+        if best is None or score[:2] < best[:2]:
+            best = score
+    return best[2] if best is not None else 0.0
+
+
+def plan_survey(model: Model, name: str, polygon_latlon: list[tuple[float, float]], params: SurveyParams,
+                start_latlon: tuple[float, float] | None = None) -> Survey:
+    """
+    Lay and order the lines of one survey area on a model.
+
+    Raises
+    ------
+    SurveyError
+        The polygon is not closed, has fewer than 3 points, crosses itself, lies outside the chart, or holds
+        no navigable water for this vessel.
+    """
+    if len(polygon_latlon) < 4 or polygon_latlon[0] != polygon_latlon[-1]:
+        if len(polygon_latlon) < 3 or len({tuple(p) for p in polygon_latlon}) < 3:
+            raise SurveyError(f"survey {name!r}: a polygon needs at least 3 distinct points, got {len(polygon_latlon)}")
+        if polygon_latlon[0] != polygon_latlon[-1]:
+            raise SurveyError(f"survey {name!r}: the polygon is not closed (its last point must repeat its first)")
+    lat = np.array([p[0] for p in polygon_latlon])
+    lon = np.array([p[1] for p in polygon_latlon])
+    x, y = model.frame.to_xy(lon, lat)
+    polygon = shapely.Polygon(np.column_stack([x, y]))
+    if not shapely.is_valid(polygon):
+        why = shapely.is_valid_reason(polygon)
+        raise SurveyError(f"survey {name!r}: the polygon is not a simple area ({why})")
+    if not shapely.intersects(polygon, model.area.coverage):
+        raise SurveyError(f"survey {name!r}: the polygon lies outside the charts' coverage")
+    region = shapely.intersection(polygon, model.area.water)
+    area_m2 = float(shapely.area(polygon))
+    navigable_m2 = float(shapely.area(region))
+    if navigable_m2 <= 0:
+        raise SurveyError(f"survey {name!r}: no water inside the polygon is navigable for this vessel (land, too "
+                          f"shallow for {model.vessel.required_depth_m:g} m, or within the {model.vessel.hazard_clearance_m:g} "
+                          "m clearance)")
+    spacing = params.line_spacing_m
+    heading = best_heading(region, spacing) if params.heading_deg is None else params.heading_deg % 180.0
+    pieces = lay_lines(region, spacing, heading)
+    if start_latlon is not None:
+        sx, sy = model.frame.to_xy(start_latlon[1], start_latlon[0])
+        here = np.array([float(sx), float(sy)])
+    else:
+        here = pieces[0][0]
+    todo = list(range(len(pieces)))
+    path: list[FloatArray] = [here]
+    lines: list[FloatArray] = []
+    line_m = transit_m = 0.0
+    skipped = 0
+    turns = 0
+    marks: list[tuple[int, int]] = []
+    while todo:
+        ends = [(float(np.hypot(*(pieces[k][e] - here))), k, e) for k in todo for e in (0, 1)]
+        _, k, e = min(ends)
+        todo.remove(k)
+        a, b = pieces[k][e], pieces[k][1 - e]
+        leg = _transit(model, here, a)
+        if leg is None:
+            skipped += 1
+            continue
+        transit_m += float(np.hypot(*np.diff(leg, axis=0).T).sum()) if len(leg) > 1 else 0.0
+        path.extend(leg[1:])
+        path.append(b)
+        marks.append((len(path) - 2, len(path) - 1))
+        lines.append(np.array([a, b]))
+        line_m += float(np.hypot(*(b - a)))
+        turns += 1
+        here = b
+    if not lines:
+        raise SurveyError(f"survey {name!r}: no line of the area can be reached from the start")
+    covered = shapely.union_all(shapely.buffer(np.array([shapely.LineString(ln) for ln in lines], dtype=object),
+                                               spacing / 2, quad_segs=8))
+    inside = float(shapely.area(shapely.intersection(covered, region)))
+    v = model.vessel
+    turn_s = math.pi * max(v.min_turn_radius_m, spacing / 2) / v.cruise_speed_mps
+    duration = (line_m + transit_m) / v.cruise_speed_mps + max(turns - 1, 0) * turn_s
+    return Survey(name, heading, tuple(lines), np.array(path), line_m, transit_m, inside / navigable_m2, area_m2,
+                  navigable_m2, navigable_m2 - inside, duration, skipped, tuple(marks))
+
+
+def _transit(model: Model, p: FloatArray, q: FloatArray) -> FloatArray | None:
+    """The way from p to q: straight where the chart's geometry clears it, else the router's route."""
+    if np.allclose(p, q):
+        return np.array([p])
+    exact = model.exact
+    if exact is not None and exact.leg_ok(p, q):
+        return np.array([p, q])
+    lon, lat = model.frame.to_lonlat(np.array([p[0], q[0]]), np.array([p[1], q[1]]))
+    try:
+        s = anchor_point(model, "transit start", float(lat[0]), float(lon[0]))
+        g = anchor_point(model, "transit goal", float(lat[1]), float(lon[1]))
+        route = route_between(model, s, g)
+    except (NoPathError, PlanningError):
+        return None
+    xy: FloatArray = route.xy
+    return xy
