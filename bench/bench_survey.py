@@ -65,6 +65,41 @@ def main() -> None:
               f"{unsafe:>9.0f} {in_clearance:>9.0f} {cover:>6.1%}")
     print("targets (issue 23): coverage >= 99 %, line length <= 1.10 x navigable area / spacing, a 2 km2 harbour area "
           "in <= 10 s")
+    adaptive()
+
+
+def adaptive(swath_deg: float = 120.0, overlap: float = 0.1) -> None:
+    """Depth-adaptive spacing: seafloor coverage by the swath at the charted depth, beside one fixed spacing."""
+    from usvmission.routing.swath import depth_field, seafloor_coverage
+
+    print(f"\n== depth-adaptive lines, swath {swath_deg:g} deg, overlap {overlap:g}: seafloor coverage (the swath at each "
+          "stretch's charted depth, DEPARE DRVAL1) ==")
+    print(f"{'area':<36} {'depth m':>11} {'lines':>6} {'km':>7} {'seafloor':>9} | {'fixed m':>7} {'lines':>6} {'km':>7} "
+          f"{'seafloor':>9} | {'plain seafloor':>14}")
+    for name, (cells, ring) in AREAS.items():
+        chart = read_chart([cell(c) for c in cells])
+        ring = [*ring, ring[0]]
+        model = build_model(chart, VESSEL, parse_hex_side("50 m"), points_box(ring, 620.0))
+        survey = plan_survey(model, name, ring, SurveyParams(swath_angle_deg=swath_deg, overlap=overlap))
+        x, y = model.frame.to_xy(np.array([p[1] for p in ring]), np.array([p[0] for p in ring]))
+        polygon = shapely.Polygon(np.column_stack([x, y]))
+        region = shapely.intersection(polygon, model.area.water)
+        field = depth_field(model)
+        hits = field.tree.query(region, predicate="intersects")
+        d = field.depth_m[hits]
+        fixed = lay_lines(region, survey.fixed_spacing_m, survey.heading_deg)
+        plain = [ln for ln in lay_lines(polygon, survey.fixed_spacing_m, survey.heading_deg)]
+        sail = [np.array(shapely.get_coordinates(p)[[0, -1]]) for ln in plain
+                for p in shapely.get_parts(shapely.intersection(shapely.LineString(ln), model.area.water))
+                if shapely.get_type_id(p) == 1 and shapely.length(p) > 0]
+        print(f"{name:<36} {np.nanmin(d):>5.1f}-{np.nanmax(d):<5.1f} {len(survey.lines):>6} "
+              f"{survey.line_length_m / 1e3:>7.2f} {survey.seafloor_coverage:>9.1%} | {survey.fixed_spacing_m:>7.1f} "
+              f"{len(fixed):>6} {sum(np.hypot(*(b - a)) for a, b in fixed) / 1e3:>7.2f} "
+              f"{seafloor_coverage(fixed, region, field, swath_deg):>9.1%} | "
+              f"{seafloor_coverage(sail, region, field, swath_deg):>14.1%}")
+    print("fixed: the swath at the area's median charted depth; plain: a boustrophedon over the whole polygon at that "
+          "spacing, only its stretches in navigable water counted. Published anchor (arXiv, May 2026): depth-adaptive "
+          "92.8-99.3 %, plain boustrophedon 64-75 % on synthetic terrain, 92.8 % on real harbour data.")
 
 
 if __name__ == "__main__":

@@ -98,3 +98,64 @@ def test_task_in_a_closed_basin_is_named() -> None:
     pts = [Point("start", 0.01, 0.01), Point("lake", 0.05, 0.05), Point("goal", 0.09, 0.09)]
     with pytest.raises(NoPathError, match="lake"):
         build_network(model, pts)
+
+
+def _survey_spec(tmp_path, survey: str) -> object:  # type: ignore[no-untyped-def]
+    from tests.conftest import DEMO_CHART
+    from usvmission.spec import load_spec
+
+    spec = tmp_path / "survey.toml"
+    spec.write_text(f"""name = "svdemo"
+charts = ["{DEMO_CHART}"]
+[grid]
+hex_side = "100 m"
+[start]
+lat = 21.83
+lon = 112.663
+[[task]]
+name = "t1"
+lat = 21.81
+lon = 112.675
+[[survey]]
+{survey}
+[goal]
+lat = 21.80
+lon = 112.69
+""")
+    return load_spec(spec)
+
+
+def test_a_survey_is_toured_with_the_tasks_and_sailed_line_by_line(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    import shapely
+
+    from usvmission.mission.export import mission_from_plan
+    from usvmission.mission.items import MissionParams
+    from usvmission.planner import plan
+
+    spec = _survey_spec(tmp_path, 'name = "box"\narea = "' + str(ROOT / "missions" / "survey-demo.geojson") +
+                        '"\nline_spacing_m = 60')
+    result = plan(spec)  # type: ignore[arg-type]
+    assert [s.name for s in result.surveys] == ["box"] and "box" in result.order_names
+    survey = result.surveys[0]
+    assert survey.coverage >= 0.99 and len(survey.lines) >= 5
+    route = shapely.LineString(result.route.xy)
+    for a, b in survey.lines:  # every line is sailed as part of the joined route
+        assert shapely.distance(route, shapely.Point(*a)) < 1e-6 and shapely.distance(route, shapely.Point(*b)) < 1e-6
+    assert result.check is not None and result.check.alarms == []
+    mission, _ = mission_from_plan(result, MissionParams())
+    assert len(mission.waypoints()) >= 2 * len(survey.lines)
+    assert "box" in mission.task_items
+
+
+@pytest.mark.parametrize(("survey", "why"), [
+    ('name = "s"\nline_spacing_m = 20', "give `polygon"),
+    ('name = "s"\npolygon = [[21.8, 112.66], [21.81, 112.66], [21.81, 112.67], [21.8, 112.66]]\nline_spacing_m = 0', "line_spacing_m must be > 0"),
+    ('name = "s"\npolygon = [[21.8, 112.66], [21.81, 112.66], [21.81, 112.67], [21.8, 112.66]]\nswath_angle_deg = 120\noverlap = 1.5', "overlap"),
+    ('name = "s"\narea = "missing.geojson"\nline_spacing_m = 20', "cannot read"),
+    ('name = "t1"\npolygon = [[21.8, 112.66], [21.81, 112.66], [21.81, 112.67], [21.8, 112.66]]\nline_spacing_m = 20', "unique"),
+])
+def test_bad_survey_tables_name_the_survey_and_the_cause(tmp_path, survey: str, why: str) -> None:  # type: ignore[no-untyped-def]
+    from usvmission.errors import SpecError
+
+    with pytest.raises(SpecError, match=why):
+        _survey_spec(tmp_path, survey)

@@ -27,6 +27,11 @@ Mission specs (TOML): what to plan.
     cost = "distance"                    # distance (nmi) | sailing (eq. 16)
     [areas]                              # AreaPolicy: closed | avoid | caution | allow per kind
     entry_restricted = "closed"
+    [[survey]]                           # survey areas, toured with the tasks (usvmission.routing.survey)
+    name = "harbour"
+    polygon = [[21.80, 112.66], [21.80, 112.68], [21.81, 112.68], [21.80, 112.66]]  # or area = "file.geojson"
+    line_spacing_m = 25                  # or swath_angle_deg = 120 (and overlap = 0.1)
+    heading_deg = "auto"
     [mission]                            # export settings (see usvmission.mission)
     item_limit = 655
 """
@@ -46,11 +51,24 @@ from usvmission.routing.network import Point
 from usvmission.units import HexSide, parse_hex_side
 from usvmission.vessel import VesselProfile
 
-_TOP_KEYS = ("name", "charts", "vessel", "grid", "start", "goal", "task", "tour", "mission", "areas")
+_TOP_KEYS = ("name", "charts", "vessel", "grid", "start", "goal", "task", "survey", "tour", "mission", "areas")
+_SURVEY_KEYS = ("name", "polygon", "area", "line_spacing_m", "swath_angle_deg", "overlap", "heading_deg")
 _POINT_KEYS = ("name", "lat", "lon", "dwell_s")
 _START_KEYS = (*_POINT_KEYS, "from_vehicle")
 _GRID_KEYS = ("hex_side", "bbox")
 _TOUR_KEYS = ("solver", "seed", "cost")
+
+
+@dataclass(frozen=True)
+class SurveySpec:
+    """A ``[[survey]]`` table: an area and how to lay its lines (see :class:`~usvmission.routing.survey.SurveyParams`)."""
+
+    name: str
+    polygon_latlon: tuple[tuple[float, float], ...]
+    line_spacing_m: float = 0.0
+    heading_deg: float | None = None
+    swath_angle_deg: float | None = None
+    overlap: float = 0.1
 
 
 @dataclass(frozen=True)
@@ -72,6 +90,7 @@ class MissionSpec:
     source: Path | None = None
     areas: AreaPolicy = field(default_factory=AreaPolicy)
     start_from_vehicle: str | None = None
+    surveys: tuple[SurveySpec, ...] = ()
 
     def from_position(self, lat: float, lon: float) -> MissionSpec:
         """The same spec starting at a position (the vehicle's, read by the CLI)."""
@@ -133,6 +152,41 @@ class _Reader:
         if dwell < 0:
             raise self.fail(f"[{name}] ", f"`dwell_s` must be >= 0, got {dwell:g}")
         return Point(str(table.get("name", default_name)), lat, lon, dwell)
+
+    def survey(self, data: Any, k: int) -> SurveySpec:
+        """A ``[[survey]]`` table: its polygon (inline or an area file beside the spec) and its spacing."""
+        table = self.table(data, f"survey {k + 1}", _SURVEY_KEYS, required=False)
+        name = str(table.get("name", f"survey {k + 1}"))
+        where = f"[survey {name!r}] "
+        if ("polygon" in table) == ("area" in table):
+            raise self.fail(where, "give `polygon = [[lat, lon], ...]` or `area = \"file\"` (one of them)")
+        if "area" in table:
+            from usvmission.errors import InputError
+            from usvmission.mission.formats.area import read_area
+
+            try:
+                ring = read_area(self.src.parent / str(table["area"]), name)
+            except InputError as exc:
+                raise self.fail(where, str(exc)) from None
+        else:
+            raw = table["polygon"]
+            if not isinstance(raw, list) or not all(isinstance(p, list) and len(p) == 2 for p in raw):
+                raise self.fail(where, "`polygon` must be a list of [lat, lon] pairs")
+            ring = [(self.number({"lat": p[0]}, f"survey {name!r}", "lat"), self.number({"lon": p[1]}, f"survey {name!r}", "lon"))
+                    for p in raw]
+        heading = table.get("heading_deg", "auto")
+        if heading != "auto":
+            heading = self.number(table, f"survey {name!r}", "heading_deg")
+        swath = self.number(table, f"survey {name!r}", "swath_angle_deg") if "swath_angle_deg" in table else None
+        spacing = self.number(table, f"survey {name!r}", "line_spacing_m") if "line_spacing_m" in table else 0.0
+        overlap = self.number(table, f"survey {name!r}", "overlap", 0.1)
+        from usvmission.routing.survey import SurveyParams
+
+        try:
+            SurveyParams(spacing, None, swath, overlap)
+        except ValueError as exc:
+            raise self.fail(where, str(exc)) from None
+        return SurveySpec(name, tuple(ring), spacing, None if heading == "auto" else float(heading), swath, overlap)
 
 
 def load_spec(path: str | Path) -> MissionSpec:
@@ -198,6 +252,10 @@ def load_spec(path: str | Path) -> MissionSpec:
     if not isinstance(tasks_raw, list):
         raise r.fail("", "tasks are given as [[task]] tables")
     tasks = tuple(r.point(t, f"task {k + 1}", str(k + 1)) for k, t in enumerate(tasks_raw))
+    surveys_raw = data.get("survey", [])
+    if not isinstance(surveys_raw, list):
+        raise r.fail("", "survey areas are given as [[survey]] tables")
+    surveys = tuple(r.survey(t, k) for k, t in enumerate(surveys_raw))
     tour = r.table(data.get("tour"), "tour", _TOUR_KEYS)
     solver = tour.get("solver", "auto")
     if solver not in ("auto", "exact", "aco"):
@@ -208,9 +266,9 @@ def load_spec(path: str | Path) -> MissionSpec:
     seed = tour.get("seed", 0)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise r.fail("[tour] ", f"`seed` must be a whole number >= 0, got {seed!r}")
-    names = [t.name for t in tasks]
+    names = [t.name for t in tasks] + [sv.name for sv in surveys]
     if len(set(names)) != len(names):
-        raise r.fail("", f"task names must be unique, got {names}")
+        raise r.fail("", f"task and survey names must be unique, got {names}")
     from_vehicle = (data.get("start") or {}).get("from_vehicle") if isinstance(data.get("start"), dict) else None
     if from_vehicle is not None and not isinstance(from_vehicle, str):
         raise r.fail("[start] ", f"`from_vehicle` must be a connection string such as \"udpout:127.0.0.1:14550\", "
@@ -236,4 +294,5 @@ def load_spec(path: str | Path) -> MissionSpec:
         source=src,
         areas=areas,
         start_from_vehicle=from_vehicle,
+        surveys=surveys,
     )

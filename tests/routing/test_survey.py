@@ -169,3 +169,28 @@ def test_the_sensor_is_switched_on_along_each_line_only(capsys, tmp_path: Path) 
         assert states[0] is True and states.count(False) >= lines
         assert all(a != b for a, b in zip(states[:-1], states[1:])) or limit < 655  # on, off, on, off ... in one mission
         assert abs(on_m * 111_320 - entry["line_length_m"]) < 0.02 * entry["line_length_m"]  # on exactly along lines
+
+
+def test_swath_width_is_twice_depth_times_the_half_angle_tangent() -> None:
+    from usvmission.routing.swath import swath_m
+
+    assert swath_m(10.0, 90.0) == pytest.approx(20.0)
+    assert swath_m(4.0, 120.0) == pytest.approx(8.0 * np.sqrt(3.0))
+
+
+@pytest.mark.parametrize("cell", ["US5AK3MM.000", "US5OH10M.000"])
+def test_depth_adaptive_lines_cover_the_seafloor_at_its_charted_depth(cell: str) -> None:
+    """Burnett Inlet (depths to 180 m) and Put-in-Bay (2-9 m): seafloor coverage by the swath at the charted depth."""
+    ring = {"US5AK3MM.000": [(56.060, -132.485), (56.060, -132.460), (56.075, -132.460), (56.075, -132.485)],
+            "US5OH10M.000": [(41.648, -82.830), (41.648, -82.805), (41.662, -82.805), (41.662, -82.830)]}[cell]
+    ring = [*ring, ring[0]]
+    from usvmission.grid.model import points_box
+
+    chart = read_chart(shared_cell(cell))
+    model = build_model(chart, VESSEL, parse_hex_side("50 m"), points_box(ring, 620.0))
+    survey = plan_survey(model, "swath", ring, SurveyParams(swath_angle_deg=120.0, overlap=0.1))
+    assert survey.seafloor_coverage is not None and survey.fixed_seafloor_coverage is not None
+    assert survey.seafloor_coverage >= 0.97
+    assert survey.seafloor_coverage >= survey.fixed_seafloor_coverage - 1e-9  # never worse than one fixed spacing
+    exact = model.exact
+    assert all(exact.leg_ok(a, b) for a, b in survey.lines)

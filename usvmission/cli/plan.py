@@ -150,6 +150,12 @@ def cmd_plan(args: argparse.Namespace) -> int:
         print(f"order: {' > '.join(report['order'])}")
         print(f"distance {report['distance_nmi']:.2f} nmi, {report['waypoint_count']} waypoints, solver {report['solver']}"
               + (f" (paper's ACO alone: {report['aco_length']:.2f})" if report["aco_length"] is not None else ""))
+        for sv in report["survey"]:
+            print(f"survey {sv['name']}: {sv['lines']} lines, {sv['line_length_m'] / 1000:.2f} km of line, "
+                  f"{sv['transit_m'] / 1000:.2f} km between them, coverage {sv['coverage']:.1%}, about "
+                  f"{sv['duration_s'] / 3600:.2f} h")
+        print(f"about {report['duration_s'] / 3600:.2f} h at {spec.vessel.cruise_speed_mps:g} m/s (holds and line turns "
+              "included)")
         for warning in report["passage"]["warnings"]:
             print(f"warning: {warning}", file=sys.stderr)
         if result.check is not None:

@@ -7,7 +7,7 @@ import json
 import math
 import sys
 import time
-import xml.etree.ElementTree as ET
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -21,69 +21,10 @@ from usvmission.cli.common import (
     vessel_from_args,
 )
 from usvmission.errors import InputError
+from usvmission.mission.formats.area import read_area
 
 #: Margin (m) of the model round a survey area, beyond the clearance, so transits may go round what is near.
 AREA_MARGIN_M = 600.0
-
-
-def read_area(path: Path, name: str) -> list[tuple[float, float]]:
-    """
-    The polygon of an area file as (lat, lon) points, closed: GeoJSON (a Polygon, or the first Polygon feature),
-    KML (the first ``<Polygon>``'s outer ring) or GPX (the first route or track, closed if it is not).
-
-    Raises
-    ------
-    InputError
-        The file is missing, unreadable or holds no polygon.
-    """
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise InputError(f"survey {name!r}: cannot read {path}: {exc.strerror or exc}") from None
-    suffix = path.suffix.lower()
-    try:
-        if suffix in (".geojson", ".json"):
-            ring = _geojson_ring(json.loads(text))
-        elif suffix == ".kml":
-            ring = _kml_ring(ET.fromstring(text))
-        elif suffix == ".gpx":
-            ring = _gpx_ring(ET.fromstring(text))
-        else:
-            raise InputError(f"survey {name!r}: {path}: an area file is .geojson, .kml or .gpx")
-    except (ValueError, ET.ParseError, KeyError, TypeError, IndexError) as exc:
-        raise InputError(f"survey {name!r}: {path} is not a readable {suffix[1:]} file ({exc})") from None
-    if not ring:
-        raise InputError(f"survey {name!r}: {path} holds no polygon")
-    return ring
-
-
-def _geojson_ring(data: Any) -> list[tuple[float, float]]:
-    geoms = [data] if data.get("type") in ("Polygon", "MultiPolygon") else [
-        f.get("geometry") or {} for f in (data.get("features") or [data] if data.get("type") != "Feature" else [data])]
-    for g in geoms:
-        if g.get("type") == "Polygon":
-            return [(float(lat), float(lon)) for lon, lat, *_ in g["coordinates"][0]]
-        if g.get("type") == "MultiPolygon":
-            return [(float(lat), float(lon)) for lon, lat, *_ in g["coordinates"][0][0]]
-    return []
-
-
-def _kml_ring(root: ET.Element) -> list[tuple[float, float]]:
-    for el in root.iter():
-        if el.tag.endswith("Polygon"):
-            for c in el.iter():
-                if c.tag.endswith("coordinates") and c.text:
-                    pts = [p.split(",") for p in c.text.split()]
-                    return [(float(p[1]), float(p[0])) for p in pts]
-    return []
-
-
-def _gpx_ring(root: ET.Element) -> list[tuple[float, float]]:
-    for tag in ("rtept", "trkpt"):
-        pts = [(float(el.attrib["lat"]), float(el.attrib["lon"])) for el in root.iter() if el.tag.endswith(tag)]
-        if len(pts) >= 3:
-            return pts if pts[0] == pts[-1] else [*pts, pts[0]]
-    return []
 
 
 def cmd_survey(args: argparse.Namespace) -> int:
@@ -100,9 +41,15 @@ def cmd_survey(args: argparse.Namespace) -> int:
     from usvmission.units import parse_hex_side
 
     name = args.name or Path(args.area_file).stem
-    if not (math.isfinite(args.line_spacing_m) and args.line_spacing_m > 0):
+    if args.swath_angle_deg is None and args.line_spacing_m is None:
+        raise InputError(f"survey {name!r}: give --line-spacing-m, or --swath-angle-deg for depth-adaptive spacing")
+    if args.line_spacing_m is not None and not (math.isfinite(args.line_spacing_m) and args.line_spacing_m > 0):
         raise InputError(f"survey {name!r}: --line-spacing-m must be > 0, got {args.line_spacing_m:g}")
-    heading = None if args.heading_deg == "auto" else _heading(args.heading_deg, name)
+    try:
+        params = SurveyParams(args.line_spacing_m or 0.0, None, args.swath_angle_deg, args.overlap)
+    except ValueError as exc:
+        raise InputError(f"survey {name!r}: {exc}") from None
+    params = replace(params, heading_deg=None if args.heading_deg == "auto" else _heading(args.heading_deg, name))
     polygon = read_area(Path(args.area_file), name)
     t0 = time.perf_counter()
     chart = chart_from_args(args)
@@ -116,7 +63,7 @@ def cmd_survey(args: argparse.Namespace) -> int:
     build = builder_from_args(args) or build_model
     model = build(chart, vessel, parse_hex_side(args.hex_side), box, 0, policy_from_args(args))
     try:
-        survey = plan_survey(model, name, polygon, SurveyParams(args.line_spacing_m, heading), args.from_)
+        survey = plan_survey(model, name, polygon, params, args.from_)
     except SurveyError as exc:
         raise InputError(str(exc)) from None
     planned_s = time.perf_counter() - t0
@@ -138,8 +85,9 @@ def cmd_survey(args: argparse.Namespace) -> int:
         x, y = model.frame.to_xy(np.array([p[1] for p in polygon]), np.array([p[0] for p in polygon]))
         area_xy = np.column_stack([x, y])
         region = shapely.intersection(shapely.Polygon(area_xy), model.area.water)
+        half = (survey.fixed_spacing_m or args.line_spacing_m or 1.0) / 2
         covered = shapely.union_all(shapely.buffer(np.array([shapely.LineString(ln) for ln in survey.lines], dtype=object),
-                                                   args.line_spacing_m / 2))
+                                                   half))
         uncovered = shapely.difference(shapely.Polygon(area_xy), shapely.intersection(covered, region))
         survey_picture(model, stage / f"{name}.png", area_xy, survey.lines, survey.path_xy, uncovered,
                        f"{name}: {len(survey.lines)} lines, {survey.coverage:.1%} of the navigable water covered")
@@ -149,11 +97,16 @@ def cmd_survey(args: argparse.Namespace) -> int:
     if args.json:
         print_json(report)
         return 0
-    print(f"survey {name}: {len(survey.lines)} lines at {args.line_spacing_m:g} m, heading {survey.heading_deg:.0f} deg; "
+    spacing = "depth-adaptive spacing" if survey.seafloor_coverage is not None else f"{args.line_spacing_m:g} m"
+    print(f"survey {name}: {len(survey.lines)} lines at {spacing}, heading {survey.heading_deg:.0f} deg; "
           f"{survey.line_length_m / 1000:.2f} km of line, {survey.transit_m / 1000:.2f} km of transit")
     print(f"coverage {survey.coverage:.1%} of the navigable water in the area ({survey.navigable_m2 / 1e6:.3f} of "
           f"{survey.area_m2 / 1e6:.3f} km2 navigable); about {survey.duration_s / 3600:.2f} h at "
           f"{vessel.cruise_speed_mps:g} m/s")
+    if survey.seafloor_coverage is not None:
+        print(f"seafloor coverage {survey.seafloor_coverage:.1%} (swath {args.swath_angle_deg:g} deg at the charted depth, "
+              f"DEPARE DRVAL1); fixed {survey.fixed_spacing_m:.1f} m spacing (the swath at the median depth) would "
+              f"cover {survey.fixed_seafloor_coverage:.1%}")
     if survey.skipped:
         print(f"warning: {survey.skipped} line(s) could not be reached from the start and are left out", file=sys.stderr)
     if len(chunks) > 1:
@@ -238,7 +191,13 @@ def add_commands(sub: Any) -> None:
     p = sub.add_parser("survey", help="lay a survey's parallel lines over the navigable water of an area, as a mission")
     p.add_argument("area_file", metavar="AREA", help="the area: a .geojson, .kml or .gpx polygon")
     p.add_argument("charts", nargs="+", metavar="CHART", help="chart files, folders or exchange sets")
-    p.add_argument("--line-spacing-m", type=float, required=True, help="distance between neighbouring lines, metres")
+    p.add_argument("--line-spacing-m", type=float, default=None,
+                   help="distance between neighbouring lines, metres (default: none; give this or --swath-angle-deg)")
+    p.add_argument("--swath-angle-deg", type=float, default=None,
+                   help="the sonar's full swath angle: lines spaced by its swath 2 d tan(angle/2) at the charted depth d "
+                        "(DEPARE DRVAL1, the shallowest met along the line; default: none, fixed spacing)")
+    p.add_argument("--overlap", type=float, default=0.1,
+                   help="share of a swath overlapping its neighbour's, with --swath-angle-deg (default 0.1)")
     p.add_argument("--heading-deg", default="auto",
                    help="direction of the lines, degrees true, or 'auto': the fewest lines, then the least length "
                         "(default auto)")

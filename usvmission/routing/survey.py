@@ -47,14 +47,25 @@ class SurveyParams:
         Distance between neighbouring lines.
     heading_deg
         Direction of the lines (degrees true, 0-180); None chooses it.
+    swath_angle_deg
+        With it, the lines are spaced by the sonar's swath at the charted depth instead
+        (:mod:`usvmission.routing.swath`); ``line_spacing_m`` is then unused.
+    overlap
+        Share of a swath overlapping its neighbour's (0..1), with ``swath_angle_deg``.
     """
 
-    line_spacing_m: float
+    line_spacing_m: float = 0.0
     heading_deg: float | None = None
+    swath_angle_deg: float | None = None
+    overlap: float = 0.1
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.line_spacing_m) and self.line_spacing_m > 0):
+        if self.swath_angle_deg is None and not (math.isfinite(self.line_spacing_m) and self.line_spacing_m > 0):
             raise ValueError(f"line_spacing_m must be > 0, got {self.line_spacing_m}")
+        if self.swath_angle_deg is not None and not (0 < self.swath_angle_deg < 180):
+            raise ValueError(f"swath_angle_deg must be between 0 and 180, got {self.swath_angle_deg}")
+        if not (0 <= self.overlap < 1):
+            raise ValueError(f"overlap must be in [0, 1), got {self.overlap}")
 
 
 @dataclass(frozen=True)
@@ -78,6 +89,9 @@ class Survey:
     duration_s: float
     skipped: int
     line_points: tuple[tuple[int, int], ...] = ()
+    seafloor_coverage: float | None = None
+    fixed_spacing_m: float | None = None
+    fixed_seafloor_coverage: float | None = None
 
     def as_dict(self) -> dict[str, object]:
         """The report's entry."""
@@ -85,7 +99,11 @@ class Survey:
                 "line_length_m": round(self.line_length_m, 1), "transit_m": round(self.transit_m, 1),
                 "coverage": round(self.coverage, 4), "area_m2": round(self.area_m2, 1),
                 "navigable_m2": round(self.navigable_m2, 1), "uncovered_m2": round(self.uncovered_m2, 1),
-                "duration_s": round(self.duration_s, 1), "unreachable_lines": self.skipped}
+                "duration_s": round(self.duration_s, 1), "unreachable_lines": self.skipped,
+                **({} if self.seafloor_coverage is None else {
+                    "spacing": "depth-adaptive", "seafloor_coverage": round(self.seafloor_coverage, 4),
+                    "fixed_spacing_m": round(self.fixed_spacing_m or 0.0, 1),
+                    "fixed_seafloor_coverage": round(self.fixed_seafloor_coverage or 0.0, 4)})}
 
 
 def lay_lines(region: shapely.Geometry, spacing_m: float, heading_deg: float) -> list[FloatArray]:
@@ -158,9 +176,30 @@ def plan_survey(model: Model, name: str, polygon_latlon: list[tuple[float, float
         raise SurveyError(f"survey {name!r}: no water inside the polygon is navigable for this vessel (land, too "
                           f"shallow for {model.vessel.required_depth_m:g} m, or within the {model.vessel.hazard_clearance_m:g} "
                           "m clearance)")
-    spacing = params.line_spacing_m
+    adaptive = None
+    if params.swath_angle_deg is not None:
+        from usvmission.routing.swath import depth_field, swath_m
+
+        field = depth_field(model)
+        hits = field.tree.query(region, predicate="intersects")
+        depths = field.depth_m[hits][np.isfinite(field.depth_m[hits])] if hits.size else np.empty(0)
+        if not depths.size:
+            raise SurveyError(f"survey {name!r}: swath_angle_deg needs charted depths, and the chart has no depth "
+                              "area (DEPARE with DRVAL1) in the area")
+        weights = shapely.area(shapely.intersection(field.polygons[hits], region))[np.isfinite(field.depth_m[hits])]
+        typical = float(depths[np.argsort(depths)][np.searchsorted(np.cumsum(weights[np.argsort(depths)]),
+                                                                   weights.sum() / 2)])  # the area's median depth
+        spacing = max(swath_m(typical, params.swath_angle_deg) * (1 - params.overlap), 1.0)
+        adaptive = (field, spacing)
+    else:
+        spacing = params.line_spacing_m
     heading = best_heading(region, spacing) if params.heading_deg is None else params.heading_deg % 180.0
-    pieces = lay_lines(region, spacing, heading)
+    if adaptive is not None:
+        from usvmission.routing.swath import lay_adaptive
+
+        pieces = lay_adaptive(region, adaptive[0], heading, params.swath_angle_deg, params.overlap)  # type: ignore[arg-type]
+    else:
+        pieces = lay_lines(region, spacing, heading)
     if start_latlon is not None:
         sx, sy = model.frame.to_xy(start_latlon[1], start_latlon[0])
         here = np.array([float(sx), float(sy)])
@@ -198,8 +237,19 @@ def plan_survey(model: Model, name: str, polygon_latlon: list[tuple[float, float
     v = model.vessel
     turn_s = math.pi * max(v.min_turn_radius_m, spacing / 2) / v.cruise_speed_mps
     duration = (line_m + transit_m) / v.cruise_speed_mps + max(turns - 1, 0) * turn_s
-    return Survey(name, heading, tuple(lines), np.array(path), line_m, transit_m, inside / navigable_m2, area_m2,
-                  navigable_m2, navigable_m2 - inside, duration, skipped, tuple(marks))
+    seafloor = fixed_seafloor = None
+    coverage = inside / navigable_m2
+    if adaptive is not None:
+        from usvmission.routing.swath import seafloor_coverage
+
+        angle = float(params.swath_angle_deg)  # type: ignore[arg-type]
+        seafloor = seafloor_coverage(lines, region, adaptive[0], angle)
+        fixed_seafloor = seafloor_coverage(lay_lines(region, spacing, heading), region, adaptive[0], angle)
+        coverage = seafloor
+        inside = seafloor * navigable_m2
+    return Survey(name, heading, tuple(lines), np.array(path), line_m, transit_m, coverage, area_m2,
+                  navigable_m2, navigable_m2 - inside, duration, skipped, tuple(marks), seafloor,
+                  spacing if adaptive is not None else None, fixed_seafloor)
 
 
 def _transit(model: Model, p: FloatArray, q: FloatArray) -> FloatArray | None:
