@@ -194,3 +194,34 @@ def test_depth_adaptive_lines_cover_the_seafloor_at_its_charted_depth(cell: str)
     assert survey.seafloor_coverage >= survey.fixed_seafloor_coverage - 1e-9  # never worse than one fixed spacing
     exact = model.exact
     assert all(exact.leg_ok(a, b) for a, b in survey.lines)
+
+
+def test_racetrack_orders_every_line_once_with_the_skip() -> None:
+    from usvmission.routing.survey import racetrack
+
+    for rows in range(3, 40):
+        for skip in (2, 3, 5):
+            order = racetrack(rows, skip)
+            assert sorted(order) == list(range(rows))
+            full = rows - rows % (2 * skip)  # whole blocks: every step is skip rows, or back to the next block
+            steps = [abs(b - a) for a, b in zip(order[: full], order[1: full])]
+            assert all(step in (skip - 1, skip, skip + 1) for step in steps), (rows, skip, order)
+
+
+def test_lines_closer_than_twice_the_turn_radius_are_sailed_as_a_racetrack() -> None:
+    """At 15 m spacing and a 20 m turn radius no two consecutive lines lie nearer than the turn can reach."""
+    from usvmission.grid.model import points_box
+
+    from tests.conftest import DEMO_CHART
+
+    chart = read_chart(DEMO_CHART)
+    ring = [(21.8265, 112.6635), (21.8265, 112.6670), (21.8295, 112.6670), (21.8295, 112.6635), (21.8265, 112.6635)]
+    vessel = VesselProfile(min_turn_radius_m=20.0)
+    model = build_model(chart, vessel, parse_hex_side("50 m"), points_box(ring, 600.0))
+    survey = plan_survey(model, "tight", ring, SurveyParams(15.0, 90.0))
+    mids = np.array([(a + b) / 2 for a, b in survey.lines])
+    gaps = np.abs(np.diff(mids[:, 1]))  # east-west lines: the gap between consecutive lines is north-south
+    whole = len(survey.lines) - len(survey.lines) % 8  # blocks of 2 x 4 rows (skip = ceil(40 / 15) + 1)
+    assert len(survey.lines) >= 16
+    assert (gaps[: whole - 1] >= 2 * 20.0 - 1e-6).all()  # every turn at least the turn's diameter wide
+    assert survey.coverage >= 0.99

@@ -112,6 +112,11 @@ def lay_lines(region: shapely.Geometry, spacing_m: float, heading_deg: float) ->
 
     The lines are centred across the region, so no strip wider than half a spacing is left at either side.
     """
+    return [xy for _, xy in lay_rows(region, spacing_m, heading_deg)]
+
+
+def lay_rows(region: shapely.Geometry, spacing_m: float, heading_deg: float) -> list[tuple[int, FloatArray]]:
+    """:func:`lay_lines` with the row (0, 1, ... across the area) of each piece."""
     angle = 90.0 - heading_deg  # degrees true to the plane's angle from +x
     centre = shapely.centroid(region)
     flat = shapely.affinity.rotate(region, -angle, origin=centre)
@@ -130,7 +135,28 @@ def lay_lines(region: shapely.Geometry, spacing_m: float, heading_deg: float) ->
             back = shapely.affinity.rotate(shapely.LineString(seg), angle, origin=centre)
             out.append((k, float(seg[0, 0]), shapely.get_coordinates(back)))
     out.sort(key=lambda item: (item[0], item[1]))
-    return [xy for _, _, xy in out]
+    return [(k, xy) for k, _, xy in out]
+
+
+def racetrack(rows: int, skip: int) -> list[int]:
+    """
+    An order of ``rows`` neighbouring lines in which consecutive lines lie ``skip - 1`` to ``skip + 1`` rows apart
+    (a racetrack): blocks of ``2 skip`` rows, each two halves interleaved (0, skip, 1, skip + 1, ...), every other
+    block from its second half, so a block ends ``skip + 1`` rows from where the next begins. The last, shorter
+    block interleaves its own halves (its steps may be shorter).
+    """
+    order: list[int] = []
+    for b, start in enumerate(range(0, rows, 2 * skip)):
+        block = list(range(start, min(start + 2 * skip, rows)))
+        half = (len(block) + 1) // 2 if len(block) < 2 * skip else skip
+        first, second = block[:half], block[half:]
+        if b % 2 and len(second) == len(first):
+            first, second = second, first
+        for k in range(len(first)):
+            order.append(first[k])
+            if k < len(second):
+                order.append(second[k])
+    return order
 
 
 def best_heading(region: shapely.Geometry, spacing_m: float) -> float:
@@ -200,6 +226,12 @@ def plan_survey(model: Model, name: str, polygon_latlon: list[tuple[float, float
         pieces = lay_adaptive(region, adaptive[0], heading, params.swath_angle_deg, params.overlap)  # type: ignore[arg-type]
     else:
         pieces = lay_lines(region, spacing, heading)
+    order: list[int] | None = None
+    rmin = model.vessel.min_turn_radius_m
+    if adaptive is None and 0 < spacing < 2 * rmin:  # a turn to the next line would be a hairpin: skip lines
+        rows = lay_rows(region, spacing, heading)
+        if len({k for k, _ in rows}) == len(rows) and len(rows) > 2:  # one piece a row: a racetrack fits
+            order = racetrack(len(rows), int(math.ceil(2 * rmin / spacing)) + 1)  # steps >= (skip - 1) spacing >= 2 r
     if start_latlon is not None:
         sx, sy = model.frame.to_xy(start_latlon[1], start_latlon[0])
         here = np.array([float(sx), float(sy)])
@@ -213,7 +245,8 @@ def plan_survey(model: Model, name: str, polygon_latlon: list[tuple[float, float
     turns = 0
     marks: list[tuple[int, int]] = []
     while todo:
-        ends = [(float(np.hypot(*(pieces[k][e] - here))), k, e) for k in todo for e in (0, 1)]
+        candidates = [order[len(order) - len(todo)]] if order is not None else todo
+        ends = [(float(np.hypot(*(pieces[k][e] - here))), k, e) for k in candidates for e in (0, 1)]
         _, k, e = min(ends)
         todo.remove(k)
         a, b = pieces[k][e], pieces[k][1 - e]
