@@ -210,9 +210,8 @@ def test_racetrack_orders_every_line_once_with_the_skip() -> None:
 
 def test_lines_closer_than_twice_the_turn_radius_are_sailed_as_a_racetrack() -> None:
     """At 15 m spacing and a 20 m turn radius no two consecutive lines lie nearer than the turn can reach."""
-    from usvmission.grid.model import points_box
-
     from tests.conftest import DEMO_CHART
+    from usvmission.grid.model import points_box
 
     chart = read_chart(DEMO_CHART)
     ring = [(21.8265, 112.6635), (21.8265, 112.6670), (21.8295, 112.6670), (21.8295, 112.6635), (21.8265, 112.6635)]
