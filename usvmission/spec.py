@@ -52,7 +52,7 @@ from usvmission.units import HexSide, parse_hex_side
 from usvmission.vessel import VesselProfile
 
 _TOP_KEYS = ("name", "charts", "vessel", "grid", "start", "goal", "task", "survey", "tour", "mission", "areas")
-_SURVEY_KEYS = ("name", "polygon", "area", "line_spacing_m", "swath_angle_deg", "overlap", "heading_deg")
+_SURVEY_KEYS = ("name", "polygon", "area", "line_spacing_m", "swath_angle_deg", "overlap", "heading_deg", "lead_in_m")
 _POINT_KEYS = ("name", "lat", "lon", "dwell_s")
 _START_KEYS = (*_POINT_KEYS, "from_vehicle")
 _GRID_KEYS = ("hex_side", "bbox")
@@ -69,6 +69,7 @@ class SurveySpec:
     heading_deg: float | None = None
     swath_angle_deg: float | None = None
     overlap: float = 0.1
+    lead_in_m: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -180,13 +181,15 @@ class _Reader:
         swath = self.number(table, f"survey {name!r}", "swath_angle_deg") if "swath_angle_deg" in table else None
         spacing = self.number(table, f"survey {name!r}", "line_spacing_m") if "line_spacing_m" in table else 0.0
         overlap = self.number(table, f"survey {name!r}", "overlap", 0.1)
+        lead = self.number(table, f"survey {name!r}", "lead_in_m", 0.0)
         from usvmission.routing.survey import SurveyParams
 
         try:
-            SurveyParams(spacing, None, swath, overlap)
+            SurveyParams(spacing, None, swath, overlap, lead)
         except ValueError as exc:
             raise self.fail(where, str(exc)) from None
-        return SurveySpec(name, tuple(ring), spacing, None if heading == "auto" else float(heading), swath, overlap)
+        return SurveySpec(name, tuple(ring), spacing, None if heading == "auto" else float(heading), swath, overlap,
+                          lead)
 
 
 def load_spec(path: str | Path) -> MissionSpec:

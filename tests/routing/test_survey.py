@@ -224,3 +224,22 @@ def test_lines_closer_than_twice_the_turn_radius_are_sailed_as_a_racetrack() -> 
     assert len(survey.lines) >= 16
     assert (gaps[: whole - 1] >= 2 * 20.0 - 1e-6).all()  # every turn at least the turn's diameter wide
     assert survey.coverage >= 0.99
+
+
+def test_each_line_is_run_into_along_its_own_direction_where_the_water_allows() -> None:
+    _, model = _annapolis()
+    survey = plan_survey(model, "lead", ANNAPOLIS, SurveyParams(40.0, lead_in_m=30.0))
+    path = survey.path_xy
+    led = 0
+    for (s_idx, e_idx), (a, b) in zip(survey.line_points, survey.lines):
+        assert np.allclose(path[s_idx], a) and np.allclose(path[e_idx], b)
+        if s_idx == 0:
+            continue
+        before = path[s_idx - 1]
+        along = (a - before) / np.hypot(*(a - before))
+        if np.isclose(np.hypot(*(a - before)), 30.0) and np.allclose(along, (b - a) / np.hypot(*(b - a))):
+            led += 1
+            assert model.exact.leg_ok(before, a)
+    assert led >= len(survey.lines) // 2  # most lines have room for the run-in
+    plain = plan_survey(model, "plain", ANNAPOLIS, SurveyParams(40.0))
+    assert survey.transit_m > plain.transit_m and survey.line_length_m == pytest.approx(plain.line_length_m)

@@ -46,7 +46,7 @@ def cmd_survey(args: argparse.Namespace) -> int:
     if args.line_spacing_m is not None and not (math.isfinite(args.line_spacing_m) and args.line_spacing_m > 0):
         raise InputError(f"survey {name!r}: --line-spacing-m must be > 0, got {args.line_spacing_m:g}")
     try:
-        params = SurveyParams(args.line_spacing_m or 0.0, None, args.swath_angle_deg, args.overlap)
+        params = SurveyParams(args.line_spacing_m or 0.0, None, args.swath_angle_deg, args.overlap, args.lead_in_m)
     except ValueError as exc:
         raise InputError(f"survey {name!r}: {exc}") from None
     params = replace(params, heading_deg=None if args.heading_deg == "auto" else _heading(args.heading_deg, name))
@@ -196,6 +196,9 @@ def add_commands(sub: Any) -> None:
     p.add_argument("--swath-angle-deg", type=float, default=None,
                    help="the sonar's full swath angle: lines spaced by its swath 2 d tan(angle/2) at the charted depth d "
                         "(DEPARE DRVAL1, the shallowest met along the line; default: none, fixed spacing)")
+    p.add_argument("--lead-in-m", type=float, default=0.0,
+                   help="a straight run-in of this many metres before each line, along it, where the water allows "
+                        "(default 0)")
     p.add_argument("--overlap", type=float, default=0.1,
                    help="share of a swath overlapping its neighbour's, with --swath-angle-deg (default 0.1)")
     p.add_argument("--heading-deg", default="auto",

@@ -52,14 +52,20 @@ class SurveyParams:
         (:mod:`usvmission.routing.swath`); ``line_spacing_m`` is then unused.
     overlap
         Share of a swath overlapping its neighbour's (0..1), with ``swath_angle_deg``.
+    lead_in_m
+        A straight run-in of this length before each line, along it, where the water allows (the sensor and the
+        heading settle before the line starts).
     """
 
     line_spacing_m: float = 0.0
     heading_deg: float | None = None
     swath_angle_deg: float | None = None
     overlap: float = 0.1
+    lead_in_m: float = 0.0
 
     def __post_init__(self) -> None:
+        if not (math.isfinite(self.lead_in_m) and self.lead_in_m >= 0):
+            raise ValueError(f"lead_in_m must be >= 0, got {self.lead_in_m}")
         if self.swath_angle_deg is None and not (math.isfinite(self.line_spacing_m) and self.line_spacing_m > 0):
             raise ValueError(f"line_spacing_m must be > 0, got {self.line_spacing_m}")
         if self.swath_angle_deg is not None and not (0 < self.swath_angle_deg < 180):
@@ -250,10 +256,13 @@ def plan_survey(model: Model, name: str, polygon_latlon: list[tuple[float, float
         _, k, e = min(ends)
         todo.remove(k)
         a, b = pieces[k][e], pieces[k][1 - e]
-        leg = _transit(model, here, a)
+        lead = _lead_in(model, a, b, params.lead_in_m)
+        leg = _transit(model, here, lead if lead is not None else a)
         if leg is None:
             skipped += 1
             continue
+        if lead is not None:  # run in along the line's own direction before it starts
+            leg = np.vstack([leg, a[None, :]])
         transit_m += float(np.hypot(*np.diff(leg, axis=0).T).sum()) if len(leg) > 1 else 0.0
         path.extend(leg[1:])
         path.append(b)
@@ -283,6 +292,16 @@ def plan_survey(model: Model, name: str, polygon_latlon: list[tuple[float, float
     return Survey(name, heading, tuple(lines), np.array(path), line_m, transit_m, coverage, area_m2,
                   navigable_m2, navigable_m2 - inside, duration, skipped, tuple(marks), seafloor,
                   spacing if adaptive is not None else None, fixed_seafloor)
+
+
+def _lead_in(model: Model, a: FloatArray, b: FloatArray, lead_m: float) -> FloatArray | None:
+    """The point ``lead_m`` before ``a`` on the line b -> a produced, if the straight run-in keeps the clearance."""
+    exact = model.exact
+    length = float(np.hypot(*(b - a)))
+    if lead_m <= 0 or exact is None or length == 0:
+        return None
+    p: FloatArray = a - (b - a) / length * lead_m
+    return p if exact.point_ok(p) and exact.leg_ok(p, a) else None
 
 
 def _transit(model: Model, p: FloatArray, q: FloatArray) -> FloatArray | None:
