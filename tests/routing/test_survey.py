@@ -243,3 +243,16 @@ def test_each_line_is_run_into_along_its_own_direction_where_the_water_allows() 
     assert led >= len(survey.lines) // 2  # most lines have room for the run-in
     plain = plan_survey(model, "plain", ANNAPOLIS, SurveyParams(40.0))
     assert survey.transit_m > plain.transit_m and survey.line_length_m == pytest.approx(plain.line_length_m)
+
+
+def test_a_start_on_land_and_a_tiny_item_limit_are_one_line_errors(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    charts = [str(shared_cell("US5MD1MC.000")), str(shared_cell("US4MD81M.000"))]
+    area = _geojson(tmp_path / "severn.geojson", ANNAPOLIS)
+    out = tmp_path / "out"
+    assert main(["survey", str(area), *charts, "--line-spacing-m", "40", *OPTS, "--from", "38.9405,-76.4525",
+                 "-o", str(out)]) == 1
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert err.startswith("error: BlockedPointError: start (38.940500, -76.452500) is not navigable")
+    assert main(["survey", str(area), *charts, "--line-spacing-m", "40", "--item-limit", "3", "-o", str(out)]) == 1
+    assert "--item-limit must be at least 5" in capsys.readouterr().err
+    assert not out.exists()

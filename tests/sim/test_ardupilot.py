@@ -242,3 +242,11 @@ def test_a_survey_flies_with_every_position_in_navigable_water(sitl, tmp_path: P
     assert len(mon.track) > 50
     outside = [(la, lo, watch(la, lo)) for _, la, lo in mon.track if watch(la, lo)]
     assert not outside, outside[:3]
+    # and straight from the chart's own features, not through our navigable-water model
+    chart = read_chart(DEMO_CHART)
+    land = shapely.union_all(chart.layer("LNDARE").of_dimension(2).geometries)
+    depare = chart.layer("DEPARE")
+    deep = shapely.union_all([g for g, d in zip(depare.geometries, depare.attributes["DRVAL1"])
+                              if d >= VesselProfile().required_depth_m])
+    lon, lat = [lo for _, _, lo in mon.track], [la for _, la, _ in mon.track]
+    assert not shapely.contains_xy(land, lon, lat).any() and shapely.contains_xy(deep, lon, lat).all()

@@ -41,6 +41,8 @@ def cmd_survey(args: argparse.Namespace) -> int:
     from usvmission.units import parse_hex_side
 
     name = args.name or Path(args.area_file).stem
+    if args.item_limit < 5:  # home, a speed change, a waypoint and the sensor on and off
+        raise InputError(f"survey {name!r}: --item-limit must be at least 5, got {args.item_limit}")
     if args.swath_angle_deg is None and args.line_spacing_m is None:
         raise InputError(f"survey {name!r}: give --line-spacing-m, or --swath-angle-deg for depth-adaptive spacing")
     if args.line_spacing_m is not None and not (math.isfinite(args.line_spacing_m) and args.line_spacing_m > 0):

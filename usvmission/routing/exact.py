@@ -49,7 +49,7 @@ class ExactWater:
     area: NavigableArea
     clearance_m: float
     buoy_clearance_m: float
-    _triangles: dict[int, tuple[npt.NDArray[np.object_], FloatArray, npt.NDArray[np.int64]]] = field(
+    _triangles: dict[int, tuple[shapely.STRtree, FloatArray, npt.NDArray[np.int64]]] = field(
         default_factory=dict, repr=False, compare=False)
 
     @cached_property
@@ -106,12 +106,13 @@ class ExactWater:
         hits = np.nonzero(shapely.covers(self.parts, shapely.Point(float(xy[0]), float(xy[1]))))[0]
         return int(hits[0]) if hits.size else -1
 
-    def triangulation(self, k: int) -> tuple[npt.NDArray[np.object_], FloatArray, npt.NDArray[np.int64]]:
-        """Triangles of water part ``k``: ``(polygons, (n, 3, 2) corners, (n, 3) neighbour across each edge or -1)``."""
+    def triangulation(self, k: int) -> tuple[shapely.STRtree, FloatArray, npt.NDArray[np.int64]]:
+        """Triangles of water part ``k`` (made once): ``(a tree over them, (n, 3, 2) corners, (n, 3) neighbour
+        across each edge or -1)``."""
         if k not in self._triangles:
             tris = shapely.get_parts(shapely.constrained_delaunay_triangles(self.parts[k]))
             corners = shapely.get_coordinates(shapely.get_exterior_ring(tris)).reshape(-1, 4, 2)[:, :3]
-            self._triangles[k] = (tris, corners, _neighbours(corners))
+            self._triangles[k] = (shapely.STRtree(tris), corners, _neighbours(corners))
         return self._triangles[k]
 
 
@@ -213,10 +214,9 @@ def _into_water(water: ExactWater, xy: FloatArray) -> FloatArray | None:
 
 
 def _through(water: ExactWater, part: int, start: FloatArray, goal: FloatArray) -> FloatArray | None:
-    tris, corners, nbr = water.triangulation(part)
-    tree = shapely.STRtree(tris)
-    s_tri = _triangle_at(tree, tris, start)
-    g_tri = _triangle_at(tree, tris, goal)
+    tree, corners, nbr = water.triangulation(part)
+    s_tri = _triangle_at(tree, start)
+    g_tri = _triangle_at(tree, goal)
     if s_tri < 0 or g_tri < 0:
         return None
     seq = _triangle_chain(corners, nbr, s_tri, g_tri, start, goal)
@@ -234,7 +234,7 @@ def _through(water: ExactWater, part: int, start: FloatArray, goal: FloatArray) 
     return funnel(np.asarray(start, dtype=np.float64), np.asarray(goal, dtype=np.float64), portals)
 
 
-def _triangle_at(tree: shapely.STRtree, tris: npt.NDArray[np.object_], xy: FloatArray) -> int:
+def _triangle_at(tree: shapely.STRtree, xy: FloatArray) -> int:
     p = shapely.Point(float(xy[0]), float(xy[1]))
     hits = tree.query(p, predicate="intersects")
     return int(hits[0]) if hits.size else -1

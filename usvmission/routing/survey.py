@@ -131,14 +131,22 @@ def lay_rows(region: shapely.Geometry, spacing_m: float, heading_deg: float) -> 
     first = s + ((n - s) - (count - 1) * spacing_m) / 2
     rows = [shapely.LineString([(w - 1.0, first + k * spacing_m), (e + 1.0, first + k * spacing_m)]) for k in range(count)]
     cut = shapely.intersection(np.array(rows, dtype=object), flat)
+    return row_pieces(list(cut), angle, centre)
+
+
+def row_pieces(rows: list[shapely.Geometry], angle_deg: float, centre: shapely.Point) -> list[tuple[int, FloatArray]]:
+    """
+    The line pieces of rows laid in a frame turned by ``-angle_deg`` round ``centre``, turned back: each as
+    ``(row, (2, 2) ends)``, by row and then from the west end; pieces under :data:`MIN_LINE_M` are dropped.
+    """
     out = []
-    for k, piece in enumerate(cut):
+    for k, piece in enumerate(rows):
         for part in shapely.get_parts(piece):
             if shapely.get_type_id(part) != 1 or shapely.length(part) < MIN_LINE_M:
                 continue
             xy = shapely.get_coordinates(part)
             seg = np.array([xy[0], xy[-1]]) if xy[0, 0] <= xy[-1, 0] else np.array([xy[-1], xy[0]])
-            back = shapely.affinity.rotate(shapely.LineString(seg), angle, origin=centre)
+            back = shapely.affinity.rotate(shapely.LineString(seg), angle_deg, origin=centre)
             out.append((k, float(seg[0, 0]), shapely.get_coordinates(back)))
     out.sort(key=lambda item: (item[0], item[1]))
     return [(k, xy) for k, _, xy in out]
@@ -239,8 +247,7 @@ def plan_survey(model: Model, name: str, polygon_latlon: list[tuple[float, float
         if len({k for k, _ in rows}) == len(rows) and len(rows) > 2:  # one piece a row: a racetrack fits
             order = racetrack(len(rows), int(math.ceil(2 * rmin / spacing)) + 1)  # steps >= (skip - 1) spacing >= 2 r
     if start_latlon is not None:
-        sx, sy = model.frame.to_xy(start_latlon[1], start_latlon[0])
-        here = np.array([float(sx), float(sy)])
+        here = anchor_point(model, "start", *start_latlon).xy  # a start off the water is refused, saying why
     else:
         here = pieces[0][0]
     todo = list(range(len(pieces)))

@@ -93,17 +93,9 @@ def lay_adaptive(region: shapely.Geometry, field: DepthField, heading_deg: float
         if math.isfinite(nxt_width):
             step = min(step, nxt_width)  # the next line's shallower water narrows the step too
         y += step
-    out = []
-    for k, row in enumerate(rows):
-        for part in shapely.get_parts(row):
-            if shapely.get_type_id(part) != 1 or shapely.length(part) < 1.0:
-                continue
-            xy = shapely.get_coordinates(part)
-            seg = np.array([xy[0], xy[-1]]) if xy[0, 0] <= xy[-1, 0] else np.array([xy[-1], xy[0]])
-            out.append((k, float(seg[0, 0]), shapely.get_coordinates(
-                shapely.affinity.rotate(shapely.LineString(seg), angle, origin=centre))))
-    out.sort(key=lambda item: (item[0], item[1]))
-    return [xy for _, _, xy in out]
+    from usvmission.routing.survey import row_pieces
+
+    return [xy for _, xy in row_pieces(rows, angle, centre)]
 
 
 def seafloor_coverage(lines: list[FloatArray] | tuple[FloatArray, ...], region: shapely.Geometry, field: DepthField,
