@@ -26,10 +26,9 @@ from usvmission.errors import NoPathError, PlanningError
 from usvmission.grid.model import Model
 from usvmission.routing.anchor import anchor_point
 from usvmission.routing.route import route_between
+from usvmission.routing.swath import row_pieces
 
 FloatArray = npt.NDArray[np.float64]
-#: Pieces of line shorter than this (m) are not sailed (their water is counted uncovered).
-MIN_LINE_M = 1.0
 
 
 class SurveyError(PlanningError, ValueError):
@@ -132,24 +131,6 @@ def lay_rows(region: shapely.Geometry, spacing_m: float, heading_deg: float) -> 
     rows = [shapely.LineString([(w - 1.0, first + k * spacing_m), (e + 1.0, first + k * spacing_m)]) for k in range(count)]
     cut = shapely.intersection(np.array(rows, dtype=object), flat)
     return row_pieces(list(cut), angle, centre)
-
-
-def row_pieces(rows: list[shapely.Geometry], angle_deg: float, centre: shapely.Point) -> list[tuple[int, FloatArray]]:
-    """
-    The line pieces of rows laid in a frame turned by ``-angle_deg`` round ``centre``, turned back: each as
-    ``(row, (2, 2) ends)``, by row and then from the west end; pieces under :data:`MIN_LINE_M` are dropped.
-    """
-    out = []
-    for k, piece in enumerate(rows):
-        for part in shapely.get_parts(piece):
-            if shapely.get_type_id(part) != 1 or shapely.length(part) < MIN_LINE_M:
-                continue
-            xy = shapely.get_coordinates(part)
-            seg = np.array([xy[0], xy[-1]]) if xy[0, 0] <= xy[-1, 0] else np.array([xy[-1], xy[0]])
-            back = shapely.affinity.rotate(shapely.LineString(seg), angle_deg, origin=centre)
-            out.append((k, float(seg[0, 0]), shapely.get_coordinates(back)))
-    out.sort(key=lambda item: (item[0], item[1]))
-    return [(k, xy) for k, _, xy in out]
 
 
 def racetrack(rows: int, skip: int) -> list[int]:

@@ -26,6 +26,8 @@ from usvmission.grid.model import Model
 FloatArray = npt.NDArray[np.float64]
 #: Lines are never laid closer than this (m), however shallow the water.
 MIN_SPACING_M = 1.0
+#: Pieces of line shorter than this (m) are not sailed (their water is counted uncovered).
+MIN_LINE_M = 1.0
 
 
 @dataclass(frozen=True)
@@ -93,9 +95,25 @@ def lay_adaptive(region: shapely.Geometry, field: DepthField, heading_deg: float
         if math.isfinite(nxt_width):
             step = min(step, nxt_width)  # the next line's shallower water narrows the step too
         y += step
-    from usvmission.routing.survey import row_pieces
-
     return [xy for _, xy in row_pieces(rows, angle, centre)]
+
+
+def row_pieces(rows: list[shapely.Geometry], angle_deg: float, centre: shapely.Point) -> list[tuple[int, FloatArray]]:
+    """
+    The line pieces of rows laid in a frame turned by ``-angle_deg`` round ``centre``, turned back: each as
+    ``(row, (2, 2) ends)``, by row and then from the west end; pieces under :data:`MIN_LINE_M` are dropped.
+    """
+    out = []
+    for k, piece in enumerate(rows):
+        for part in shapely.get_parts(piece):
+            if shapely.get_type_id(part) != 1 or shapely.length(part) < MIN_LINE_M:
+                continue
+            xy = shapely.get_coordinates(part)
+            seg = np.array([xy[0], xy[-1]]) if xy[0, 0] <= xy[-1, 0] else np.array([xy[-1], xy[0]])
+            back = shapely.affinity.rotate(shapely.LineString(seg), angle_deg, origin=centre)
+            out.append((k, float(seg[0, 0]), shapely.get_coordinates(back)))
+    out.sort(key=lambda item: (item[0], item[1]))
+    return [(k, xy) for k, _, xy in out]
 
 
 def seafloor_coverage(lines: list[FloatArray] | tuple[FloatArray, ...], region: shapely.Geometry, field: DepthField,
