@@ -448,8 +448,9 @@ def harbour() -> None:
 def commands() -> None:
     """
     `usvmission route` as a user runs it, a fresh process each time, on harbour cells: the first run with an empty
-    cache folder (charts read, model built), then the same command again (both loaded from the cache), and with
-    --no-cache; whole-command wall time, mean and worst over the pairs.
+    cache folder (charts read, model built), then the same command again (the answer kept in the cache), the same
+    points with another search method on the same grid (the chart and the model loaded from the cache, a new
+    search), and with --no-cache; whole-command wall time, mean and worst over the pairs.
     """
     import os
     import subprocess
@@ -461,20 +462,21 @@ def commands() -> None:
              ("US5MD1MC.000", (38.935, -76.445), (38.955, -76.440)),
              ("US5OH10M.000", (41.65723, -82.81493), (41.66163, -82.81216)),
              ("US5AK3MM.000", (56.0620, -132.4800), (56.0740, -132.4700))]
-    rows: dict[str, list[float]] = {"cold": [], "warm": [], "no cache": []}
+    rows: dict[str, list[float]] = {"cold": [], "warm": [], "new search": [], "no cache": []}
     with tempfile.TemporaryDirectory() as tmp:
         for k, (name, a, b) in enumerate(cases):
             base = [sys.executable, "-m", "usvmission", "route", str(cell(name)), "--from", f"{a[0]},{a[1]}",
                     "--to", f"{b[0]},{b[1]}", "--draft-m", "2", "--hazard-clearance-m", "20", "--json"]
             env = {**os.environ, "USVMISSION_CACHE_DIR": os.path.join(tmp, f"c{k}")}
-            for label, extra in (("cold", []), ("warm", []), ("no cache", ["--no-cache"])):
+            for label, extra in (("cold", []), ("warm", []), ("new search", ["--method", "improved"]),
+                                 ("no cache", ["--no-cache"])):
                 t0 = time.perf_counter()
                 run = subprocess.run(base + extra, capture_output=True, text=True, env=env)
                 rows[label].append(time.perf_counter() - t0)
                 if run.returncode != 0:
                     print(f"  {name} {a} -> {b}: {run.stderr.strip().splitlines()[-1]}")
     for label, times in rows.items():
-        print(f"{label:>9}: mean {np.mean(times):.2f} s, worst {max(times):.2f} s over {len(times)} routes")
+        print(f"{label:>10}: mean {np.mean(times):.2f} s, worst {max(times):.2f} s over {len(times)} routes")
     print(f"warm / cold: {np.mean(rows['warm']) / np.mean(rows['cold']):.2f}; targets (issue 22): warm <= 1 s (bar 3 s), "
           "a first query on a harbour cell <= 5 s")
 

@@ -66,6 +66,45 @@ def main() -> None:
     print("targets (issue 23): coverage >= 99 %, line length <= 1.10 x navigable area / spacing, a 2 km2 harbour area "
           "in <= 10 s")
     adaptive()
+    contour()
+
+
+def contour() -> None:
+    """Lines along the depth contours beside parallel lines: how much of each line keeps to one charted depth."""
+    from usvmission.routing.swath import depth_field
+
+    print(f"\n== lines along the depth contours (heading_deg = 'contour') beside parallel lines, {SPACING_M:g} m ==")
+    print(f"{'area':<36} {'lines':>6} {'km':>7} {'cover':>6} {'one depth':>9} {'plan s':>7} | {'lines':>6} {'km':>7} "
+          f"{'cover':>6} {'one depth':>9}")
+    for name, (cells, ring) in AREAS.items():
+        chart = read_chart([cell(c) for c in cells])
+        ring = [*ring, ring[0]]
+        model = build_model(chart, VESSEL, parse_hex_side("50 m"), points_box(ring, 620.0))
+        field = depth_field(model)
+
+        def one_depth(lines: tuple[np.ndarray, ...]) -> float:
+            total = same = 0.0
+            for ln in lines:
+                by: dict[float, float] = {}
+                for part, d in field.pieces(shapely.LineString(ln)):
+                    by[d] = by.get(d, 0.0) + float(shapely.length(part))
+                total += sum(by.values())
+                same += max(by.values(), default=0.0)
+            return same / max(total, 1e-9)
+
+        t0 = time.perf_counter()
+        try:
+            along = plan_survey(model, name, ring, SurveyParams(SPACING_M, "contour"))
+        except Exception as exc:  # an area with no contour inside says so
+            print(f"{name:<36} {exc}")
+            continue
+        took = time.perf_counter() - t0
+        parallel = plan_survey(model, name, ring, SurveyParams(SPACING_M))
+        print(f"{name:<36} {len(along.lines):>6} {along.line_length_m / 1e3:>7.2f} {along.coverage:>6.1%} "
+              f"{one_depth(along.lines):>9.1%} {took:>7.2f} | {len(parallel.lines):>6} {parallel.line_length_m / 1e3:>7.2f} "
+              f"{parallel.coverage:>6.1%} {one_depth(parallel.lines):>9.1%}")
+    print("one depth: the share of line length run inside the one charted depth area (DEPARE/DRGARE) each line spends "
+          "longest in, length-weighted")
 
 
 def adaptive(swath_deg: float = 120.0, overlap: float = 0.1) -> None:

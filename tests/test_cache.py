@@ -37,10 +37,16 @@ def annapolis(tmp_path: Path) -> Path:
 def test_a_second_run_loads_the_chart_and_the_model_and_answers_the_same(capsys, annapolis: Path,  # type: ignore[no-untyped-def]
                                                                           tmp_path: Path) -> None:
     cache = tmp_path / "cache"
-    first, _ = _route(capsys, annapolis, cache)
-    second, _ = _route(capsys, annapolis, cache)
-    assert first["timings_s"]["cached"] == [] and second["timings_s"]["cached"] == ["chart", "model"]
-    assert second["waypoints"] == first["waypoints"]
+    first, err_first = _route(capsys, annapolis, cache)
+    second, err_second = _route(capsys, annapolis, cache)  # the same route: the answer itself is kept
+    assert first["timings_s"]["cached"] == [] and second["timings_s"]["cached"] == ["route"]
+    assert {k: v for k, v in second.items() if k != "timings_s"} == {k: v for k, v in first.items() if k != "timings_s"}
+    assert "check for a newer edition" in err_first and "check for a newer edition" in err_second  # notes again
+    fresh, _ = _route(capsys, annapolis, cache, "--no-cache")
+    assert fresh["waypoints"] == second["waypoints"]
+    # another route on the same grid: the chart and the model from the cache, a new search
+    other, _ = _route(capsys, annapolis, cache, "--method", "improved")
+    assert other["timings_s"]["cached"] == ["chart", "model"] and other["method"] == "improved"
     # another vessel, hex side or policy: the same chart, a new model
     for extra in (["--hazard-clearance-m", "25"], ["--hex-side", "40 m"], ["--area", "caution=allow"]):
         data, _ = _route(capsys, annapolis, cache, *extra)
@@ -60,18 +66,20 @@ def test_new_chart_bytes_rebuild_everything(capsys, annapolis: Path, tmp_path: P
 def test_a_corrupt_entry_is_rebuilt_with_a_notice(capsys, annapolis: Path, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
     cache = tmp_path / "cache"
     first, _ = _route(capsys, annapolis, cache)
-    for entry in cache.glob("model-*.pkl"):
+    for entry in [*cache.glob("model-*.pkl"), *cache.glob("route-*.pkl")]:
         data = bytearray(entry.read_bytes())
-        data[-100] ^= 0xFF  # one flipped byte in the payload
+        data[-100 if entry.name.startswith("model") else -10] ^= 0xFF  # one flipped byte in the payload
         entry.write_bytes(bytes(data))
     for entry in cache.glob("chart-*.pkl"):
         entry.write_bytes(entry.read_bytes()[:1000])  # truncated
     again, err = _route(capsys, annapolis, cache)
     assert "model-" in err and "is corrupt (its checksum does not match): rebuilt" in err
-    assert "chart-" in err and "is corrupt" in err
+    assert "chart-" in err and "route-" in err
     assert again["timings_s"]["cached"] == [] and again["waypoints"] == first["waypoints"]
     third, err = _route(capsys, annapolis, cache)
-    assert third["timings_s"]["cached"] == ["chart", "model"] and "corrupt" not in err
+    assert third["timings_s"]["cached"] == ["route"] and "corrupt" not in err
+    fourth, err = _route(capsys, annapolis, cache, "--no-smooth")
+    assert fourth["timings_s"]["cached"] == ["chart", "model"] and "corrupt" not in err
 
 
 def test_an_unwritable_cache_folder_is_a_warning_and_the_route_still_answers(capsys, annapolis: Path,  # type: ignore[no-untyped-def]
@@ -106,4 +114,4 @@ def test_two_processes_sharing_a_folder_both_answer_and_leave_whole_entries(anna
     assert json.loads(outs[0][0])["waypoints"] == json.loads(outs[1][0])["waypoints"]
     third = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
     assert third.returncode == 0 and "corrupt" not in third.stderr
-    assert json.loads(third.stdout)["timings_s"]["cached"] == ["chart", "model"]
+    assert json.loads(third.stdout)["timings_s"]["cached"] == ["route"]

@@ -159,3 +159,58 @@ def test_bad_survey_tables_name_the_survey_and_the_cause(tmp_path, survey: str, 
 
     with pytest.raises(SpecError, match=why):
         _survey_spec(tmp_path, survey)
+
+
+def test_plan_puts_the_sensor_on_along_the_lines_and_splits_over_the_item_limit(tmp_path, capsys) -> None:  # type: ignore[no-untyped-def]
+    from usvmission.mission.files import read_mission_file
+    from usvmission.mission.mavenums import MavCmd
+
+    spec = tmp_path / "survey.toml"
+    _survey_spec(tmp_path, 'name = "box"\narea = "' + str(ROOT / "missions" / "survey-demo.geojson") +
+                 '"\nline_spacing_m = 60\nline_start = "DO_SET_RELAY,0,1"\nline_end = "DO_SET_RELAY,0,0"')
+    text = spec.read_text()
+    out = tmp_path / "whole"
+    assert main(["plan", str(spec), "-o", str(out), "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    whole = read_mission_file(str(out / "svdemo.plan"))
+    on = [k for k, it in enumerate(whole.items) if it.command == MavCmd.DO_SET_RELAY and it.param2 == 1]
+    off = [k for k, it in enumerate(whole.items) if it.command == MavCmd.DO_SET_RELAY and it.param2 == 0]
+    assert len(on) == len(off) == report["survey"][0]["lines"]
+    # the sensor runs along exactly the lines: from each line's first waypoint to its last
+    import numpy as np
+
+    from usvmission.geo import geodesic_length_m
+
+    logged = 0.0
+    for a, b in zip(on, off):
+        assert a < b and all(it.command == MavCmd.NAV_WAYPOINT for it in whole.items[a + 1:b])
+        pts = [whole.items[a - 1]] + [it for it in whole.items[a + 1:b] if it.command == MavCmd.NAV_WAYPOINT]
+        logged += geodesic_length_m(np.array([p.lon_deg for p in pts]), np.array([p.lat_deg for p in pts]))
+    assert logged == pytest.approx(report["survey"][0]["line_length_m"], rel=0.02)
+    spec.write_text(text.replace('hex_side = "100 m"', 'hex_side = "100 m"\n[mission]\nitem_limit = 12'))
+    out = tmp_path / "split"
+    assert main(["plan", str(spec), "-o", str(out)]) == 0
+    assert "missions" in capsys.readouterr().err
+    parts = [read_mission_file(str(p)) for p in sorted(out.glob("svdemo-*.plan"), key=lambda p: int(p.stem.split("-")[-1]))]
+    assert len(parts) >= 2 and all(len(m.items) <= 12 for m in parts)
+    assert [(w.x, w.y) for m in parts for w in m.waypoints()] == [(w.x, w.y) for w in whole.waypoints()]
+    for a, b in zip(parts[:-1], parts[1:]):
+        assert (round(b.home_lat_deg, 7), round(b.home_lon_deg, 7)) == (a.waypoints()[-1].lat_deg, a.waypoints()[-1].lon_deg)
+
+
+def test_the_tour_weighs_a_survey_by_where_it_is_entered_and_where_it_is_left() -> None:
+    import numpy as np
+
+    from usvmission.planner import survey_order
+    from usvmission.tour.solve import TourParams, solve_tour
+
+    # points on a line: start 0 at x=0, task at x=10, survey entered at x=1 and left at x=9, goal at x=10.5;
+    # by its entry alone the survey is near the start and the task far; left at 9 it must come before the task
+    x = {0: 0.0, 1: 10.0, 2: 1.0, 3: 9.0, 4: 10.5}
+    full = np.array([[abs(x[i] - x[j]) for j in range(5)] for i in range(5)])
+    matrix, nodes = survey_order(full, [2], [3])
+    assert nodes == [0, 1, 2, 4]
+    assert matrix[2, 1] == full[3, 1] and matrix[0, 2] == full[0, 2]
+    tour = solve_tour(matrix, 0, 3, TourParams(solver="exact"), 0)
+    assert [nodes[k] for k in tour.order] == [0, 2, 1, 4]
+    assert tour.length == pytest.approx(full[0, 2] + full[3, 1] + full[1, 4])

@@ -120,6 +120,16 @@ class DiskCache:
         self._store(name, value)
         return value
 
+    def get(self, kind: str, parts: Sequence[object]) -> Any:
+        """The entry for ``(kind, parts)``, or None when there is none usable (counted as a hit or a miss)."""
+        found = self._load(self.key(kind, parts))
+        (self.hits if found is not None else self.misses).append(kind)
+        return found
+
+    def put(self, kind: str, parts: Sequence[object], value: object) -> None:
+        """Store ``value`` as the entry for ``(kind, parts)``."""
+        self._store(self.key(kind, parts), value)
+
     def _path(self, name: str) -> Path:
         return self.folder / f"{name}.pkl"
 

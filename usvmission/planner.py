@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import numpy.typing as npt
@@ -25,7 +25,6 @@ from usvmission.routing.network import CostNetwork, Point, build_network
 from usvmission.routing.route import (
     Route,
     RouteTurn,
-    plan_route,
     potential_hazards,
     route_turns,
 )
@@ -46,6 +45,8 @@ class JoinedRoute:
     stops: dict[int, Point]
     turns: tuple[RouteTurn, ...]
     legs: tuple[Route, ...]
+    #: Survey lines: (first waypoint index, last waypoint index, survey's place in the spec).
+    lines: tuple[tuple[int, int, int], ...] = ()
 
     @property
     def distance_nmi(self) -> float:
@@ -79,43 +80,52 @@ class PlanResult:
 
 
 def join_legs(model: Model, network: CostNetwork, order: tuple[int, ...],
-              surveys: dict[int, Survey] | None = None) -> JoinedRoute:
+              surveys: dict[int, tuple[Survey, int]] | None = None) -> JoinedRoute:
     """
     Join the legs of a visiting order, with turns at the joins too.
 
-    A survey (``surveys``: by point index) is entered at its point, sailed line by line, and left from its
-    last line's end by a route planned from there to the next point.
+    ``surveys`` maps a survey's entry point (its first line's start) to the survey and its exit point (its last
+    line's end): where the order goes from the one to the other, the survey's own path is sailed, line by line.
     """
     surveys = surveys or {}
-    legs = []
-    for a, b in zip(order[:-1], order[1:]):
-        if a in surveys:
-            end = surveys[a].path_xy[-1]
-            lon, lat = model.frame.to_lonlat(end[0], end[1])
-            nxt = network.points[b]
-            legs.append(plan_route(model, (float(lat), float(lon)), (nxt.lat_deg, nxt.lon_deg),
-                                   names=(f"{network.points[a].name} (end)", nxt.name)))
-        else:
-            legs.append(network.routes[(a, b)])
-    xy_parts = [legs[0].xy[:1]]
-    ll_parts = [legs[0].lonlat[:1]]
+    first = network.routes[(order[0], order[1])]  # the start is never a survey
+    xy_parts: list[FloatArray] = [first.xy[:1]]
+    ll_parts: list[FloatArray] = [first.lonlat[:1]]
+    legs: list[Route] = []
+    lines: list[tuple[int, int, int]] = []
     stops = {0: network.points[order[0]]}
     count = 1
-    for leg, b in zip(legs, order[1:]):
-        xy_parts.append(leg.xy[1:])
-        ll_parts.append(leg.lonlat[1:])
-        count += len(leg.xy) - 1
-        stops[count - 1] = network.points[b]
-        if b in surveys:  # the survey's own path from its entry (this stop) to its last line's end
-            path = surveys[b].path_xy[1:]
+    for a, b in zip(order[:-1], order[1:]):
+        if a in surveys and surveys[a][1] == b:  # the survey's path from its entry to its last line's end
+            survey = surveys[a][0]
+            k = list(surveys).index(a)
+            lines.extend((count - 1 + s, count - 1 + e, k) for s, e in survey.line_points)
+            path = survey.path_xy[1:]
             lon, lat = model.frame.to_lonlat(path[:, 0], path[:, 1])
-            xy_parts.append(path)
-            ll_parts.append(np.column_stack([lon, lat]))
-            count += len(path)
+            part_xy, part_ll = path, np.column_stack([lon, lat])
+        else:
+            leg = network.routes[(a, b)]
+            legs.append(leg)
+            part_xy, part_ll = leg.xy[1:], leg.lonlat[1:]
+        xy_parts.append(part_xy)
+        ll_parts.append(part_ll)
+        count += len(part_xy)
+        stops[count - 1] = network.points[b]
     xy = np.concatenate(xy_parts)
     lonlat = np.concatenate(ll_parts)
     turns = route_turns(model, checker_for(model), xy, lonlat)
-    return JoinedRoute(lonlat, xy, stops, turns, tuple(legs))
+    return JoinedRoute(lonlat, xy, stops, turns, tuple(legs), tuple(lines))
+
+
+def survey_order(matrix: FloatArray, entries: list[int], exits: list[int]) -> tuple[FloatArray, list[int]]:
+    """
+    The tour's matrix with each survey one node: entered at its first line's start, left from its last line's
+    end (its row is its exit's, its column its entry's), and the network points each node stands for.
+    """
+    out_of = dict(zip(entries, exits))
+    keep = [k for k in range(len(matrix)) if k not in set(exits)]
+    rows = [out_of.get(k, k) for k in keep]
+    return np.asarray(matrix[np.ix_(rows, keep)], dtype=np.float64), keep
 
 
 def plan(spec: MissionSpec, progress: Callable[[str, int, int], None] | None = None,
@@ -151,11 +161,14 @@ def plan(spec: MissionSpec, progress: Callable[[str, int, int], None] | None = N
                                                  sv.lead_in_m))
                         for sv in spec.surveys)
         laid["surveys"] = surveys
-        entries = []
-        for sv in surveys:  # each survey is a point of the tour: where its first line starts
-            lon, lat = model.frame.to_lonlat(sv.path_xy[0, 0], sv.path_xy[0, 1])
-            entries.append(Point(sv.name, float(lat), float(lon)))
-        return build_network(model, (spec.start, *spec.tasks, *entries, spec.goal), progress=net_progress)
+        ends = []
+        for sv in surveys:  # each survey is entered where its first line starts and left where its last one ends
+            for end, label in ((0, sv.name), (-1, f"{sv.name} (end)")):
+                lon, lat = model.frame.to_lonlat(sv.path_xy[end, 0], sv.path_xy[end, 1])
+                ends.append((end, Point(label, float(lat), float(lon))))
+        entries = [p for e, p in ends if e == 0]
+        exits = [p for e, p in ends if e == -1]
+        return build_network(model, (spec.start, *spec.tasks, *entries, *exits, spec.goal), progress=net_progress)
 
     corners = [c for sv in spec.surveys for c in sv.polygon_latlon]
     model, network = build_for_points(chart, spec.vessel, spec.hex_side,
@@ -164,20 +177,34 @@ def plan(spec: MissionSpec, progress: Callable[[str, int, int], None] | None = N
     surveys = laid["surveys"]
     t2 = stage["network"]
     t3 = time.perf_counter()
-    matrix = network.distance_nmi if spec.cost == "distance" else network.sailing_cost
-    goal = len(network.points) - 1
-    tour = solve_tour(matrix, 0, goal, TourParams(solver=spec.solver), spec.seed)  # type: ignore[arg-type]
+    full = network.distance_nmi if spec.cost == "distance" else network.sailing_cost
+    first = 1 + len(spec.tasks)
+    entries = list(range(first, first + len(surveys)))
+    exits = list(range(first + len(surveys), first + 2 * len(surveys)))
+    matrix, nodes = survey_order(full, entries, exits)
+    goal = len(nodes) - 1
+    tour = _in_network(solve_tour(matrix, 0, goal, TourParams(solver=spec.solver), spec.seed), nodes,  # type: ignore[arg-type]
+                       dict(zip(entries, exits)))
     aco = tour if tour.solver == "aco" else None
-    if aco is None and len(network.points) <= 60:  # the paper's colony too, for comparison and Figure 15
+    if aco is None and len(nodes) <= 60:  # the paper's colony too, for comparison and Figure 15
         aco = solve_tour(matrix, 0, goal, TourParams(solver="aco", aco=AcoParams()), spec.seed)
     t4 = time.perf_counter()
-    first = 1 + len(spec.tasks)
-    route = join_legs(model, network, tour.order, {first + k: sv for k, sv in enumerate(surveys)})
+    route = join_legs(model, network, tour.order, {e: (sv, x) for e, x, sv in zip(entries, exits, surveys)})
     t5 = time.perf_counter()
     report = check_route(chart, spec.vessel, route.waypoints_latlon, policy=spec.areas, area=model.area)
     t6 = time.perf_counter()
     timings = {"chart": t1 - t0, "grid": t2 - t1, "network": t3 - t2, "tour": t4 - t3, "join": t5 - t4, "check": t6 - t5}
     return PlanResult(spec, model, network, tour, route, aco, timings, report, surveys)
+
+
+def _in_network(tour: Tour, nodes: list[int], exits: dict[int, int]) -> Tour:
+    """A tour over :func:`survey_order`'s nodes as network points, each survey's exit after its entry."""
+    order: list[int] = []
+    for k in tour.order:
+        order.append(nodes[k])
+        if nodes[k] in exits:
+            order.append(exits[nodes[k]])
+    return replace(tour, order=tuple(order))
 
 
 def hazards_near(result: PlanResult) -> int:

@@ -31,7 +31,8 @@ Mission specs (TOML): what to plan.
     name = "harbour"
     polygon = [[21.80, 112.66], [21.80, 112.68], [21.81, 112.68], [21.80, 112.66]]  # or area = "file.geojson"
     line_spacing_m = 25                  # or swath_angle_deg = 120 (and overlap = 0.1)
-    heading_deg = "auto"
+    heading_deg = "auto"                 # "auto", "contour" (along the depth contours) or degrees true
+    line_start = "DO_SET_RELAY,0,1"      # optional: a command at each line's start (and line_end at its end)
     [mission]                            # export settings (see usvmission.mission)
     item_limit = 655
 """
@@ -47,12 +48,14 @@ from typing import Any
 
 from usvmission.charts.rules import AreaPolicy
 from usvmission.errors import SpecError
+from usvmission.mission.actions import LineAction, parse_line_action
 from usvmission.routing.network import Point
 from usvmission.units import HexSide, parse_hex_side
 from usvmission.vessel import VesselProfile
 
 _TOP_KEYS = ("name", "charts", "vessel", "grid", "start", "goal", "task", "survey", "tour", "mission", "areas")
-_SURVEY_KEYS = ("name", "polygon", "area", "line_spacing_m", "swath_angle_deg", "overlap", "heading_deg", "lead_in_m")
+_SURVEY_KEYS = ("name", "polygon", "area", "line_spacing_m", "swath_angle_deg", "overlap", "heading_deg", "lead_in_m",
+                "line_start", "line_end")
 _POINT_KEYS = ("name", "lat", "lon", "dwell_s")
 _START_KEYS = (*_POINT_KEYS, "from_vehicle")
 _GRID_KEYS = ("hex_side", "bbox")
@@ -66,10 +69,12 @@ class SurveySpec:
     name: str
     polygon_latlon: tuple[tuple[float, float], ...]
     line_spacing_m: float = 0.0
-    heading_deg: float | None = None
+    heading_deg: float | str | None = None
     swath_angle_deg: float | None = None
     overlap: float = 0.1
     lead_in_m: float = 0.0
+    line_start: LineAction | None = None
+    line_end: LineAction | None = None
 
 
 @dataclass(frozen=True)
@@ -176,7 +181,7 @@ class _Reader:
             ring = [(self.number({"lat": p[0]}, f"survey {name!r}", "lat"), self.number({"lon": p[1]}, f"survey {name!r}", "lon"))
                     for p in raw]
         heading = table.get("heading_deg", "auto")
-        if heading != "auto":
+        if heading not in ("auto", "contour"):
             heading = self.number(table, f"survey {name!r}", "heading_deg")
         swath = self.number(table, f"survey {name!r}", "swath_angle_deg") if "swath_angle_deg" in table else None
         spacing = self.number(table, f"survey {name!r}", "line_spacing_m") if "line_spacing_m" in table else 0.0
@@ -186,10 +191,11 @@ class _Reader:
 
         try:
             SurveyParams(spacing, None, swath, overlap, lead)
+            actions = [parse_line_action(table[key]) if key in table else None for key in ("line_start", "line_end")]
         except ValueError as exc:
             raise self.fail(where, str(exc)) from None
-        return SurveySpec(name, tuple(ring), spacing, None if heading == "auto" else float(heading), swath, overlap,
-                          lead)
+        return SurveySpec(name, tuple(ring), spacing, heading if heading == "contour" else (None if heading == "auto" else float(heading)),
+                          swath, overlap, lead, *actions)
 
 
 def load_spec(path: str | Path) -> MissionSpec:

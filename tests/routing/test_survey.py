@@ -256,3 +256,70 @@ def test_a_start_on_land_and_a_tiny_item_limit_are_one_line_errors(capsys, tmp_p
     assert main(["survey", str(area), *charts, "--line-spacing-m", "40", "--item-limit", "3", "-o", str(out)]) == 1
     assert "--item-limit must be at least 5" in capsys.readouterr().err
     assert not out.exists()
+
+
+def _one_depth_share(model, lines) -> float:  # type: ignore[no-untyped-def]
+    """Length-weighted share of each line run inside the one charted depth area it spends longest in."""
+    from usvmission.routing.swath import depth_field
+
+    field = depth_field(model)
+    total = same = 0.0
+    for ln in lines:
+        by: dict[float, float] = {}
+        for part, d in field.pieces(shapely.LineString(ln)):
+            by[d] = by.get(d, 0.0) + float(shapely.length(part))
+        total += sum(by.values())
+        same += max(by.values())
+    return same / total
+
+
+def test_contour_lines_keep_to_one_charted_depth_and_cover_the_water(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    _, model = _annapolis()
+    contour = plan_survey(model, "contour", ANNAPOLIS, SurveyParams(30.0, "contour"))
+    parallel = plan_survey(model, "parallel", ANNAPOLIS, SurveyParams(30.0))
+    assert contour.as_dict()["heading_deg"] == "contour" and contour.coverage >= 0.99
+    # measured 0.98 against 0.61 for the parallel lines of the auto heading
+    assert _one_depth_share(model, contour.lines) > 0.95 > 0.8 > _one_depth_share(model, parallel.lines)
+    exact = model.exact
+    assert all(exact.leg_ok(a, b) for ln in contour.lines for a, b in zip(ln[:-1], ln[1:]))
+    for s_idx, e_idx in contour.line_points:  # each line is sailed whole between its marks
+        line = contour.path_xy[s_idx:e_idx + 1]
+        assert any(line.shape == ln.shape and np.allclose(line, ln) for ln in contour.lines)
+    charts = [str(shared_cell("US5MD1MC.000")), str(shared_cell("US4MD81M.000"))]
+    area = _geojson(tmp_path / "severn.geojson", ANNAPOLIS)
+    out = tmp_path / "out"
+    assert main(["survey", str(area), *charts, "--line-spacing-m", "40", "--heading-deg", "contour", *OPTS,
+                 "-o", str(out), "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["survey"][0]["heading_deg"] == "contour"
+    for plan in sorted(out.glob("*.plan")):
+        assert main(["check", str(plan), *charts, *OPTS, "--json"]) == 0
+        assert json.loads(capsys.readouterr().out)["alarms"] == []
+
+
+def _flat_model(depare: bool):  # type: ignore[no-untyped-def]
+    """A made-up chart 2 x 2 km near (0, 0): one depth area of 10 m (or none) and an island."""
+    from usvmission.charts.chart import Chart
+
+    sea = shapely.box(0.0, 0.0, 0.02, 0.02)
+    layers = {"M_COVR": [(sea, {"CATCOV": 1})], "LNDARE": [(shapely.Point(0.01, 0.01).buffer(0.002), {})]}
+    if depare:
+        layers["DEPARE"] = [(sea, {"DRVAL1": 10.0})]
+    chart = Chart.from_geometries(layers)  # type: ignore[arg-type]
+    return build_model(chart, VESSEL, parse_hex_side("50 m"), (0.0, 0.0, 0.02, 0.02))
+
+
+FLAT = [(0.002, 0.002), (0.002, 0.018), (0.018, 0.018), (0.018, 0.002), (0.002, 0.002)]
+
+
+def test_contour_lines_where_no_contour_is_charted_are_refused_naming_why() -> None:
+    with pytest.raises(SurveyError, match="survey 'flat'.*needs a depth contour inside the area"):
+        plan_survey(_flat_model(True), "flat", FLAT, SurveyParams(30.0, "contour"))
+    assert plan_survey(_flat_model(True), "flat", FLAT, SurveyParams(30.0)).coverage >= 0.99  # parallel lines work
+
+
+def test_a_swath_where_the_chart_has_no_depth_is_refused_naming_why() -> None:
+    with pytest.raises(SurveyError, match="survey 'flat'.*swath_angle_deg needs charted depths"):
+        plan_survey(_flat_model(False), "flat", FLAT, SurveyParams(0.0, None, 120.0))
+    with pytest.raises(SurveyError, match="survey 'flat'.*no water inside the polygon is navigable"):
+        plan_survey(_flat_model(False), "flat", FLAT, SurveyParams(30.0))

@@ -18,7 +18,6 @@ from usvmission.cli.common import (
 )
 from usvmission.cli.progress import big_output_warning, compile_notice
 from usvmission.errors import UsvMissionError
-from usvmission.output.grid_geojson import GEOJSON_BYTES_PER_CELL
 
 
 def cmd_chart_info(args: argparse.Namespace) -> int:
@@ -85,6 +84,8 @@ def cmd_grid(args: argparse.Namespace) -> int:
             finally:
                 close()
         else:
+            from usvmission.output.grid_geojson import GEOJSON_BYTES_PER_CELL
+
             big_output_warning(out, model.grid.size * GEOJSON_BYTES_PER_CELL,
                                "write a .gpkg instead (written in chunks, indexed), or use --bbox or a larger --hex-side")
             write_grid_geojson(model, out)

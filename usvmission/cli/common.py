@@ -154,15 +154,33 @@ def chart_from_args(args: argparse.Namespace, paths: Any = None, print_notes: bo
     if cache is None:
         chart = read()
     else:
-        from usvmission.cache import contents_key
-
-        key = (contents_key(items), [str(Path(i).resolve()) for i in items], gap, age)
+        key = _chart_key(args, items, gap, age)
         chart = cache.get_or_make("chart", key, read)
         args._chart_keys[id(chart)] = key
     if print_notes:
         for note in chart.notes:
             warn(note)
     return chart
+
+
+def chart_key_from_args(args: argparse.Namespace) -> Any:
+    """What :func:`chart_from_args` keys the command's charts by, without reading them; None without a cache."""
+    if cache_from_args(args) is None:
+        return None
+    items = [args.charts] if isinstance(args.charts, (str, Path)) else list(args.charts)
+    return _chart_key(args, items, getattr(args, "allow_update_gap", False), getattr(args, "max_chart_age_years", 2.0))
+
+
+def _chart_key(args: argparse.Namespace, items: list[Any], gap: bool, age: float) -> tuple[Any, ...]:
+    """The charts' key: their files' bytes (editions and updates), their paths and the reader's options (the
+    files hashed once a command)."""
+    from usvmission.cache import contents_key
+
+    paths = [str(Path(i).resolve()) for i in items]
+    known: dict[tuple[str, ...], str] = args.__dict__.setdefault("_contents", {})
+    if tuple(paths) not in known:
+        known[tuple(paths)] = contents_key(items)
+    return (known[tuple(paths)], paths, gap, age)
 
 
 def builder_from_args(args: argparse.Namespace) -> Any:

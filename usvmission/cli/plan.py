@@ -17,7 +17,9 @@ from usvmission.cli.common import (
     add_vessel_options,
     bbox,
     builder_from_args,
+    cache_from_args,
     chart_from_args,
+    chart_key_from_args,
     policy_from_args,
     print_json,
     vessel_from_args,
@@ -25,17 +27,46 @@ from usvmission.cli.common import (
 from usvmission.errors import InputError, UsvMissionError
 from usvmission.mission.files import (
     build_mission,
+    build_missions,
     mission_params,
     mission_summary,
     read_mission_file,
     write_mission_files,
 )
-from usvmission.tour.exact import MAX_EXACT_TASKS
-from usvmission.tour.solve import AUTO_EXACT_MAX_TASKS, MATRIX_FORMAT
+from usvmission.tour.limits import AUTO_EXACT_MAX_TASKS, MATRIX_FORMAT, MAX_EXACT_TASKS
 
 
 def cmd_route(args: argparse.Namespace) -> int:
-    """``usvmission route CHART... --from LAT,LON --to LAT,LON``."""
+    """
+    ``usvmission route CHART... --from LAT,LON --to LAT,LON``.
+
+    With the cache, the answer (the JSON, the chart's notes) is kept under the charts' bytes and every option that
+    shapes it, so the same route asked again is answered without reading the charts or searching
+    (``timings_s.cached`` says ``route``); with ``-o`` the model is loaded (from the cache) to draw the files.
+    """
+    from usvmission.cli.progress import warn
+
+    cache = cache_from_args(args)
+    t0 = time.perf_counter()
+    key = None
+    if cache is not None:  # every input of the answer: charts, vessel, grid, policy, points, method
+        key = (chart_key_from_args(args), vessel_from_args(args), args.hex_side, args.bbox, policy_from_args(args),
+               args.from_, args.to, args.method, args.no_smooth)
+    found = cache.get("route", key) if cache is not None and not args.output else None
+    if found is not None:
+        notes, data = found
+        for note in notes:
+            warn(note)
+        data = {**data, "timings_s": {"lookup": time.perf_counter() - t0, "cached": ["route"]}}
+        return _print_route(args, data, [])
+    chart, data, written = _route(args)
+    if cache is not None:
+        cache.put("route", key, (list(chart.notes), data))
+    return _print_route(args, data, written)
+
+
+def _route(args: argparse.Namespace) -> tuple[Any, dict[str, Any], list[str]]:
+    """Plan the route of ``usvmission route``: the charts, its JSON answer and the files written."""
     from usvmission.cli.progress import compile_notice
     from usvmission.grid.model import Model, build_for_points
     from usvmission.routing.passage import passage
@@ -58,6 +89,7 @@ def cmd_route(args: argparse.Namespace) -> int:
     timings = {"chart": t1 - t0, "grid": t2 - t1 - sum(route.timings_s.values()), **route.timings_s}
     if cache is not None:
         timings["cached"] = sorted(set(cache.hits))  # type: ignore[assignment]
+    written: list[str] = []
     if args.output:
         from usvmission.output.plot import route_picture
         from usvmission.output.route_geojson import write_route_geojson
@@ -81,25 +113,31 @@ def cmd_route(args: argparse.Namespace) -> int:
         "passage": passage(model, route.xy, route.turns).as_dict(),
         "corridor": route.corridor,
         "berth_m": round(route.berth_m, 1),
+        "berth_clearance_m": model.vessel.berth_clearance_m,
         "timings_s": timings,
     }
+    return chart, data, written
+
+
+def _print_route(args: argparse.Namespace, data: dict[str, Any], written: list[str]) -> int:
+    """Print a route's answer: its JSON, or a summary, its notes and its waypoints."""
     if args.json:
         print_json(data)
-    else:
-        print(f"{data['distance_nmi']:.3f} nmi, {data['waypoint_count']} waypoints, "
-              f"{data['turning_times']} turns, {data['potential_hazards']} potential hazards")
-        for warning in data["passage"]["warnings"]:
-            print(f"warning: {warning}", file=sys.stderr)
-        if route.corridor:
-            print(f"note: the {args.hex_side} grid's cells block this water, so the route follows the chart's exact "
-                  "corridor (no cell to blame)", file=sys.stderr)
-        if route.berth_m:
-            print(f"note: {route.berth_m:.0f} m sailed with the {model.vessel.berth_clearance_m:g} m berth clearance "
-                  "only, at the route's ends", file=sys.stderr)
-        for lat, lon in route.waypoints_latlon:
-            print(f"  {lat:.7f}, {lon:.7f}")
-        if args.output:
-            print(f"wrote {' and '.join(written)}")
+        return 0
+    print(f"{data['distance_nmi']:.3f} nmi, {data['waypoint_count']} waypoints, "
+          f"{data['turning_times']} turns, {data['potential_hazards']} potential hazards")
+    for warning in data["passage"]["warnings"]:
+        print(f"warning: {warning}", file=sys.stderr)
+    if data["corridor"]:
+        print(f"note: the {args.hex_side} grid's cells block this water, so the route follows the chart's exact "
+              "corridor (no cell to blame)", file=sys.stderr)
+    if data["berth_m"]:
+        print(f"note: {data['berth_m']:.0f} m sailed with the {data['berth_clearance_m']:g} m berth clearance "
+              "only, at the route's ends", file=sys.stderr)
+    for lat, lon in data["waypoints"]:
+        print(f"  {lat:.7f}, {lon:.7f}")
+    if written:
+        print(f"wrote {' and '.join(written)}")
     return 0
 
 
@@ -135,14 +173,20 @@ def cmd_plan(args: argparse.Namespace) -> int:
     finally:
         close()
     out_dir = Path(args.output) if args.output else Path("out") / spec.name
-    mission, fences = build_mission(result)
+    missions, fences = build_missions(result)
+    mission = missions[0]
+    storage = mission_params(spec).fence_storage_bytes
     with file_set(out_dir) as stage:  # the whole set replaces the old one, or none of it does
-        staged = write_plan_outputs(result, stage, mission_features(mission))
-        staged.update(write_mission_files(mission, stage / spec.name, ("plan", "waypoints"),
-                                          fence_storage_bytes=mission_params(spec).fence_storage_bytes))
+        staged = write_plan_outputs(result, stage, [f for m in missions for f in mission_features(m)])
+        for k, part in enumerate(missions, 1):
+            tag = "" if len(missions) == 1 else f"-{k}"
+            staged.update({f"{fmt}{tag}": path for fmt, path in
+                           write_mission_files(part, stage / f"{spec.name}{tag}", ("plan", "waypoints"),
+                                               fence_storage_bytes=storage).items()})
     files = {k: out_dir / p.name for k, p in staged.items()}
     report = plan_report(result)
     report["mission"] = mission_summary(mission, fences)
+    report["missions"] = [mission_summary(m, fences) for m in missions]
     report["files"] = {k: str(v) for k, v in files.items()}
     if args.json:
         print_json(report)
@@ -156,6 +200,10 @@ def cmd_plan(args: argparse.Namespace) -> int:
                   f"{sv['duration_s'] / 3600:.2f} h")
         print(f"about {report['duration_s'] / 3600:.2f} h at {spec.vessel.cruise_speed_mps:g} m/s (holds and line turns "
               "included)")
+        if len(missions) > 1:
+            print(f"note: the mission exceeds the {mission_params(spec).item_limit}-item limit: {len(missions)} missions "
+                  f"({', '.join(str(len(m.items)) for m in missions)} items), each starting where the last ended",
+                  file=sys.stderr)
         for warning in report["passage"]["warnings"]:
             print(f"warning: {warning}", file=sys.stderr)
         if result.check is not None:

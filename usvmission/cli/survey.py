@@ -21,6 +21,7 @@ from usvmission.cli.common import (
     vessel_from_args,
 )
 from usvmission.errors import InputError
+from usvmission.mission.actions import LineAction, parse_line_action
 from usvmission.mission.formats.area import read_area
 
 #: Margin (m) of the model round a survey area, beyond the clearance, so transits may go round what is near.
@@ -37,7 +38,12 @@ def cmd_survey(args: argparse.Namespace) -> int:
     from usvmission.mission.files import write_mission_files
     from usvmission.mission.routepoints import RoutePoint
     from usvmission.output.plot import survey_picture
-    from usvmission.routing.survey import SurveyError, SurveyParams, plan_survey
+    from usvmission.routing.survey import (
+        CONTOUR,
+        SurveyError,
+        SurveyParams,
+        plan_survey,
+    )
     from usvmission.units import parse_hex_side
 
     name = args.name or Path(args.area_file).stem
@@ -51,7 +57,9 @@ def cmd_survey(args: argparse.Namespace) -> int:
         params = SurveyParams(args.line_spacing_m or 0.0, None, args.swath_angle_deg, args.overlap, args.lead_in_m)
     except ValueError as exc:
         raise InputError(f"survey {name!r}: {exc}") from None
-    params = replace(params, heading_deg=None if args.heading_deg == "auto" else _heading(args.heading_deg, name))
+    heading: float | str | None = (None if args.heading_deg == "auto" else
+                                   CONTOUR if args.heading_deg == CONTOUR else _heading(args.heading_deg, name))
+    params = replace(params, heading_deg=heading)
     polygon = read_area(Path(args.area_file), name)
     t0 = time.perf_counter()
     chart = chart_from_args(args)
@@ -100,7 +108,8 @@ def cmd_survey(args: argparse.Namespace) -> int:
         print_json(report)
         return 0
     spacing = "depth-adaptive spacing" if survey.seafloor_coverage is not None else f"{args.line_spacing_m:g} m"
-    print(f"survey {name}: {len(survey.lines)} lines at {spacing}, heading {survey.heading_deg:.0f} deg; "
+    along = "along the depth contours" if survey.pattern == CONTOUR else f"heading {survey.heading_deg:.0f} deg"
+    print(f"survey {name}: {len(survey.lines)} lines at {spacing}, {along}; "
           f"{survey.line_length_m / 1000:.2f} km of line, {survey.transit_m / 1000:.2f} km of transit")
     print(f"coverage {survey.coverage:.1%} of the navigable water in the area ({survey.navigable_m2 / 1e6:.3f} of "
           f"{survey.area_m2 / 1e6:.3f} km2 navigable); about {survey.duration_s / 3600:.2f} h at "
@@ -122,70 +131,44 @@ def _heading(text: str, name: str) -> float:
     try:
         value = float(text)
     except ValueError:
-        raise InputError(f"survey {name!r}: --heading-deg must be 'auto' or degrees, got {text!r}") from None
+        raise InputError(f"survey {name!r}: --heading-deg must be 'auto', 'contour' or degrees, got {text!r}") from None
     if not math.isfinite(value):
         raise InputError(f"survey {name!r}: --heading-deg must be finite, got {text!r}")
     return value
 
 
-#: The sensor commands a line may start and end with, and how many params each takes.
-LINE_ACTIONS = {"DO_SET_RELAY": 2, "DO_SET_SERVO": 2, "DO_SET_CAM_TRIGG_DIST": 3}
-
-
-def line_action(text: str) -> tuple[str, tuple[float, ...]]:
-    """``NAME,P1[,P2[,P3]]``: one of :data:`LINE_ACTIONS` with its params (argparse type)."""
-    name, *params = [p.strip() for p in text.split(",")]
-    name = name.upper().removeprefix("MAV_CMD_")
-    if name not in LINE_ACTIONS:
-        raise argparse.ArgumentTypeError(f"{text!r}: the command is one of {', '.join(LINE_ACTIONS)}")
+def line_action(text: str) -> LineAction:
+    """``NAME,P1[,P2[,P3]]``: a :class:`~usvmission.mission.actions.LineAction` (argparse type)."""
     try:
-        values = tuple(float(p) for p in params)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r}: its params must be numbers") from None
-    if not 1 <= len(values) <= LINE_ACTIONS[name]:
-        raise argparse.ArgumentTypeError(f"{text!r}: {name} takes 1 to {LINE_ACTIONS[name]} params")
-    return name, values
+        return parse_line_action(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
-def _missions(points: list[Any], starts: set[int], ends: set[int], on: Any, off: Any, item_limit: int,
-              speed_mps: float) -> list[Any]:
+def _missions(points: list[Any], starts: set[int], ends: set[int], on: LineAction | None, off: LineAction | None,
+              item_limit: int, speed_mps: float) -> tuple[Any, ...]:
     """
     The survey's missions: home, a speed change, then a waypoint per point, the line-start action after each
-    line's first point and the line-end action after its last. Beyond ``item_limit`` items the waypoints are
-    split into several missions, each starting (its home) where the last ended; where a split falls inside a
-    line the sensor is switched off at the end of one mission and on again first in the next.
+    line's first point and the line-end action after its last; beyond ``item_limit`` items, split
+    (:func:`~usvmission.mission.split.split_mission`).
     """
     from usvmission.mission.items import Mission, MissionItem, renumber, to_e7, waypoint
     from usvmission.mission.mavenums import MavCmd, MavFrame, MissionType
+    from usvmission.mission.split import split_mission
 
-    def act(spec: Any) -> Any:
-        name, params = spec
-        p = [*params, 0.0, 0.0, 0.0][:3]
-        return MissionItem(0, MavFrame.MISSION, MavCmd[name], param1=p[0], param2=p[1], param3=p[2])
-
-    def fresh(home: Any, active: bool) -> list[Any]:
-        items = [MissionItem(0, MavFrame.GLOBAL_INT, MavCmd.NAV_WAYPOINT, x=to_e7(home.lat_deg), y=to_e7(home.lon_deg)),
-                 MissionItem(0, MavFrame.MISSION, MavCmd.DO_CHANGE_SPEED, param1=1.0, param2=speed_mps, param3=-1.0)]
-        return items + ([act(on)] if active and on else [])
-
-    out: list[Any] = []
-    homes = [points[0]]
-    active = 0 in starts  # the first line may start where the boat does
-    items = fresh(points[0], active)
+    home = points[0]
+    items = [MissionItem(0, MavFrame.GLOBAL_INT, MavCmd.NAV_WAYPOINT, x=to_e7(home.lat_deg), y=to_e7(home.lon_deg)),
+             MissionItem(0, MavFrame.MISSION, MavCmd.DO_CHANGE_SPEED, param1=1.0, param2=speed_mps, param3=-1.0)]
+    if 0 in starts and on:  # the first line may start where the boat does
+        items.append(on.item())
     for k, p in enumerate(points[1:], 1):
-        extra = [act(on)] if k in starts and on else ([act(off)] if k in ends and off else [])
-        if len(items) + 1 + len(extra) > item_limit - (1 if off else 0):  # room to switch the sensor off at a split
-            if active and off:
-                items.append(act(off))
-            out.append(items)
-            homes.append(points[k - 1])
-            items = fresh(points[k - 1], active)
         items.append(waypoint(p.lat_deg, p.lon_deg, 0.0, p.arrived_radius_m))
-        items.extend(extra)
-        active = (active or k in starts) and k not in ends
-    out.append(items)
-    return [Mission(h.lat_deg, h.lon_deg, renumber(its, MissionType.MISSION), cruise_speed_mps=speed_mps)
-            for h, its in zip(homes, out)]
+        if k in starts and on:
+            items.append(on.item())
+        elif k in ends and off:
+            items.append(off.item())
+    mission = Mission(home.lat_deg, home.lon_deg, renumber(items, MissionType.MISSION), cruise_speed_mps=speed_mps)
+    return split_mission(mission, item_limit, [(on.item(), off.item() if off else None)] if on else [])
 
 
 def add_commands(sub: Any) -> None:
@@ -204,8 +187,9 @@ def add_commands(sub: Any) -> None:
     p.add_argument("--overlap", type=float, default=0.1,
                    help="share of a swath overlapping its neighbour's, with --swath-angle-deg (default 0.1)")
     p.add_argument("--heading-deg", default="auto",
-                   help="direction of the lines, degrees true, or 'auto': the fewest lines, then the least length "
-                        "(default auto)")
+                   help="direction of the lines, degrees true; 'auto': the fewest lines, then the least length; "
+                        "'contour': along the charted depth contours, each line at a constant distance from the "
+                        "isobath with the most length in the area (default auto)")
     p.add_argument("--from", dest="from_", action=LatLon, default=None, metavar="LAT,LON",
                    help="where the boat starts (default: the first line's start)")
     p.add_argument("--name", default=None, help="the survey's name (default: the area file's name)")

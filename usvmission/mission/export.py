@@ -19,6 +19,7 @@ from usvmission.mission.items import (
     vehicle_parameters,
 )
 from usvmission.mission.mavenums import MavCmd, MavFrame, MissionType
+from usvmission.mission.split import split_mission
 from usvmission.planner import PlanResult
 
 
@@ -41,25 +42,36 @@ def rally_items(points: list[tuple[float, float]]) -> tuple[MissionItem, ...]:
     return renumber(items, MissionType.RALLY)
 
 
-def mission_from_plan(result: PlanResult, params: MissionParams = MissionParams()) -> tuple[Mission, Fences | None]:
+def mission_from_plan(result: PlanResult, params: MissionParams = MissionParams(),
+                      split: bool = False) -> tuple[Mission, Fences | None]:
     """
-    Build the mission of a plan.
+    Build the mission of a plan: waypoints (turn arcs densified), the hold at each task point, and each survey's
+    ``line_start`` / ``line_end`` command after its lines' first and last waypoints (those are never densified).
 
     Raises
     ------
     MissionLimitError
-        More items than ``params.item_limit``.
+        More items than ``params.item_limit`` (unless ``split``: then the one mission holds them all, for
+        :func:`missions_from_plan` to split).
     """
     route = result.route
     vessel = result.spec.vessel
     stops = {k: (p.name, p.dwell_s) for k, p in route.stops.items() if k > 0}
+    marks = {k for s, e, _ in route.lines for k in (s, e)}
     turns = []
     if params.densify_turns:
         turns = [(t.waypoint_index, t.arc_lonlat(params.arc_tolerance_m)) for t in route.turns
-                 if t.arc_safe and t.turn.feasible and t.waypoint_index not in stops]
-    points = densified_waypoints(route.lonlat, stops, turns)
+                 if t.arc_safe and t.turn.feasible and t.waypoint_index not in stops and t.waypoint_index not in marks]
+    index: dict[int, int] = {}
+    points = densified_waypoints(route.lonlat, stops, turns, index)
+    after: dict[int, list[MissionItem]] = {}
+    for s, e, k in route.lines:
+        survey = result.spec.surveys[k]
+        for at, action in ((s, survey.line_start), (e, survey.line_end)):
+            if action is not None:
+                after.setdefault(index.get(at, -1), []).append(action.item())
     home = (result.spec.start.lat_deg, result.spec.start.lon_deg)
-    items, tasks = mission_items(home, points, vessel, params)
+    items, tasks = mission_items(home, points, vessel, params, after, check_limit=not split)
     fences = None
     fence: tuple[MissionItem, ...] = ()
     if params.fence:
@@ -72,6 +84,23 @@ def mission_from_plan(result: PlanResult, params: MissionParams = MissionParams(
     mission = Mission(home[0], home[1], items, fence, rally, tasks, vehicle_parameters(vessel, fence=bool(fence)),
                       vessel.cruise_speed_mps, params.dialect)
     return mission, fences
+
+
+def missions_from_plan(result: PlanResult, params: MissionParams = MissionParams()) -> tuple[tuple[Mission, ...],
+                                                                                               Fences | None]:
+    """
+    The plan's mission, split where it holds more than ``params.item_limit`` items into missions that each start
+    where the last ended (:func:`~usvmission.mission.split.split_mission`); the fence and rally go with each.
+
+    Raises
+    ------
+    MissionLimitError
+        The limit leaves no room for one waypoint and its actions.
+    """
+    mission, fences = mission_from_plan(result, params, split=True)
+    switches = [(sv.line_start.item(), sv.line_end.item() if sv.line_end else None)
+                for sv in result.spec.surveys if sv.line_start is not None]
+    return split_mission(mission, params.item_limit, switches), fences
 
 
 def with_home(mission: Mission, lat: float, lon: float) -> Mission:

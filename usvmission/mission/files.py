@@ -26,6 +26,13 @@ def build_mission(result: Any) -> Any:
     return mission_from_plan(result, mission_params(result.spec))
 
 
+def build_missions(result: Any) -> Any:
+    """The missions (more than one where the vehicle's item limit splits it) and fences of a plan result."""
+    from usvmission.mission.export import missions_from_plan
+
+    return missions_from_plan(result, mission_params(result.spec))
+
+
 def mission_summary(mission: Any, fences: Any) -> dict[str, Any]:
     """What the exporter made: counts, task items and the vehicle parameters to set."""
     return {

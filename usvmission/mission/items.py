@@ -183,15 +183,19 @@ def vehicle_parameters(vessel: VesselProfile, fence: bool = False) -> dict[str, 
 
 def densified_waypoints(
     lonlat: np.ndarray, stops: dict[int, tuple[str, float]], turns: list[tuple[int, np.ndarray]],
+    index: dict[int, int] | None = None,
 ) -> list[tuple[float, float, float, str | None]]:
     """
     (lat, lon, hold_s, stop name) along a route, turns replaced by their arc points.
 
-    ``turns`` holds (waypoint index, arc lon/lat points) for the turns to densify.
+    ``turns`` holds (waypoint index, arc lon/lat points) for the turns to densify; ``index``, if given, is
+    filled with each route waypoint's place in the output (its arc's last point where it is densified).
     """
     arcs = dict(turns)
     out: list[tuple[float, float, float, str | None]] = []
     for k in range(1, len(lonlat)):
+        if index is not None:
+            index[k] = len(out) + (len(arcs[k]) - 1 if k in arcs and k not in stops else 0)
         if k in stops:
             name, dwell = stops[k]
             out.append((float(lonlat[k, 1]), float(lonlat[k, 0]), dwell, name))
@@ -204,20 +208,28 @@ def densified_waypoints(
 
 def mission_items(
     home: tuple[float, float], points: list[tuple[float, float, float, str | None]],
-    vessel: VesselProfile, params: MissionParams,
+    vessel: VesselProfile, params: MissionParams, after: dict[int, list[MissionItem]] | None = None,
+    check_limit: bool = True,
 ) -> tuple[tuple[MissionItem, ...], dict[str, int]]:
-    """Home, speed change and waypoints; task names mapped to their item seq."""
+    """
+    Home, speed change and waypoints; task names mapped to their item seq.
+
+    ``after`` holds command items to follow a point (by its index in ``points``; -1: before the first).
+    """
+    after = after or {}
     items: list[MissionItem] = []
     if params.dialect == "ardupilot":
         items.append(MissionItem(0, MavFrame.GLOBAL_INT, MavCmd.NAV_WAYPOINT, x=to_e7(home[0]), y=to_e7(home[1])))
     items.append(MissionItem(0, MavFrame.MISSION, MavCmd.DO_CHANGE_SPEED, param1=1.0,
                              param2=float(vessel.cruise_speed_mps), param3=-1.0))
+    items.extend(after.get(-1, []))
     tasks: dict[str, int] = {}
-    for lat, lon, hold, name in points:
+    for k, (lat, lon, hold, name) in enumerate(points):
         if name is not None:
             tasks[name] = len(items)
         items.append(waypoint(lat, lon, hold, vessel.arrived_radius_m))
-    if len(items) > params.item_limit:
+        items.extend(after.get(k, []))
+    if check_limit and len(items) > params.item_limit:
         raise MissionLimitError(
             f"mission has {len(items)} items but the vehicle accepts {params.item_limit}; "
             f"raise arc_tolerance_m (now {params.arc_tolerance_m:g} m) or turn off densify_turns"

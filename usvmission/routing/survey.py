@@ -9,6 +9,10 @@ an island, reef or concave part splits a line into the pieces either side of it.
 least length, of every 5 degrees); the pieces are sailed in turn, each from its end nearer the boat, and
 joined by a straight leg where the chart's exact geometry clears it, else by the router's route.
 
+``heading_deg = "contour"`` runs the lines along the charted depth contours instead (:func:`lay_contour`):
+curves at a constant distance from the isobath with the most length inside the area, ``line_spacing_m``
+apart, so each line keeps close to one depth and a sonar's swath stays nearly constant along it.
+
 Coverage is the share of the navigable water inside the polygon lying within half a spacing of a line.
 """
 
@@ -26,9 +30,21 @@ from usvmission.errors import NoPathError, PlanningError
 from usvmission.grid.model import Model
 from usvmission.routing.anchor import anchor_point
 from usvmission.routing.route import route_between
-from usvmission.routing.swath import row_pieces
+from usvmission.routing.swath import (
+    MIN_LINE_M,
+    DepthField,
+    depth_field,
+    lay_adaptive,
+    row_pieces,
+    seafloor_coverage,
+    swath_m,
+)
 
 FloatArray = npt.NDArray[np.float64]
+
+
+#: ``heading_deg`` of lines along the depth contours.
+CONTOUR = "contour"
 
 
 class SurveyError(PlanningError, ValueError):
@@ -45,7 +61,8 @@ class SurveyParams:
     line_spacing_m
         Distance between neighbouring lines.
     heading_deg
-        Direction of the lines (degrees true, 0-180); None chooses it.
+        Direction of the lines (degrees true, 0-180); None chooses it; ``"contour"`` lays them along the depth
+        contours (:func:`lay_contour`).
     swath_angle_deg
         With it, the lines are spaced by the sonar's swath at the charted depth instead
         (:mod:`usvmission.routing.swath`); ``line_spacing_m`` is then unused.
@@ -57,7 +74,7 @@ class SurveyParams:
     """
 
     line_spacing_m: float = 0.0
-    heading_deg: float | None = None
+    heading_deg: float | str | None = None
     swath_angle_deg: float | None = None
     overlap: float = 0.1
     lead_in_m: float = 0.0
@@ -71,6 +88,8 @@ class SurveyParams:
             raise ValueError(f"swath_angle_deg must be between 0 and 180, got {self.swath_angle_deg}")
         if not (0 <= self.overlap < 1):
             raise ValueError(f"overlap must be in [0, 1), got {self.overlap}")
+        if isinstance(self.heading_deg, str) and self.heading_deg != CONTOUR:
+            raise ValueError(f"heading_deg must be degrees, 'auto' or {CONTOUR!r}, got {self.heading_deg!r}")
 
 
 @dataclass(frozen=True)
@@ -97,10 +116,12 @@ class Survey:
     seafloor_coverage: float | None = None
     fixed_spacing_m: float | None = None
     fixed_seafloor_coverage: float | None = None
+    pattern: str = "parallel"
 
     def as_dict(self) -> dict[str, object]:
         """The report's entry."""
-        return {"name": self.name, "heading_deg": round(self.heading_deg, 1), "lines": len(self.lines),
+        heading: object = CONTOUR if self.pattern == CONTOUR else round(self.heading_deg, 1)
+        return {"name": self.name, "heading_deg": heading, "lines": len(self.lines),
                 "line_length_m": round(self.line_length_m, 1), "transit_m": round(self.transit_m, 1),
                 "coverage": round(self.coverage, 4), "area_m2": round(self.area_m2, 1),
                 "navigable_m2": round(self.navigable_m2, 1), "uncovered_m2": round(self.uncovered_m2, 1),
@@ -165,6 +186,66 @@ def best_heading(region: shapely.Geometry, spacing_m: float) -> float:
     return best[2] if best is not None else 0.0
 
 
+def lay_contour(region: shapely.Geometry, field: DepthField, spacing_m: float, name: str = "survey") -> list[FloatArray]:
+    """
+    Lines along the depth contours inside ``region``: the isobath (a ``DEPARE`` boundary between depths) with the
+    most length inside the region, and the curves ``k * spacing_m`` from it on either side (the edges of its
+    buffers), each cut to the region. Every point of the region lies within half a spacing of one of those
+    curves wherever the way to its nearest contour point stays inside the region.
+
+    Raises
+    ------
+    SurveyError
+        No depth contour is charted inside the region.
+    """
+    inner = shapely.buffer(region, -min(1.0, spacing_m / 10))  # the region's own edge is not a contour
+    hits = field.tree.query(region, predicate="intersects")
+    depth = field.depth_m[hits]
+    best: shapely.Geometry | None = None
+    for d in np.unique(depth[np.isfinite(depth)])[1:]:  # isobath d: where depths >= d meet shallower ones
+        deep = shapely.intersection(shapely.union_all(field.polygons[hits][depth >= d]), region)
+        iso = shapely.line_merge(shapely.intersection(shapely.boundary(deep), inner))
+        if best is None or shapely.length(iso) > shapely.length(best):
+            best = iso
+    if best is None or shapely.length(best) < MIN_LINE_M:
+        raise SurveyError(f"survey {name!r}: heading_deg = {CONTOUR!r} needs a depth contour inside the area (a "
+                          "boundary between DEPARE depths) and none is charted there: give a heading instead")
+    contour = shapely.simplify(best, min(1.0, spacing_m / 20))
+    out: list[FloatArray] = []
+    k = 0
+    while k * spacing_m < MAX_CONTOUR_REACH_M:
+        ring = contour if k == 0 else shapely.boundary(shapely.buffer(contour, k * spacing_m, quad_segs=16))
+        for part in shapely.get_parts(shapely.line_merge(shapely.intersection(ring, region))):
+            if shapely.get_type_id(part) == 1 and shapely.length(part) >= MIN_LINE_M:
+                out.append(shapely.get_coordinates(shapely.simplify(part, min(0.5, spacing_m / 40))))
+        if shapely.covers(shapely.buffer(contour, (k + 0.5) * spacing_m, quad_segs=16), region):
+            break
+        k += 1
+    return out + _fill_gaps(region, out, spacing_m)
+
+
+def _fill_gaps(region: shapely.Geometry, lines: list[FloatArray], spacing_m: float) -> list[FloatArray]:
+    """
+    Parallel lines over what ``lines`` leave more than half a spacing away inside ``region`` (where the way to
+    the contour leaves the water, behind a point of land, say), each gap at its own best heading; slivers
+    narrower than half a spacing are left.
+    """
+    if not lines:
+        return []
+    covered = shapely.union_all(shapely.buffer(np.array([shapely.LineString(ln) for ln in lines], dtype=object),
+                                               spacing_m / 2, quad_segs=8))
+    gaps = shapely.buffer(shapely.buffer(shapely.difference(region, covered), -spacing_m / 4), spacing_m / 4)
+    out: list[FloatArray] = []
+    for gap in shapely.get_parts(shapely.intersection(gaps, region)):
+        if shapely.get_type_id(gap) in (3, 6) and shapely.area(gap) >= spacing_m ** 2:
+            out.extend(lay_lines(gap, spacing_m, best_heading(gap, spacing_m)))
+    return out
+
+
+#: Contour-parallel lines are laid at most this far (m) from their contour.
+MAX_CONTOUR_REACH_M = 50_000.0
+
+
 def plan_survey(model: Model, name: str, polygon_latlon: list[tuple[float, float]], params: SurveyParams,
                 start_latlon: tuple[float, float] | None = None) -> Survey:
     """
@@ -193,37 +274,37 @@ def plan_survey(model: Model, name: str, polygon_latlon: list[tuple[float, float
     region = shapely.intersection(polygon, model.area.water)
     area_m2 = float(shapely.area(polygon))
     navigable_m2 = float(shapely.area(region))
+    field = depth_field(model) if params.swath_angle_deg is not None else None
+    if field is not None and not np.isfinite(field.depth_m[field.tree.query(polygon, predicate="intersects")]).any():
+        raise SurveyError(f"survey {name!r}: swath_angle_deg needs charted depths, and the chart has no depth "
+                          "area (DEPARE or DRGARE with DRVAL1) in the area")
     if navigable_m2 <= 0:
         raise SurveyError(f"survey {name!r}: no water inside the polygon is navigable for this vessel (land, too "
                           f"shallow for {model.vessel.required_depth_m:g} m, or within the {model.vessel.hazard_clearance_m:g} "
                           "m clearance)")
     adaptive = None
-    if params.swath_angle_deg is not None:
-        from usvmission.routing.swath import depth_field, swath_m
-
-        field = depth_field(model)
+    if field is not None:
         hits = field.tree.query(region, predicate="intersects")
-        depths = field.depth_m[hits][np.isfinite(field.depth_m[hits])] if hits.size else np.empty(0)
-        if not depths.size:
-            raise SurveyError(f"survey {name!r}: swath_angle_deg needs charted depths, and the chart has no depth "
-                              "area (DEPARE with DRVAL1) in the area")
+        depths = field.depth_m[hits][np.isfinite(field.depth_m[hits])]
         weights = shapely.area(shapely.intersection(field.polygons[hits], region))[np.isfinite(field.depth_m[hits])]
         typical = float(depths[np.argsort(depths)][np.searchsorted(np.cumsum(weights[np.argsort(depths)]),
                                                                    weights.sum() / 2)])  # the area's median depth
-        spacing = max(swath_m(typical, params.swath_angle_deg) * (1 - params.overlap), 1.0)
+        spacing = max(swath_m(typical, params.swath_angle_deg) * (1 - params.overlap), 1.0)  # type: ignore[arg-type]
         adaptive = (field, spacing)
     else:
         spacing = params.line_spacing_m
-    heading = best_heading(region, spacing) if params.heading_deg is None else params.heading_deg % 180.0
-    if adaptive is not None:
-        from usvmission.routing.swath import lay_adaptive
-
+    contour = params.heading_deg == CONTOUR
+    heading = math.nan if contour else (best_heading(region, spacing) if params.heading_deg is None
+                                        else float(params.heading_deg) % 180.0)
+    if contour:  # along the depth contours, spaced by the swath at the area's median depth where adaptive
+        pieces = lay_contour(region, adaptive[0] if adaptive is not None else depth_field(model), spacing, name)
+    elif adaptive is not None:
         pieces = lay_adaptive(region, adaptive[0], heading, params.swath_angle_deg, params.overlap)  # type: ignore[arg-type]
     else:
         pieces = lay_lines(region, spacing, heading)
     order: list[int] | None = None
     rmin = model.vessel.min_turn_radius_m
-    if adaptive is None and 0 < spacing < 2 * rmin:  # a turn to the next line would be a hairpin: skip lines
+    if not contour and adaptive is None and 0 < spacing < 2 * rmin:  # a turn to the next line would be a hairpin
         rows = lay_rows(region, spacing, heading)
         if len({k for k, _ in rows}) == len(rows) and len(rows) > 2:  # one piece a row: a racetrack fits
             order = racetrack(len(rows), int(math.ceil(2 * rmin / spacing)) + 1)  # steps >= (skip - 1) spacing >= 2 r
@@ -240,11 +321,12 @@ def plan_survey(model: Model, name: str, polygon_latlon: list[tuple[float, float
     marks: list[tuple[int, int]] = []
     while todo:
         candidates = [order[len(order) - len(todo)]] if order is not None else todo
-        ends = [(float(np.hypot(*(pieces[k][e] - here))), k, e) for k in candidates for e in (0, 1)]
+        ends = [(float(np.hypot(*(pieces[k][e] - here))), k, e) for k in candidates for e in (0, -1)]
         _, k, e = min(ends)
         todo.remove(k)
-        a, b = pieces[k][e], pieces[k][1 - e]
-        lead = _lead_in(model, a, b, params.lead_in_m)
+        piece = pieces[k] if e == 0 else pieces[k][::-1]
+        a, b = piece[0], piece[-1]
+        lead = _lead_in(model, a, piece[1], params.lead_in_m)
         leg = _transit(model, here, lead if lead is not None else a)
         if leg is None:
             skipped += 1
@@ -253,10 +335,10 @@ def plan_survey(model: Model, name: str, polygon_latlon: list[tuple[float, float
             leg = np.vstack([leg, a[None, :]])
         transit_m += float(np.hypot(*np.diff(leg, axis=0).T).sum()) if len(leg) > 1 else 0.0
         path.extend(leg[1:])
-        path.append(b)
-        marks.append((len(path) - 2, len(path) - 1))
-        lines.append(np.array([a, b]))
-        line_m += float(np.hypot(*(b - a)))
+        path.extend(piece[1:])
+        marks.append((len(path) - len(piece), len(path) - 1))
+        lines.append(np.array(piece))
+        line_m += float(np.hypot(*np.diff(piece, axis=0).T).sum())
         turns += 1
         here = b
     if not lines:
@@ -270,16 +352,15 @@ def plan_survey(model: Model, name: str, polygon_latlon: list[tuple[float, float
     seafloor = fixed_seafloor = None
     coverage = inside / navigable_m2
     if adaptive is not None:
-        from usvmission.routing.swath import seafloor_coverage
-
         angle = float(params.swath_angle_deg)  # type: ignore[arg-type]
         seafloor = seafloor_coverage(lines, region, adaptive[0], angle)
-        fixed_seafloor = seafloor_coverage(lay_lines(region, spacing, heading), region, adaptive[0], angle)
+        fixed = lay_lines(region, spacing, best_heading(region, spacing) if contour else heading)
+        fixed_seafloor = seafloor_coverage(fixed, region, adaptive[0], angle)
         coverage = seafloor
         inside = seafloor * navigable_m2
     return Survey(name, heading, tuple(lines), np.array(path), line_m, transit_m, coverage, area_m2,
                   navigable_m2, navigable_m2 - inside, duration, skipped, tuple(marks), seafloor,
-                  spacing if adaptive is not None else None, fixed_seafloor)
+                  spacing if adaptive is not None else None, fixed_seafloor, CONTOUR if contour else "parallel")
 
 
 def _lead_in(model: Model, a: FloatArray, b: FloatArray, lead_m: float) -> FloatArray | None:

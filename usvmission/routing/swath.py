@@ -2,7 +2,7 @@
 Depth-adaptive survey lines: spaced by the sonar's swath at the charted depth, and the seafloor they cover.
 
 A multibeam or side-scan sonar of full swath angle ``a`` covers a strip ``w = 2 d tan(a / 2)`` wide at depth
-``d``. The depth is the chart's: ``DRVAL1`` of the depth area (``DEPARE``) a point lies in, the shallowest depth
+``d``. The depth is the chart's: ``DRVAL1`` of the depth area (``DEPARE``, or dredged ``DRGARE``) a point lies in, the shallowest depth
 that area promises (soundings inside it are deeper or equal by the S-57 rules). Each line is spaced from the
 last by ``w (1 - overlap)`` at the shallowest depth met along either of the two lines, so neighbouring swaths
 meet everywhere along them; the first and last lines lie half a swath inside the area.
@@ -54,10 +54,16 @@ class DepthField:
 
 
 def depth_field(model: Model) -> DepthField:
-    """The model's chart depth areas in its plane (``DRVAL1`` missing: no depth)."""
-    layer = model.chart.layer("DEPARE").of_dimension(2)
-    polys = np.asarray(shapely.make_valid(model.frame.geometry_to_xy(layer.geometries)), dtype=object)
-    return DepthField(polys, layer.attribute("DRVAL1").astype(np.float64), shapely.STRtree(polys))
+    """The model's charted depth areas (``DEPARE`` and dredged ``DRGARE``) in its plane (``DRVAL1`` missing: no depth)."""
+    polys, depths = [], []
+    for name in ("DEPARE", "DRGARE"):
+        layer = model.chart.layer(name).of_dimension(2)
+        if len(layer):
+            polys.append(np.asarray(shapely.make_valid(model.frame.geometry_to_xy(layer.geometries)), dtype=object))
+            depths.append(layer.attribute("DRVAL1").astype(np.float64))
+    geoms = np.concatenate(polys) if polys else np.empty(0, dtype=object)
+    depth = np.concatenate(depths) if depths else np.empty(0)
+    return DepthField(geoms, depth, shapely.STRtree(geoms))
 
 
 def swath_m(depth_m: float, swath_angle_deg: float) -> float:
@@ -120,8 +126,8 @@ def seafloor_coverage(lines: list[FloatArray] | tuple[FloatArray, ...], region: 
                       swath_angle_deg: float) -> float:
     """Share of ``region`` inside some line's swath, each stretch of line at its own charted depth."""
     strips = []
-    for a, b in lines:
-        for part, d in field.pieces(shapely.LineString([a, b])):
+    for line in lines:
+        for part, d in field.pieces(shapely.LineString(line)):
             strips.append(shapely.buffer(part, swath_m(d, swath_angle_deg) / 2.0, cap_style="flat"))
     if not strips:
         return 0.0

@@ -14,10 +14,10 @@ import numpy as np
 import numpy.typing as npt
 
 from usvmission.errors import TourError
+from usvmission.tour.limits import MAX_EXACT_TASKS
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
-MAX_EXACT_TASKS = 22
 
 
 @numba.njit(cache=True)

@@ -25,15 +25,12 @@ import numpy.typing as npt
 
 from usvmission.errors import TourError
 from usvmission.tour.aco import AcoParams, run_aco
-from usvmission.tour.exact import MAX_EXACT_TASKS, held_karp
+from usvmission.tour.exact import held_karp
+from usvmission.tour.limits import AUTO_EXACT_MAX_TASKS, MATRIX_FORMAT, MAX_EXACT_TASKS
 from usvmission.tour.local import local_search_kernel, perturbed_search_kernel
 
 FloatArray = npt.NDArray[np.float64]
 Solver = Literal["auto", "exact", "aco"]
-
-
-#: Task points up to which ``auto`` orders exactly (Held-Karp); beyond, ACO with local search.
-AUTO_EXACT_MAX_TASKS = 18
 
 
 @dataclass(frozen=True)
@@ -154,14 +151,6 @@ def solve_tour(d: FloatArray, start: int, goal: int, params: TourParams = TourPa
 def polish(d: FloatArray, order: npt.ArrayLike) -> tuple[int, ...]:
     """2-opt/Or-opt an existing order."""
     return tuple(int(v) for v in local_search_kernel(np.ascontiguousarray(d, dtype=np.float64), np.asarray(order, dtype=np.int64)))
-
-
-#: What ``read_matrix_csv`` takes (shown by ``usvmission tour --help``).
-MATRIX_FORMAT = (
-    "a square CSV of non-negative costs, row i column j = cost from point i to point j (an empty cell: no arc; "
-    "the diagonal is ignored); optionally a header row of point names and/or a first column of names "
-    "(with both, the top-left cell is empty, and a matrix without names has a number there); without names "
-    "the points are called 0, 1, 2, ...")
 
 
 def _number(text: str) -> float | None:
