@@ -258,8 +258,9 @@ def speed_child(side_m: float, pairs_text: str) -> None:
     print(json.dumps(out))
 
 
-def speed() -> None:
-    """Query time on pairs that must go round land, first (fresh process) and warm, 1e6 to 1e8 cells."""
+def speed(sizes: tuple[float, ...] = (1e6, 1e7, 1e8)) -> None:
+    """Query time on pairs that must go round land, first (fresh process) and warm, 1e6 to 1e8 cells
+    (``speed=1e7``: that size only)."""
     import json
     import subprocess
 
@@ -275,7 +276,7 @@ def speed() -> None:
     probe = build_model(chart, v, HexSide(100, "m"), tuple(float(x) for x in shapely.bounds(chart.coverage())))  # type: ignore[arg-type]
     print(f"{'cells':>11} {'build s':>8} {'first search+smooth s':>22} {'warm search ms (worst)':>23} {'warm smooth ms (worst)':>23}"
           f" {'expanded':>9} {'B/cell model':>12} {'RSS MB':>7}")
-    for n in (1e6, 1e7, 1e8):
+    for n in sizes:
         side = side_for_cells(probe.area, n)
         use = pairs if n < 1e8 else pairs[:3]
         firsts, warm_search, warm_smooth, expanded, info = [], [], [], [], {}
@@ -511,12 +512,12 @@ def penalised() -> None:
             _ = model.env.penalty_depth
             times[name] = timed(astar, model.env, s_cell, g_cell)[0]
             if name == "avoided":
-                real = model.env.__dict__["penalty_depth"]
-                model.env.__dict__["penalty_depth"] = search_module._NO_DEPTH
+                real = search_module._needs_depth
+                search_module._needs_depth = lambda *a: False  # type: ignore[assignment]
                 try:
                     times["plain"] = timed(astar, model.env, s_cell, g_cell)[0]
                 finally:
-                    model.env.__dict__["penalty_depth"] = real
+                    search_module._needs_depth = real
         print(f"{k:>4} {model.grid.size:>8} {times['allowed']:>10.3f} {times['avoided']:>10.3f} "
               f"{times['avoided'] / times['allowed']:>5.1f}x {times['plain']:>14.3f} {times['plain'] / times['allowed']:>5.1f}x")
     print("target (issue 22): avoided <= 2x allowed")
@@ -530,6 +531,9 @@ if __name__ == "__main__":
     for part in parts:
         if part.startswith("optimality="):
             optimality(float(part.split("=")[1]))
+            continue
+        if part.startswith("speed="):
+            speed(tuple(float(v) for v in part.split("=")[1].split(",")))
             continue
         {"table2": table2, "optimality": optimality, "speed": speed, "plan22": plan22, "harbour": harbour,
          "penalised": penalised, "commands": commands}[part]()

@@ -11,7 +11,7 @@ from tests.maps import random_env, random_navigable_cells
 from usvmission.errors import NoPathError
 from usvmission.grid.costs import WEIGHT_TABLE
 from usvmission.grid.hexgrid import offset_distance
-from usvmission.routing.search import astar, one_to_many
+from usvmission.routing.search import _needs_depth, astar, one_to_many
 
 
 def path_cost(env, path, diagonal: bool = False) -> float:  # type: ignore[no-untyped-def]
@@ -119,7 +119,7 @@ def test_one_to_many_matches_pairwise() -> None:
         assert got is not None and got.cost == pytest.approx(ref.cost)
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=120, deadline=None)
 @given(st.integers(0, 10_000), st.integers(0, 10_000), st.floats(1.0, 30.0), st.floats(1.0, 30.0))
 def test_the_penalty_depth_heuristic_keeps_the_search_optimal(map_seed: int, pair_seed: int, caution: float,
                                                                avoid: float) -> None:
@@ -135,12 +135,18 @@ def test_the_penalty_depth_heuristic_keeps_the_search_optimal(map_seed: int, pai
         level[(rows - r0) ** 2 + (cols - c0) ** 2 < rad * rad] = lv
     env = replace(env, penalty=level, factors=(1.0, caution, avoid))
     depth, _ = env.penalty_depth
-    assert depth.shape[0] >= 1 or caution <= 1.0
-    a, b = random_navigable_cells(env, pair_seed)
-    try:
-        fast = astar(env, a, b, "guided")
-    except NoPathError:
-        with pytest.raises(NoPathError):
-            astar(env, a, b, "dijkstra")
-        return
-    assert fast.cost == pytest.approx(astar(env, a, b, "dijkstra").cost, rel=1e-9)
+    assert depth.shape[0] >= 1 or min(caution, avoid) <= 1.0
+    pairs = [random_navigable_cells(env, pair_seed)]
+    inside = np.argwhere(env.navigable & (level > 0))
+    if len(inside) >= 2:  # both ends inside penalised water: the search takes the depth bound
+        pick = np.random.default_rng(pair_seed).choice(len(inside), 2, replace=False)
+        pairs.append(tuple((int(r), int(c)) for r, c in inside[pick]))
+        assert _needs_depth(env, pairs[-1][0][0] * env.grid.ncols + pairs[-1][0][1], np.array([0]), "guided")
+    for a, b in pairs:
+        try:
+            fast = astar(env, a, b, "guided")
+        except NoPathError:
+            with pytest.raises(NoPathError):
+                astar(env, a, b, "dijkstra")
+            continue
+        assert fast.cost == pytest.approx(astar(env, a, b, "dijkstra").cost, rel=1e-9)

@@ -106,29 +106,48 @@ class EnvironmentModel:
         """Per 16 x 16 block of cells, whether all are clear (see :func:`~usvmission.grid.raster.clear_blocks`)."""
         return raster.clear_blocks(self.clear_runs)
 
-    @cached_property
+    @property
     def penalty_depth(self) -> tuple[npt.NDArray[np.uint16], npt.NDArray[np.float64]]:
         """
-        For the search's heuristic where whole regions are penalised: per penalty level k present, each cell's
-        hex distance to the nearest navigable cell below level k (``(L, nrows, ncols)`` uint16), and the weight
-        every step inside level >= k adds at least (``(L,)``). Empty (L = 0) without penalties or on a square grid.
+        For the search's heuristic where whole regions are penalised: per penalty level k present, each navigable
+        cell's steps through navigable cells of level >= k to the nearest navigable cell below level k
+        (``(L, nrows, ncols)`` uint16; 0 below level k and off the water), and the weight every step inside level
+        >= k adds at least (``(L,)``). Empty (L = 0) without penalties or on a square grid.
 
         A path from v to g keeps its first ``depth(v) - 1`` and its last ``depth(g)`` steps inside level k, so it
         pays at least ``D + sum_k add_k min(D, depth_k(v) - 1 + depth_k(g))``: an admissible, consistent
         heuristic that stays tight when the start and goal both lie deep inside an avoided area.
         """
-        none = (np.zeros((0, 1, 1), dtype=np.uint16), np.zeros(0, dtype=np.float64))
+        return self.penalty_depth_upto(len(self.factors))
+
+    def penalty_depth_upto(self, level: int) -> tuple[npt.NDArray[np.uint16], npt.NDArray[np.float64]]:
+        """:attr:`penalty_depth` for the levels up to ``level`` only (each level's field made once, when first
+        asked for: 0.05-0.1 s a level at 1e7 cells)."""
+        levels, depth, add, done = self._depth_store
+        m = sum(1 for k in levels if k <= level)
+        for i in range(m):
+            if not done[i]:
+                assert self.penalty is not None
+                offs = np.ascontiguousarray(np.stack([EVEN_ROW_NEIGHBOURS, ODD_ROW_NEIGHBOURS]))
+                raster.hex_depth_kernel(self.navigable & (self.penalty >= levels[i]), self.navigable, offs, depth[i])
+                done[i] = True
+        return depth[:m], add[:m]
+
+    @property
+    def penalty_levels(self) -> list[int]:
+        """The penalty levels :attr:`penalty_depth` has a field for, in its order."""
+        return self._depth_store[0]
+
+    @cached_property
+    def _depth_store(self) -> tuple[list[int], npt.NDArray[np.uint16], npt.NDArray[np.float64], list[bool]]:
+        """The levels the depth bound has, their fields (filled when first asked for), weights and state."""
         if self.penalty is None or not isinstance(self.grid, HexGrid):
-            return none
+            return [], np.zeros((0, 1, 1), dtype=np.uint16), np.zeros(0, dtype=np.float64), []
         floor = [min(self.factors[k:]) for k in range(len(self.factors))]
         levels = [k for k in range(1, len(self.factors)) if floor[k] > floor[k - 1] and (self.penalty >= k).any()]
-        if not levels:
-            return none
-        offs = np.ascontiguousarray(np.stack([EVEN_ROW_NEIGHBOURS, ODD_ROW_NEIGHBOURS]))
         depth = np.empty((len(levels), *self.navigable.shape), dtype=np.uint16)
-        for i, k in enumerate(levels):
-            raster.hex_depth_kernel(~(self.navigable & (self.penalty < k)), offs, depth[i])
-        return depth, np.array([floor[k] - floor[k - 1] for k in levels], dtype=np.float64)
+        add = np.array([floor[k] - floor[k - 1] for k in levels], dtype=np.float64)
+        return levels, depth, add, [False] * len(levels)
 
     @property
     def model_bytes_per_cell(self) -> float:

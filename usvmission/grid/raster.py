@@ -412,24 +412,32 @@ def segment_cells(
 
 
 @numba.njit(cache=True, nogil=True)
-def hex_depth_kernel(inside: npt.NDArray[np.bool_], offs: npt.NDArray[np.int64], out: npt.NDArray[np.uint16]) -> None:
+def hex_depth_kernel(inside: npt.NDArray[np.bool_], passable: npt.NDArray[np.bool_], offs: npt.NDArray[np.int64],
+                     out: npt.NDArray[np.uint16]) -> None:
     """
-    Per cell, the hex distance (steps) to the nearest cell not ``inside`` (a breadth-first search from all of
-    them at once, through every cell); 65535 where none is reachable, capped there.
+    Per ``inside`` cell, the steps through ``inside`` cells to the nearest ``passable`` cell not inside (a
+    breadth-first search from the inside cells next to one, through inside cells only); 0 elsewhere, 65535
+    where none is reachable (capped there). Only the inside cells are visited after one scan of the grid.
     """
     nrows, ncols = inside.shape
-    n = nrows * ncols
-    queue = np.empty(n, dtype=np.int64)
+    queue = np.empty(max(int(inside.sum()), 1), dtype=np.int64)
     head = 0
     tail = 0
     for r in range(nrows):
+        par = r & 1
         for c in range(ncols):
-            if inside[r, c]:
-                out[r, c] = 65535
-            else:
+            if not inside[r, c]:
                 out[r, c] = 0
-                queue[tail] = r * ncols + c
-                tail += 1
+                continue
+            out[r, c] = 65535
+            for k in range(offs.shape[1]):
+                vr = r + offs[par, k, 0]
+                vc = c + offs[par, k, 1]
+                if 0 <= vr < nrows and 0 <= vc < ncols and passable[vr, vc] and not inside[vr, vc]:
+                    out[r, c] = 1
+                    queue[tail] = r * ncols + c
+                    tail += 1
+                    break
     while head < tail:
         u = queue[head]
         head += 1
@@ -442,9 +450,38 @@ def hex_depth_kernel(inside: npt.NDArray[np.bool_], offs: npt.NDArray[np.int64],
         for k in range(offs.shape[1]):
             vr = ur + offs[par, k, 0]
             vc = uc + offs[par, k, 1]
-            if vr < 0 or vr >= nrows or vc < 0 or vc >= ncols:
+            if vr < 0 or vr >= nrows or vc < 0 or vc >= ncols or not inside[vr, vc]:
                 continue
             if out[vr, vc] > du + 1:
                 out[vr, vc] = du + 1
                 queue[tail] = vr * ncols + vc
                 tail += 1
+
+@numba.njit(cache=True, nogil=True)
+def hex_ring_nearest(navigable: npt.NDArray[np.bool_], level: npt.NDArray[np.uint8], below: int, r0: int, c0: int,
+                     cap: int) -> int:
+    """
+    The hex distance (even-r offset, eq. 5 and 12) from cell ``(r0, c0)`` to the nearest navigable cell whose
+    ``level`` is below ``below``; ``cap`` if there is none nearer. Rows are searched outward from ``r0`` and
+    stop once a row is as far as the best found, so only cells inside the grid and within ``cap`` are looked at.
+    """
+    nrows, ncols = navigable.shape
+    x0 = c0 - (r0 + (r0 & 1)) // 2
+    best = cap
+    for dz in range(0, cap):
+        if dz >= best:
+            break
+        for z in (r0 - dz, r0 + dz):
+            if z < 0 or z >= nrows or (dz == 0 and z != r0 - dz):
+                continue
+            half = (z + (z & 1)) // 2
+            lo = max(0, c0 - best - dz // 2 - 1)
+            hi = min(ncols, c0 + best + dz // 2 + 2)
+            for c in range(lo, hi):
+                if navigable[z, c] and level[z, c] < below:
+                    dx = c - half - x0
+                    dzz = z - r0
+                    d = (abs(dx) + abs(dzz) + abs(dx + dzz)) // 2
+                    if d < best:
+                        best = d
+    return best

@@ -41,6 +41,7 @@ import numpy as np
 import numpy.typing as npt
 
 from usvmission.errors import NoPathError
+from usvmission.grid import raster
 from usvmission.grid.costs import SQUARE4, SQUARE8, EnvironmentModel
 from usvmission.grid.hexgrid import (
     EVEN_ROW_NEIGHBOURS,
@@ -114,11 +115,11 @@ def _heuristic(mode: int, r: int, c: int, gr: int, gc: int, sin_ax: float, sin_a
 
 @numba.njit(cache=True, inline="always")
 def _depth_term(n_depth: int, depth: npt.NDArray[np.uint16], add: npt.NDArray[np.float64], r: int, c: int,
-                gr: int, gc: int, d: float) -> float:
+                goal_depth: npt.NDArray[np.float64], d: float) -> float:
     """What the steps a path must take inside penalised levels add to the distance ``d`` (see penalty_depth)."""
     out = 0.0
     for k in range(n_depth):
-        near = max(float(depth[k, r, c]) - 1.0, 0.0) + float(depth[k, gr, gc])
+        near = max(float(depth[k, r, c]) - 1.0, 0.0) + goal_depth[k]
         out += add[k] * min(d, near)
     return out
 
@@ -185,6 +186,7 @@ def search_kernel(
     lane: npt.NDArray[np.uint8], lane_dirs: npt.NDArray[np.float64], reverse: bool = False,
     depth: npt.NDArray[np.uint16] = np.zeros((0, 1, 1), dtype=np.uint16),
     depth_add: npt.NDArray[np.float64] = np.zeros(0, dtype=np.float64),
+    goal_depth: npt.NDArray[np.float64] = np.zeros(0, dtype=np.float64),
 ) -> tuple[int, int, int]:
     """
     Best-first search from ``src``; stops when every target is closed (all cells if none).
@@ -227,7 +229,7 @@ def search_kernel(
     parent[src] = ROOT
     stamp[src] = open_tag
     h0 = _heuristic(h_mode, sr, sc, gr, gc, ax, ay, sx, sy, gx, gy)
-    h0 += _depth_term(n_depth, depth, depth_add, sr, sc, gr, gc, h0)
+    h0 += _depth_term(n_depth, depth, depth_add, sr, sc, goal_depth, h0)
     n = _push(hf, hh, hn, 0, h0, _tie(h_mode, h0, ax, ay, sx, sy, gx, gy), src)
     traversed = 1
     extended = 0
@@ -275,7 +277,7 @@ def search_kernel(
             parent[v] = k
             stamp[v] = open_tag
             hv = _heuristic(h_mode, vr, vc, gr, gc, ax, ay, vx, vy, gx, gy)
-            hv += _depth_term(n_depth, depth, depth_add, vr, vc, gr, gc, hv)
+            hv += _depth_term(n_depth, depth, depth_add, vr, vc, goal_depth, hv)
             traversed += 1
             if n == hf.size:
                 hf2 = np.empty(2 * n, dtype=np.float64)
@@ -363,15 +365,53 @@ def run_search(env: EnvironmentModel, src: int, targets: IntArray, method: Metho
                reverse: bool = False) -> tuple[int, int, int]:
     offs, stepc = _neighbour_tables(env, method)
     kind, x0, y0, s, _, _ = grid_params(env.grid)
-    depth, add = env.penalty_depth if method in ("hex", "guided") and targets.size == 1 else _NO_DEPTH
+    depth, add = _NO_DEPTH
+    goal_depth = np.zeros(0, dtype=np.float64)
+    if _needs_depth(env, src, targets, method):
+        assert env.penalty is not None
+        flat = env.penalty.reshape(-1)
+        depth, add = env.penalty_depth_upto(int(max(flat[src], flat[int(targets[0])])))
+        goal_depth = _goal_depth(env, src, int(targets[0]), depth)
     return search_kernel(
         env.navigable, env.cost_class, env.cost_table, offs, stepc, kind, x0, y0, s,
         src, targets, _MODES[method], ws.g, ws.parent, ws.stamp, ws.next_query(), env.lanes, env.lane_dirs, reverse,
-        depth, add,
+        depth, add, goal_depth,
     )
 
 
 _NO_DEPTH = (np.zeros((0, 1, 1), dtype=np.uint16), np.zeros(0, dtype=np.float64))
+
+
+def _goal_depth(env: EnvironmentModel, src: int, target: int, depth: npt.NDArray[np.uint16]) -> npt.NDArray[np.float64]:
+    """
+    Per level, the target's depth for the bound: its steps through penalised water (``depth``), but never more
+    than its hex distance to the nearest navigable cell below the level, which keeps the heuristic consistent
+    where land lengthens the way out (no cell outside the level is nearer the target than that). The rings are
+    searched out to twice the start's distance only (a smaller value is as consistent, and at the start,
+    where it matters most, the bound is whole).
+    """
+    assert env.penalty is not None
+    ncols = env.grid.ncols
+    r, c = divmod(target, ncols)
+    sr, sc = divmod(src, ncols)
+    dx = (sc - (sr + (sr & 1)) // 2) - (c - (r + (r & 1)) // 2)  # eq. (5) and (12)
+    reach = 2 * ((abs(dx) + abs(sr - r) + abs(dx + sr - r)) // 2) + 2
+    out = np.empty(depth.shape[0], dtype=np.float64)
+    for i, k in enumerate(env.penalty_levels[:depth.shape[0]]):
+        out[i] = raster.hex_ring_nearest(env.navigable, env.penalty, k, r, c, min(int(depth[i, r, c]), reach))
+    return out
+
+
+def _needs_depth(env: EnvironmentModel, src: int, targets: IntArray, method: Method) -> bool:
+    """
+    Whether the search takes the penalty-depth bound: a hex search to one target with an end in a penalised
+    cell, where the plain distance bound is far too low. Elsewhere the plain bound (also admissible) spares
+    computing the depth field (0.5 s at 1e7 cells) on a query that gains little from it.
+    """
+    if method not in ("hex", "guided") or targets.size != 1 or env.penalty is None:
+        return False
+    flat = env.penalty.reshape(-1)
+    return bool(flat[src] > 0 or flat[int(targets[0])] > 0)
 
 
 def search_backwards(env: EnvironmentModel, start: tuple[int, int], goal: tuple[int, int], method: Method) -> bool:
