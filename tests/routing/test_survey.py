@@ -323,3 +323,22 @@ def test_a_swath_where_the_chart_has_no_depth_is_refused_naming_why() -> None:
         plan_survey(_flat_model(False), "flat", FLAT, SurveyParams(0.0, None, 120.0))
     with pytest.raises(SurveyError, match="survey 'flat'.*no water inside the polygon is navigable"):
         plan_survey(_flat_model(False), "flat", FLAT, SurveyParams(30.0))
+
+
+def test_what_is_not_covered_is_told_by_cause_and_adds_up_to_the_area() -> None:
+    from usvmission.routing.survey import UNCOVERED_CAUSES
+
+    _, model = _annapolis()
+    survey = plan_survey(model, "annapolis", ANNAPOLIS, SurveyParams(20.0))
+    parts = dict(survey.uncovered_parts)
+    assert set(parts) <= set(UNCOVERED_CAUSES)
+    assert shapely.area(parts["land"]) > 1e5 and shapely.area(parts["too shallow or no depth charted"]) > 1e4
+    assert shapely.area(parts["within the hazard clearance"]) > 0
+    covered = survey.navigable_m2 - survey.uncovered_m2
+    total = covered + sum(shapely.area(g) for g in parts.values())
+    assert total == pytest.approx(survey.area_m2, rel=0.005)
+    assert shapely.area(parts.get("navigable, not reached", shapely.Polygon())) == pytest.approx(survey.uncovered_m2, rel=0.01)
+    land = model.area.land
+    assert shapely.area(shapely.difference(parts["land"], land)) < 1.0  # the land part is charted land
+    report = survey.as_dict()["uncovered_by_cause_m2"]
+    assert report["land"] == pytest.approx(shapely.area(parts["land"]), abs=0.1)

@@ -93,13 +93,8 @@ def cmd_survey(args: argparse.Namespace) -> int:
                           write_mission_files(mission, stem, ("plan", "waypoints", "gpx", "rtz"),
                                               xtd_m=vessel.hazard_clearance_m).items()})
         x, y = model.frame.to_xy(np.array([p[1] for p in polygon]), np.array([p[0] for p in polygon]))
-        area_xy = np.column_stack([x, y])
-        region = shapely.intersection(shapely.Polygon(area_xy), model.area.water)
-        half = (survey.fixed_spacing_m or args.line_spacing_m or 1.0) / 2
-        covered = shapely.union_all(shapely.buffer(np.array([shapely.LineString(ln) for ln in survey.lines], dtype=object),
-                                                   half))
-        uncovered = shapely.difference(shapely.Polygon(area_xy), shapely.intersection(covered, region))
-        survey_picture(model, stage / f"{name}.png", area_xy, survey.lines, survey.path_xy, uncovered,
+        survey_picture(model, stage / f"{name}.png", np.column_stack([x, y]), survey.lines, survey.path_xy,
+                       survey.uncovered_parts,
                        f"{name}: {len(survey.lines)} lines, {survey.coverage:.1%} of the navigable water covered")
         files["png"] = stage / f"{name}.png"
         report["files"] = {k: str(out / p.name) for k, p in files.items()}

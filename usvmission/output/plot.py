@@ -472,19 +472,30 @@ def convergence_picture(path: str | Path, history: Sequence[float], title: str =
     plt.close(fig)
 
 
+#: Fills of the uncovered parts of a survey area, one per cause (translucent, over the chart's own colours).
+_UNCOVERED_COLOURS = ((0.35, 0.35, 0.35, 0.35), (0.55, 0.35, 0.1, 0.5), (1.0, 0.55, 0.0, 0.5),
+                      (0.85, 0.1, 0.1, 0.5), (1.0, 0.85, 0.0, 0.5), (0.9, 0.2, 0.8, 0.55))
+
+
 def survey_picture(model: Model, path: str | Path, polygon_xy: npt.NDArray[np.float64],
                    lines_xy: Sequence[npt.NDArray[np.float64]], path_xy: npt.NDArray[np.float64],
-                   uncovered: Any = None, title: str = "") -> None:
-    """A survey over the chart: the area's outline, its lines, the transits between them and what is not covered."""
+                   uncovered: Sequence[tuple[str, Any]] = (), title: str = "") -> None:
+    """
+    A survey over the chart: the area's outline, its lines, the transits between them and what is not covered,
+    coloured by why (``uncovered``: (cause, geometry) pairs, :func:`~usvmission.routing.survey.uncovered_parts`).
+    """
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
     plt = _plt()
     fig, ax = plt.subplots(figsize=(9, 9))
     extra = _chart_layers(ax, model)
-    if uncovered is not None and not shapely.is_empty(uncovered):
-        _draw_geometry(ax, uncovered, facecolors=(1.0, 0.55, 0.0, 0.45), edgecolors="none")
-        extra.append(Patch(facecolor=(1.0, 0.55, 0.0, 0.45), label="inside the area, not covered (unnavigable or unreached)"))
+    for k, (cause, geom) in enumerate(uncovered):
+        if shapely.is_empty(geom):
+            continue
+        colour = _UNCOVERED_COLOURS[k % len(_UNCOVERED_COLOURS)]
+        _draw_geometry(ax, geom, facecolors=colour, edgecolors="none")
+        extra.append(Patch(facecolor=colour, label=f"not covered: {cause} ({float(shapely.area(geom)) / 1e4:.2f} ha)"))
     ring = np.vstack([polygon_xy, polygon_xy[:1]])
     ax.plot(ring[:, 0], ring[:, 1], "-", color=(0.45, 0.0, 0.55), linewidth=1.2)
     ax.plot(path_xy[:, 0], path_xy[:, 1], "--", color=(0.55, 0.55, 0.55), linewidth=0.7)

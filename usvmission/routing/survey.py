@@ -37,6 +37,7 @@ from usvmission.routing.swath import (
     lay_adaptive,
     row_pieces,
     seafloor_coverage,
+    swath_cover,
     swath_m,
 )
 
@@ -117,6 +118,8 @@ class Survey:
     fixed_spacing_m: float | None = None
     fixed_seafloor_coverage: float | None = None
     pattern: str = "parallel"
+    #: What inside the area is not covered, by cause (:data:`UNCOVERED_CAUSES`), in the model's plane.
+    uncovered_parts: tuple[tuple[str, shapely.Geometry], ...] = ()
 
     def as_dict(self) -> dict[str, object]:
         """The report's entry."""
@@ -126,10 +129,33 @@ class Survey:
                 "coverage": round(self.coverage, 4), "area_m2": round(self.area_m2, 1),
                 "navigable_m2": round(self.navigable_m2, 1), "uncovered_m2": round(self.uncovered_m2, 1),
                 "duration_s": round(self.duration_s, 1), "unreachable_lines": self.skipped,
+                "uncovered_by_cause_m2": {cause: round(float(shapely.area(g)), 1) for cause, g in self.uncovered_parts},
                 **({} if self.seafloor_coverage is None else {
                     "spacing": "depth-adaptive", "seafloor_coverage": round(self.seafloor_coverage, 4),
                     "fixed_spacing_m": round(self.fixed_spacing_m or 0.0, 1),
                     "fixed_seafloor_coverage": round(self.fixed_seafloor_coverage or 0.0, 4)})}
+
+
+#: Why part of a survey area is not covered, in the order the parts are taken out.
+UNCOVERED_CAUSES = ("outside the charts", "land", "too shallow or no depth charted",
+                    "dangers, structures or closed areas", "within the hazard clearance", "navigable, not reached")
+
+
+def uncovered_parts(model: Model, polygon: shapely.Geometry, seen: shapely.Geometry) -> tuple[tuple[str, shapely.Geometry], ...]:
+    """
+    The parts of ``polygon`` outside ``seen`` (the covered navigable water), each with its cause
+    (:data:`UNCOVERED_CAUSES`); slivers under 1 m2 are dropped.
+    """
+    area = model.area
+    left = shapely.difference(polygon, seen)
+    parts = []
+    for cause, keep in zip(UNCOVERED_CAUSES, (area.coverage, shapely.difference(area.coverage, area.land), area.deep,
+                                               area.free, area.water, None)):
+        part = left if keep is None else shapely.difference(left, keep)
+        left = shapely.intersection(left, keep) if keep is not None else shapely.Polygon()
+        if float(shapely.area(part)) >= 1.0:
+            parts.append((cause, part))
+    return tuple(parts)
 
 
 def lay_lines(region: shapely.Geometry, spacing_m: float, heading_deg: float) -> list[FloatArray]:
@@ -351,16 +377,19 @@ def plan_survey(model: Model, name: str, polygon_latlon: list[tuple[float, float
     duration = (line_m + transit_m) / v.cruise_speed_mps + max(turns - 1, 0) * turn_s
     seafloor = fixed_seafloor = None
     coverage = inside / navigable_m2
+    seen = shapely.intersection(covered, region)
     if adaptive is not None:
         angle = float(params.swath_angle_deg)  # type: ignore[arg-type]
-        seafloor = seafloor_coverage(lines, region, adaptive[0], angle)
+        seen = shapely.intersection(swath_cover(lines, adaptive[0], angle), region)
+        seafloor = float(shapely.area(seen)) / navigable_m2
         fixed = lay_lines(region, spacing, best_heading(region, spacing) if contour else heading)
         fixed_seafloor = seafloor_coverage(fixed, region, adaptive[0], angle)
         coverage = seafloor
         inside = seafloor * navigable_m2
     return Survey(name, heading, tuple(lines), np.array(path), line_m, transit_m, coverage, area_m2,
                   navigable_m2, navigable_m2 - inside, duration, skipped, tuple(marks), seafloor,
-                  spacing if adaptive is not None else None, fixed_seafloor, CONTOUR if contour else "parallel")
+                  spacing if adaptive is not None else None, fixed_seafloor, CONTOUR if contour else "parallel",
+                  uncovered_parts(model, polygon, seen))
 
 
 def _lead_in(model: Model, a: FloatArray, b: FloatArray, lead_m: float) -> FloatArray | None:

@@ -122,14 +122,17 @@ def row_pieces(rows: list[shapely.Geometry], angle_deg: float, centre: shapely.P
     return [(k, xy) for k, _, xy in out]
 
 
-def seafloor_coverage(lines: list[FloatArray] | tuple[FloatArray, ...], region: shapely.Geometry, field: DepthField,
-                      swath_angle_deg: float) -> float:
-    """Share of ``region`` inside some line's swath, each stretch of line at its own charted depth."""
+def swath_cover(lines: list[FloatArray] | tuple[FloatArray, ...], field: DepthField, swath_angle_deg: float) -> shapely.Geometry:
+    """The seafloor some line's swath sees, each stretch of line at its own charted depth."""
     strips = []
     for line in lines:
         for part, d in field.pieces(shapely.LineString(line)):
             strips.append(shapely.buffer(part, swath_m(d, swath_angle_deg) / 2.0, cap_style="flat"))
-    if not strips:
-        return 0.0
-    seen = shapely.intersection(shapely.union_all(strips), region)
+    return shapely.union_all(strips) if strips else shapely.Polygon()
+
+
+def seafloor_coverage(lines: list[FloatArray] | tuple[FloatArray, ...], region: shapely.Geometry, field: DepthField,
+                      swath_angle_deg: float) -> float:
+    """Share of ``region`` inside some line's swath, each stretch of line at its own charted depth."""
+    seen = shapely.intersection(swath_cover(lines, field, swath_angle_deg), region)
     return float(shapely.area(seen)) / max(float(shapely.area(region)), 1e-9)
