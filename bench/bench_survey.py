@@ -38,18 +38,24 @@ AREAS = {  # name: (cells, ring of (lat, lon))
 }
 
 
-def main() -> None:
-    print(f"== survey lines at {SPACING_M:g} m: ours beside a plain boustrophedon over the polygon, {cpu_note()} ==")
-    print(f"{'area':<36} {'km2':>5} {'nav':>5} {'lines km':>9} {'bound km':>9} {'cover':>6} {'plan s':>7} | "
-          f"{'plain km':>8} {'unsafe m':>9} {'in clr m':>9} {'cover':>6}")
+def _areas():  # type: ignore[no-untyped-def]
+    """Each area's name, closed ring and a fresh model round it (its build time too), charts read once an area."""
     for name, (cells, ring) in AREAS.items():
         chart = read_chart([cell(c) for c in cells])
         ring = [*ring, ring[0]]
         t0 = time.perf_counter()
-        box = points_box(ring, 620.0)
-        model = build_model(chart, VESSEL, parse_hex_side("50 m"), box)
+        model = build_model(chart, VESSEL, parse_hex_side("50 m"), points_box(ring, 620.0))
+        yield name, ring, model, time.perf_counter() - t0
+
+
+def main() -> None:
+    print(f"== survey lines at {SPACING_M:g} m: ours beside a plain boustrophedon over the polygon, {cpu_note()} ==")
+    print(f"{'area':<36} {'km2':>5} {'nav':>5} {'lines km':>9} {'bound km':>9} {'cover':>6} {'plan s':>7} | "
+          f"{'plain km':>8} {'unsafe m':>9} {'in clr m':>9} {'cover':>6}")
+    for name, ring, model, built_s in _areas():
+        t0 = time.perf_counter()
         survey = plan_survey(model, name, ring, SurveyParams(SPACING_M))
-        planned = time.perf_counter() - t0
+        planned = built_s + time.perf_counter() - t0
         x, y = model.frame.to_xy(np.array([p[1] for p in ring]), np.array([p[0] for p in ring]))
         polygon = shapely.Polygon(np.column_stack([x, y]))
         region = shapely.intersection(polygon, model.area.water)
@@ -71,27 +77,13 @@ def main() -> None:
 
 def contour() -> None:
     """Lines along the depth contours beside parallel lines: how much of each line keeps to one charted depth."""
-    from usvmission.routing.swath import depth_field
+    from usvmission.routing.swath import depth_field, one_depth_share
 
     print(f"\n== lines along the depth contours (heading_deg = 'contour') beside parallel lines, {SPACING_M:g} m ==")
     print(f"{'area':<36} {'lines':>6} {'km':>7} {'cover':>6} {'one depth':>9} {'plan s':>7} | {'lines':>6} {'km':>7} "
           f"{'cover':>6} {'one depth':>9}")
-    for name, (cells, ring) in AREAS.items():
-        chart = read_chart([cell(c) for c in cells])
-        ring = [*ring, ring[0]]
-        model = build_model(chart, VESSEL, parse_hex_side("50 m"), points_box(ring, 620.0))
+    for name, ring, model, _ in _areas():
         field = depth_field(model)
-
-        def one_depth(lines: tuple[np.ndarray, ...]) -> float:
-            total = same = 0.0
-            for ln in lines:
-                by: dict[float, float] = {}
-                for part, d in field.pieces(shapely.LineString(ln)):
-                    by[d] = by.get(d, 0.0) + float(shapely.length(part))
-                total += sum(by.values())
-                same += max(by.values(), default=0.0)
-            return same / max(total, 1e-9)
-
         t0 = time.perf_counter()
         try:
             along = plan_survey(model, name, ring, SurveyParams(SPACING_M, "contour"))
@@ -101,8 +93,8 @@ def contour() -> None:
         took = time.perf_counter() - t0
         parallel = plan_survey(model, name, ring, SurveyParams(SPACING_M))
         print(f"{name:<36} {len(along.lines):>6} {along.line_length_m / 1e3:>7.2f} {along.coverage:>6.1%} "
-              f"{one_depth(along.lines):>9.1%} {took:>7.2f} | {len(parallel.lines):>6} {parallel.line_length_m / 1e3:>7.2f} "
-              f"{parallel.coverage:>6.1%} {one_depth(parallel.lines):>9.1%}")
+              f"{one_depth_share(along.lines, field):>9.1%} {took:>7.2f} | {len(parallel.lines):>6} {parallel.line_length_m / 1e3:>7.2f} "
+              f"{parallel.coverage:>6.1%} {one_depth_share(parallel.lines, field):>9.1%}")
     print("one depth: the share of line length run inside the one charted depth area (DEPARE/DRGARE) each line spends "
           "longest in, length-weighted")
 
@@ -115,10 +107,7 @@ def adaptive(swath_deg: float = 120.0, overlap: float = 0.1) -> None:
           "stretch's charted depth, DEPARE DRVAL1) ==")
     print(f"{'area':<36} {'depth m':>11} {'lines':>6} {'km':>7} {'seafloor':>9} | {'fixed m':>7} {'lines':>6} {'km':>7} "
           f"{'seafloor':>9} | {'plain seafloor':>14}")
-    for name, (cells, ring) in AREAS.items():
-        chart = read_chart([cell(c) for c in cells])
-        ring = [*ring, ring[0]]
-        model = build_model(chart, VESSEL, parse_hex_side("50 m"), points_box(ring, 620.0))
+    for name, ring, model, _ in _areas():
         survey = plan_survey(model, name, ring, SurveyParams(swath_angle_deg=swath_deg, overlap=overlap))
         x, y = model.frame.to_xy(np.array([p[1] for p in ring]), np.array([p[0] for p in ring]))
         polygon = shapely.Polygon(np.column_stack([x, y]))

@@ -259,18 +259,9 @@ def test_a_start_on_land_and_a_tiny_item_limit_are_one_line_errors(capsys, tmp_p
 
 
 def _one_depth_share(model, lines) -> float:  # type: ignore[no-untyped-def]
-    """Length-weighted share of each line run inside the one charted depth area it spends longest in."""
-    from usvmission.routing.swath import depth_field
+    from usvmission.routing.swath import depth_field, one_depth_share
 
-    field = depth_field(model)
-    total = same = 0.0
-    for ln in lines:
-        by: dict[float, float] = {}
-        for part, d in field.pieces(shapely.LineString(ln)):
-            by[d] = by.get(d, 0.0) + float(shapely.length(part))
-        total += sum(by.values())
-        same += max(by.values())
-    return same / total
+    return one_depth_share(lines, depth_field(model))
 
 
 def test_contour_lines_keep_to_one_charted_depth_and_cover_the_water(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]

@@ -122,6 +122,21 @@ def row_pieces(rows: list[shapely.Geometry], angle_deg: float, centre: shapely.P
     return [(k, xy) for k, _, xy in out]
 
 
+def one_depth_share(lines: list[FloatArray] | tuple[FloatArray, ...], field: DepthField) -> float:
+    """
+    How nearly the lines keep to one depth: the share of their length (length-weighted over the lines) each runs
+    inside the one charted depth area it spends longest in.
+    """
+    total = same = 0.0
+    for line in lines:
+        by: dict[float, float] = {}
+        for part, d in field.pieces(shapely.LineString(line)):
+            by[d] = by.get(d, 0.0) + float(shapely.length(part))
+        total += sum(by.values())
+        same += max(by.values(), default=0.0)
+    return same / max(total, 1e-9)
+
+
 def swath_cover(lines: list[FloatArray] | tuple[FloatArray, ...], field: DepthField, swath_angle_deg: float) -> shapely.Geometry:
     """The seafloor some line's swath sees, each stretch of line at its own charted depth."""
     strips = []
