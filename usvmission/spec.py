@@ -181,6 +181,8 @@ class _Reader:
             ring = [(self.number({"lat": p[0]}, f"survey {name!r}", "lat"), self.number({"lon": p[1]}, f"survey {name!r}", "lon"))
                     for p in raw]
         heading = table.get("heading_deg", "auto")
+        if isinstance(heading, str) and heading not in ("auto", "contour"):
+            raise self.fail(where, f"`heading_deg` must be degrees true, \"auto\" or \"contour\", got {heading!r}")
         if heading not in ("auto", "contour"):
             heading = self.number(table, f"survey {name!r}", "heading_deg")
         swath = self.number(table, f"survey {name!r}", "swath_angle_deg") if "swath_angle_deg" in table else None

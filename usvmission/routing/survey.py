@@ -243,7 +243,7 @@ def lay_contour(region: shapely.Geometry, field: DepthField, spacing_m: float, n
         ring = contour if k == 0 else shapely.boundary(shapely.buffer(contour, k * spacing_m, quad_segs=16))
         for part in shapely.get_parts(shapely.line_merge(shapely.intersection(ring, region))):
             if shapely.get_type_id(part) == 1 and shapely.length(part) >= MIN_LINE_M:
-                out.append(shapely.get_coordinates(shapely.simplify(part, min(0.5, spacing_m / 40))))
+                out.append(shapely.get_coordinates(_simplified(part, region, min(CONTOUR_TOLERANCE_M, spacing_m / 40))))
         if shapely.covers(shapely.buffer(contour, (k + 0.5) * spacing_m, quad_segs=16), region):
             break
         k += 1
@@ -268,6 +268,15 @@ def _fill_gaps(region: shapely.Geometry, lines: list[FloatArray], spacing_m: flo
     return out
 
 
+def _simplified(line: shapely.Geometry, region: shapely.Geometry, tolerance_m: float) -> shapely.Geometry:
+    """``line`` with fewer vertices (none moved more than ``tolerance_m``), or as it was where that would leave
+    ``region``."""
+    fewer = shapely.simplify(line, tolerance_m)
+    return fewer if shapely.covers(region, fewer) else line
+
+
+#: Contour-parallel lines are simplified to within this (m, at most a 40th of the spacing) of the exact curve.
+CONTOUR_TOLERANCE_M = 0.5
 #: Contour-parallel lines are laid at most this far (m) from their contour.
 MAX_CONTOUR_REACH_M = 50_000.0
 
