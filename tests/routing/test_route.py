@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -37,3 +38,55 @@ def test_potential_hazards_match_the_whole_grid_count(seed: int, pts: list[tuple
     x0, y0, x1, y1 = env.grid.bounds()
     xy = np.array([(x0 + u * (x1 - x0), y0 + v * (y1 - y0)) for u, v in pts])
     assert potential_hazards(env, xy) == whole_grid_count(env, xy)
+
+
+def _walled_sea(area_class: str):  # type: ignore[no-untyped-def]
+    """
+    A made-up chart near (0, 0): deep water 3.3 x 2.2 km, a wall of land with one gap 67 m wide (so 100 m cells
+    block it and the exact corridor is taken), and past the gap an area of ``area_class`` across the direct way.
+    """
+    import shapely
+
+    from usvmission.charts.chart import Chart
+
+    sea = shapely.box(0.0, 0.0, 0.03, 0.02)
+    wall = shapely.difference(shapely.box(0.010, 0.0, 0.011, 0.02), shapely.box(0.0099, 0.0097, 0.0111, 0.0103))
+    area = shapely.box(0.015, 0.007, 0.020, 0.013)
+    return Chart.from_geometries({"M_COVR": [(sea, {"CATCOV": 1})], "DEPARE": [(sea, {"DRVAL1": 10.0})],
+                                  "LNDARE": [(wall, {})], area_class: [(area, {})]}), area  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize(("area_class", "policy", "round_it"), [
+    ("MIPARE", {"military": "avoid"}, True),  # x10: 5 km more cost through it, 0.2 km more round it
+    ("CTNARE", {"caution": "caution"}, True),  # x2: 0.56 km more through it
+    ("CTNARE", {"caution": "caution", "caution_factor": 1.2}, False),  # x1.2: 0.11 km through beats 0.2 round
+])
+def test_the_corridor_weighs_areas_as_the_grid_does(area_class: str, policy: dict[str, object], round_it: bool) -> None:
+    import shapely
+
+    from usvmission.charts.rules import AreaPolicy
+    from usvmission.grid.model import build_model
+    from usvmission.routing.route import plan_route
+    from usvmission.units import HexSide
+    from usvmission.vessel import VesselProfile
+
+    chart, area = _walled_sea(area_class)
+    vessel = VesselProfile(draft_m=2.0, hazard_clearance_m=20.0)
+    start, goal = (0.010, 0.005), (0.010, 0.025)  # (lat, lon) either side of the wall and the area
+    lengths = {}
+    kind = next(k for k in policy if not k.endswith("_factor"))
+    for action in ("allow", "weighed"):
+        rules = AreaPolicy.from_mapping({kind: "allow"} if action == "allow" else policy)
+        model = build_model(chart, vessel, HexSide(100.0, "m"), (0.0, 0.0, 0.03, 0.02), policy=rules)
+        route = plan_route(model, start, goal)
+        assert route.corridor  # the gap is narrower than the cells allow
+        x, y = model.frame.to_xy(np.array([0.015, 0.020]), np.array([0.007, 0.013]))
+        interior = shapely.box(x[0] + 0.5, y[0] + 0.5, x[1] - 0.5, y[1] - 0.5)  # the way round may run along its edge
+        inside = shapely.length(shapely.intersection(shapely.LineString(route.xy), interior))
+        lengths[action] = (float(shapely.length(shapely.LineString(route.xy))), float(inside))
+    assert lengths["allow"][1] > 500.0  # the shortest way crosses the area
+    if round_it:
+        assert lengths["weighed"][1] < 1.0  # weighed, the corridor goes round it
+        assert lengths["weighed"][0] > lengths["allow"][0] + 100.0
+    else:
+        assert lengths["weighed"] == pytest.approx(lengths["allow"])

@@ -51,6 +51,15 @@ class ExactWater:
     buoy_clearance_m: float
     _triangles: dict[int, tuple[shapely.STRtree, FloatArray, npt.NDArray[np.int64]]] = field(
         default_factory=dict, repr=False, compare=False)
+    _variants: dict[str, ExactWater] = field(default_factory=dict, repr=False, compare=False)
+
+    def without(self, key: str, geometry: shapely.Geometry) -> ExactWater:
+        """The same water with ``geometry`` taken out of the navigable polygon (the unsafe boundary and the
+        clearance tests are the same), made once per ``key``: a corridor that keeps out of avoided areas."""
+        if key not in self._variants:
+            water = shapely.difference(self.area.water, geometry)
+            self._variants[key] = ExactWater(replace(self.area, water=water), self.clearance_m, self.buoy_clearance_m)
+        return self._variants[key]
 
     @cached_property
     def free(self) -> shapely.Geometry:

@@ -297,6 +297,7 @@ def corridor_route(model: Model, s: Anchor, g: Anchor, method: str = "guided") -
     core = corridor_path(exact, a, b)
     if core is None:
         raise NoPathError(s.name, g.name, _enclosed(model, exact, s, g, a, b))
+    core = least_penalised(model, exact, a, b, core)
     xy = np.concatenate([s.lead[: s.outer_index], core, g.lead[: g.outer_index][::-1]])
     elapsed = time.perf_counter() - t0
     length = float(np.hypot(*np.diff(xy, axis=0).T).sum())
@@ -304,6 +305,39 @@ def corridor_route(model: Model, s: Anchor, g: Anchor, method: str = "guided") -
     empty = np.empty(0, dtype=np.int64)
     path = GridPath(empty, empty, length / pitch, 0, 0, elapsed)
     return _finish(model, path, xy, xy, method, (s.name, g.name), elapsed, 0.0, s.berth_m + g.berth_m, True)
+
+
+def least_penalised(model: Model, exact: ExactWater, a: FloatArray, b: FloatArray, core: FloatArray) -> FloatArray:
+    """
+    The corridor weighed as the grid weighs cells: ``core`` (the shortest way through the water), or the corridor
+    that keeps out of the avoided areas (then of the caution areas too), whichever costs less when each metre
+    inside an area costs its policy factor (``avoid_factor``, ``caution_factor``).
+    """
+    policy = model.area.policy
+    level = {"caution": 1, "avoid": 2}
+    found = [(level[f.action], f.geometry) for f in model.area.areas if f.action in level]
+    if not found:
+        return core
+    worst = {lv: shapely.union_all([geom for k, geom in found if k >= lv]) for lv in sorted({k for k, _ in found})}
+    factor = {1: policy.caution_factor, 2: policy.avoid_factor}
+    interior = {lv: shapely.buffer(geom, -0.5) for lv, geom in worst.items()}  # a way round runs along the edge
+
+    def cost(xy: FloatArray) -> float:
+        line = shapely.LineString(xy)
+        inside = {lv: float(shapely.length(shapely.intersection(line, geom))) for lv, geom in interior.items()}
+        extra = 0.0
+        for lv in inside:  # each metre pays its own level's factor: level k's share is inside(k) - inside(k+1)
+            extra += (factor[lv] - 1.0) * (inside[lv] - inside.get(lv + 1, 0.0))
+        return float(shapely.length(line)) + extra
+
+    best, best_cost = core, cost(core)
+    if best_cost <= float(shapely.length(shapely.LineString(core))) + 1e-6:
+        return core
+    for lv in sorted(worst, reverse=True):  # out of the avoided areas first, then out of every penalised area
+        alt = corridor_path(exact.without(f"penalty>={lv}", worst[lv]), a, b)
+        if alt is not None and cost(alt) < best_cost:
+            best, best_cost = alt, cost(alt)
+    return best
 
 
 def _enclosed(model: Model, exact: ExactWater, s: Anchor, g: Anchor, a: FloatArray, b: FloatArray) -> str:
