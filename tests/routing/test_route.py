@@ -90,3 +90,31 @@ def test_the_corridor_weighs_areas_as_the_grid_does(area_class: str, policy: dic
         assert lengths["weighed"][0] > lengths["allow"][0] + 100.0
     else:
         assert lengths["weighed"] == pytest.approx(lengths["allow"])
+
+
+def test_the_corridor_keeps_out_of_a_traffic_lane_it_would_run_against() -> None:
+    import shapely
+
+    from usvmission.charts.chart import Chart
+    from usvmission.grid.model import build_model
+    from usvmission.routing.check import check_route
+    from usvmission.routing.route import plan_route
+    from usvmission.units import HexSide
+    from usvmission.vessel import VesselProfile
+
+    sea = shapely.box(0.0, 0.0, 0.03, 0.02)
+    wall = shapely.difference(shapely.box(0.010, 0.0, 0.011, 0.02), shapely.box(0.0099, 0.0097, 0.0111, 0.0103))
+    layers = {"M_COVR": [(sea, {"CATCOV": 1})], "DEPARE": [(sea, {"DRVAL1": 10.0})], "LNDARE": [(wall, {})]}
+    vessel = VesselProfile(draft_m=2.0, hazard_clearance_m=20.0)
+    start, goal = (0.010, 0.005), (0.010, 0.025)
+    found = {}
+    for orient in (90.0, 270.0):  # eastbound traffic (the boat's way) or westbound (against it)
+        lane = shapely.box(0.015, 0.007, 0.020, 0.013)
+        chart = Chart.from_geometries({**layers, "TSSLPT": [(lane, {"ORIENT": orient})]})  # type: ignore[dict-item]
+        model = build_model(chart, vessel, HexSide(100.0, "m"), (0.0, 0.0, 0.03, 0.02))
+        route = plan_route(model, start, goal)
+        assert route.corridor
+        report = check_route(chart, vessel, route.waypoints_latlon, area=model.area)
+        found[orient] = ([f.rule for f in report.alarms], float(shapely.length(shapely.LineString(route.xy))))
+    assert found[90.0][0] == [] and found[270.0][0] == []  # with the lane, and kept out of it against it
+    assert found[270.0][1] > found[90.0][1] + 100.0  # the way round is longer

@@ -30,6 +30,7 @@ from dataclasses import dataclass, field, fields, replace
 from typing import Literal
 
 import numpy as np
+import numpy.typing as npt
 import shapely
 
 from usvmission.charts.chart import (
@@ -202,6 +203,16 @@ class Lane:
     orient_deg: float
     geometry: shapely.Geometry
     name: str = ""
+
+    def against_m(self, leg_xy: npt.NDArray[np.float64]) -> tuple[float, shapely.Geometry]:
+        """Metres of the straight leg ``[(x1, y1), (x2, y2)]`` (a plane with y north) inside the lane while
+        heading more than 90 degrees off its direction, and that stretch."""
+        (x1, y1), (x2, y2) = leg_xy
+        course = math.degrees(math.atan2(x2 - x1, y2 - y1)) % 360
+        if abs((course - self.orient_deg + 180) % 360 - 180) <= 90:
+            return 0.0, shapely.LineString()
+        inside = shapely.intersection(shapely.LineString(leg_xy), self.geometry)
+        return float(shapely.length(inside)), inside
 
 
 def _active(layer: ChartLayer, when: dt.date) -> np.ndarray:

@@ -117,16 +117,6 @@ def _closest(frame: LocalFrame, leg: shapely.LineString, geom: shapely.Geometry)
     return (*_at(frame, float(x), float(y)), d)
 
 
-def _against_lane_m(leg_xy: np.ndarray, lane: shapely.Geometry, orient_deg: float) -> tuple[float, shapely.Geometry]:
-    (x1, y1), (x2, y2) = leg_xy
-    course = math.degrees(math.atan2(x2 - x1, y2 - y1)) % 360
-    off = abs((course - orient_deg + 180) % 360 - 180)
-    if off <= 90:
-        return 0.0, shapely.LineString()
-    inside = shapely.intersection(shapely.LineString(leg_xy), lane)
-    return float(shapely.length(inside)), inside
-
-
 def check_route(
     chart: Chart,
     vessel: VesselProfile,
@@ -222,7 +212,7 @@ def check_route(
                 findings.append(Finding("warning", a.object_class, f"passes an area with special conditions "
                                         f"({a.kind.replace('_', ' ')}, {a.action})", leg_id, lat, lon, 0.0, a.name, attrs))
         for lane in area.lanes:
-            against, part = _against_lane_m(seg, lane.geometry, lane.orient_deg)
+            against, part = lane.against_m(seg)
             if against > MIN_STRETCH_M:
                 lat, lon = _at(frame, *shapely.get_coordinates(part)[0])
                 findings.append(Finding("alarm", "TSSLPT", "runs against the traffic lane", leg_id, lat, lon, 0.0,
