@@ -40,7 +40,7 @@ def test_potential_hazards_match_the_whole_grid_count(seed: int, pts: list[tuple
     assert potential_hazards(env, xy) == whole_grid_count(env, xy)
 
 
-def _walled_sea(area_class: str):  # type: ignore[no-untyped-def]
+def _walled_sea(area_class: str, attributes: dict[str, float] | None = None):  # type: ignore[no-untyped-def]
     """
     A made-up chart near (0, 0): deep water 3.3 x 2.2 km, a wall of land with one gap 67 m wide (so 100 m cells
     block it and the exact corridor is taken), and past the gap an area of ``area_class`` across the direct way.
@@ -53,7 +53,7 @@ def _walled_sea(area_class: str):  # type: ignore[no-untyped-def]
     wall = shapely.difference(shapely.box(0.010, 0.0, 0.011, 0.02), shapely.box(0.0099, 0.0097, 0.0111, 0.0103))
     area = shapely.box(0.015, 0.007, 0.020, 0.013)
     return Chart.from_geometries({"M_COVR": [(sea, {"CATCOV": 1})], "DEPARE": [(sea, {"DRVAL1": 10.0})],
-                                  "LNDARE": [(wall, {})], area_class: [(area, {})]}), area  # type: ignore[arg-type]
+                                  "LNDARE": [(wall, {})], area_class: [(area, attributes or {})]}), area  # type: ignore[arg-type]
 
 
 @pytest.mark.parametrize(("area_class", "policy", "round_it"), [
@@ -95,22 +95,17 @@ def test_the_corridor_weighs_areas_as_the_grid_does(area_class: str, policy: dic
 def test_the_corridor_keeps_out_of_a_traffic_lane_it_would_run_against() -> None:
     import shapely
 
-    from usvmission.charts.chart import Chart
     from usvmission.grid.model import build_model
     from usvmission.routing.check import check_route
     from usvmission.routing.route import plan_route
     from usvmission.units import HexSide
     from usvmission.vessel import VesselProfile
 
-    sea = shapely.box(0.0, 0.0, 0.03, 0.02)
-    wall = shapely.difference(shapely.box(0.010, 0.0, 0.011, 0.02), shapely.box(0.0099, 0.0097, 0.0111, 0.0103))
-    layers = {"M_COVR": [(sea, {"CATCOV": 1})], "DEPARE": [(sea, {"DRVAL1": 10.0})], "LNDARE": [(wall, {})]}
     vessel = VesselProfile(draft_m=2.0, hazard_clearance_m=20.0)
     start, goal = (0.010, 0.005), (0.010, 0.025)
     found = {}
     for orient in (90.0, 270.0):  # eastbound traffic (the boat's way) or westbound (against it)
-        lane = shapely.box(0.015, 0.007, 0.020, 0.013)
-        chart = Chart.from_geometries({**layers, "TSSLPT": [(lane, {"ORIENT": orient})]})  # type: ignore[dict-item]
+        chart, _ = _walled_sea("TSSLPT", {"ORIENT": orient})
         model = build_model(chart, vessel, HexSide(100.0, "m"), (0.0, 0.0, 0.03, 0.02))
         route = plan_route(model, start, goal)
         assert route.corridor
