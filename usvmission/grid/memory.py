@@ -3,7 +3,8 @@ How many cells fit: the grid's size limit comes from the memory this process may
 
 A cell costs at most :data:`BYTES_PER_CELL`: the model's six one-byte layers (labels, eq. 2 neighbour
 counts, cost classes, penalty levels, lanes, clear runs), four bytes of labelling scratch while it is
-built, and the search workspace's 13 (float64 cost, uint8 step, int32 stamp). The allowance is the
+built, the search workspace's 13 (float64 cost, uint8 step, int32 stamp), and the penalty-depth field's 2 a
+penalty level (two at most), made when a query's end lies in a penalised area. The allowance is the
 smallest of: the address-space limit (``ulimit -v``) less what the process has mapped, the cgroup's
 ``memory.max`` less its ``memory.current``, the machine's available memory, and ``USVMISSION_MEMORY_LIMIT``
 (bytes, or with a K/M/G suffix) when set.
@@ -17,7 +18,7 @@ from pathlib import Path
 
 from usvmission.errors import GridError
 
-BYTES_PER_CELL = 24
+BYTES_PER_CELL = 28
 #: What the interpreter, the libraries and a chart take besides the cells (bytes).
 BASE_BYTES = 400 * 2**20
 _SUFFIX = {"K": 2**10, "M": 2**20, "G": 2**30, "T": 2**40}

@@ -138,27 +138,29 @@ def _tie(mode: int, h: float, sin_ax: float, sin_ay: float, cx: float, cy: float
 @numba.njit(cache=True, inline="always")
 def _push(hf: npt.NDArray[np.float64], hh: npt.NDArray[np.float64], hn: npt.NDArray[np.int64], n: int,
           f: float, h: float, node: int) -> int:
+    """Add ``node`` with keys (f, h) to the binary heap of ``n`` entries (parents move down into the hole)."""
     i = n
+    while i > 0:
+        p = (i - 1) >> 1
+        if hf[p] < f or (hf[p] == f and hh[p] <= h):
+            break
+        hf[i] = hf[p]
+        hh[i] = hh[p]
+        hn[i] = hn[p]
+        i = p
     hf[i] = f
     hh[i] = h
     hn[i] = node
-    while i > 0:
-        p = (i - 1) >> 1
-        if hf[p] < hf[i] or (hf[p] == hf[i] and hh[p] <= hh[i]):
-            break
-        hf[p], hf[i] = hf[i], hf[p]
-        hh[p], hh[i] = hh[i], hh[p]
-        hn[p], hn[i] = hn[i], hn[p]
-        i = p
     return n + 1
 
 
 @numba.njit(cache=True, inline="always")
 def _pop(hf: npt.NDArray[np.float64], hh: npt.NDArray[np.float64], hn: npt.NDArray[np.int64], n: int) -> int:
+    """Remove the least entry (``hn[0]``, read it first); the last entry sinks from the root into the hole."""
     n -= 1
-    hf[0] = hf[n]
-    hh[0] = hh[n]
-    hn[0] = hn[n]
+    f = hf[n]
+    h = hh[n]
+    node = hn[n]
     i = 0
     while True:
         a = 2 * i + 1
@@ -168,12 +170,15 @@ def _pop(hf: npt.NDArray[np.float64], hh: npt.NDArray[np.float64], hn: npt.NDArr
         m = a
         if b < n and (hf[b] < hf[a] or (hf[b] == hf[a] and hh[b] < hh[a])):
             m = b
-        if hf[i] < hf[m] or (hf[i] == hf[m] and hh[i] <= hh[m]):
+        if f < hf[m] or (f == hf[m] and h <= hh[m]):
             break
-        hf[m], hf[i] = hf[i], hf[m]
-        hh[m], hh[i] = hh[i], hh[m]
-        hn[m], hn[i] = hn[i], hn[m]
+        hf[i] = hf[m]
+        hh[i] = hh[m]
+        hn[i] = hn[m]
         i = m
+    hf[i] = f
+    hh[i] = h
+    hn[i] = node
     return n
 
 
