@@ -250,3 +250,48 @@ def test_a_survey_flies_with_every_position_in_navigable_water(sitl, tmp_path: P
                               if d >= VesselProfile().required_depth_m])
     lon, lat = [lo for _, _, lo in mon.track], [la for _, la, _ in mon.track]
     assert not shapely.contains_xy(land, lon, lat).any() and shapely.contains_xy(deep, lon, lat).all()
+
+
+def test_a_survey_split_over_the_item_limit_flies_part_after_part(sitl, tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    """
+    The same survey with the relay switched on along each line and a 14-item limit: the parts, uploaded and
+    flown one after another on the SITL, each complete, each starts where the last ended, all in the water.
+    """
+    import json
+
+    from usvmission.charts.reader import read_chart
+    from usvmission.charts.watch import DangerWatch
+    from usvmission.cli.main import main
+    from usvmission.mission.files import read_mission_file
+    from usvmission.mission.mavenums import MavCmd
+    from usvmission.vehicle.link import MavlinkLink
+    from usvmission.vehicle.operations import StartCheck, monitor_mission, start_mission
+    from usvmission.vehicle.transfer import upload_and_verify
+    from usvmission.vessel import VesselProfile
+
+    area = tmp_path / "box.geojson"
+    ring = [[112.6635, 21.8265], [112.6670, 21.8265], [112.6670, 21.8295], [112.6635, 21.8295], [112.6635, 21.8265]]
+    area.write_text(json.dumps({"type": "Polygon", "coordinates": [ring]}))
+    out = tmp_path / "survey"
+    assert main(["survey", str(area), str(DEMO_CHART), "--line-spacing-m", "60", "--from", f"{HOME[0]},{HOME[1]}",
+                 "--item-limit", "14", "--line-start", "DO_SET_RELAY,0,1", "--line-end", "DO_SET_RELAY,0,0",
+                 "-o", str(out), "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    parts = [read_mission_file(str(out / f"box-{k}.plan")) for k in range(1, report["missions"] + 1)]
+    assert len(parts) >= 2 and all(len(m.items) <= 14 for m in parts)
+    watch = DangerWatch(read_chart(DEMO_CHART), VesselProfile())
+    ends = []
+    with MavlinkLink(sitl.url) as link:
+        link.connect(timeout_s=30)
+        for k, mission in enumerate(parts):
+            relays = [it for it in mission.items if it.command == MavCmd.DO_SET_RELAY]
+            assert relays and relays[-1].param2 == 0, k  # each part leaves the sensor off
+            assert upload_and_verify(link.port(), mission, readiness=link).verified, k
+            start_mission(link, ready_timeout_s=60, check=StartCheck(expected=mission))
+            mon = monitor_mission(link, mission=mission, depth_at=watch.charted_depth)
+            assert mon.completed and len(mon.reached) == len(mission.waypoints()), k
+            outside = [(la, lo) for _, la, lo in mon.track if watch(la, lo)]
+            assert not outside, (k, outside[:3])
+            ends.append(mon.track[-1][1:])
+    for (la, lo), nxt in zip(ends[:-1], parts[1:]):  # the next part's home is where the boat stopped
+        assert abs(la - nxt.home_lat_deg) < 2e-4 and abs(lo - nxt.home_lon_deg) < 2e-4
