@@ -161,13 +161,9 @@ def plan(spec: MissionSpec, progress: Callable[[str, int, int], None] | None = N
                                                  sv.lead_in_m))
                         for sv in spec.surveys)
         laid["surveys"] = surveys
-        ends = []
-        for sv in surveys:  # each survey is entered where its first line starts and left where its last one ends
-            for end, label in ((0, sv.name), (-1, f"{sv.name} (end)")):
-                lon, lat = model.frame.to_lonlat(sv.path_xy[end, 0], sv.path_xy[end, 1])
-                ends.append((end, Point(label, float(lat), float(lon))))
-        entries = [p for e, p in ends if e == 0]
-        exits = [p for e, p in ends if e == -1]
+        # each survey is entered where its first line starts and left where its last one ends
+        entries = [_path_point(model, sv.path_xy[0], sv.name) for sv in surveys]
+        exits = [_path_point(model, sv.path_xy[-1], f"{sv.name} (end)") for sv in surveys]
         return build_network(model, (spec.start, *spec.tasks, *entries, *exits, spec.goal), progress=net_progress)
 
     corners = [c for sv in spec.surveys for c in sv.polygon_latlon]
@@ -195,6 +191,12 @@ def plan(spec: MissionSpec, progress: Callable[[str, int, int], None] | None = N
     t6 = time.perf_counter()
     timings = {"chart": t1 - t0, "grid": t2 - t1, "network": t3 - t2, "tour": t4 - t3, "join": t5 - t4, "check": t6 - t5}
     return PlanResult(spec, model, network, tour, route, aco, timings, report, surveys)
+
+
+def _path_point(model: Model, xy: FloatArray, name: str) -> Point:
+    """A point of the model's plane as a named network point."""
+    lon, lat = model.frame.to_lonlat(xy[0], xy[1])
+    return Point(name, float(lat), float(lon))
 
 
 def _in_network(tour: Tour, nodes: list[int], exits: dict[int, int]) -> Tour:
