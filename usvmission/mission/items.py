@@ -232,6 +232,7 @@ def mission_items(
     if check_limit and len(items) > params.item_limit:
         raise MissionLimitError(
             f"mission has {len(items)} items but the vehicle accepts {params.item_limit}; "
-            f"raise arc_tolerance_m (now {params.arc_tolerance_m:g} m) or turn off densify_turns"
+            f"raise arc_tolerance_m (now {params.arc_tolerance_m:g} m), turn off densify_turns, or let "
+            "`usvmission plan` split it into missions that each start where the last ended"
         )
     return renumber(items, MissionType.MISSION), tasks
