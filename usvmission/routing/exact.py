@@ -33,6 +33,10 @@ FloatArray = npt.NDArray[np.float64]
 TOLERANCE_M = 0.05
 
 
+#: How far (m) a corridor kept out of an area or a lane stays outside its edge.
+KEEP_OUT_M = 1.0
+
+
 @dataclass(frozen=True)
 class ExactWater:
     """
@@ -52,6 +56,21 @@ class ExactWater:
     _triangles: dict[int, tuple[shapely.STRtree, FloatArray, npt.NDArray[np.int64]]] = field(
         default_factory=dict, repr=False, compare=False)
     _variants: dict[str, ExactWater] = field(default_factory=dict, repr=False, compare=False)
+
+    @cached_property
+    def penalised(self) -> dict[int, tuple[shapely.Geometry, shapely.Geometry]]:
+        """
+        Per penalty level present (1 caution, 2 avoid, as the grid's), the areas at that level or above twice:
+        grown by :data:`KEEP_OUT_M` (what a corridor kept out of them stays out of, since a way round runs along
+        the edge) and shrunk by 0.5 m (their inside, where each metre costs the level's factor).
+        """
+        level = {"caution": 1, "avoid": 2}
+        found = [(level[f.action], f.geometry) for f in self.area.areas if f.action in level]
+        out = {}
+        for lv in sorted({k for k, _ in found}):
+            union = shapely.union_all([geom for k, geom in found if k >= lv])
+            out[lv] = (shapely.buffer(union, KEEP_OUT_M, quad_segs=2), shapely.buffer(union, -0.5))
+        return out
 
     def without(self, key: str, geometry: shapely.Geometry) -> ExactWater:
         """The same water with ``geometry`` taken out of the navigable polygon (the unsafe boundary and the

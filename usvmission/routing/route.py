@@ -20,7 +20,13 @@ from usvmission.grid.hexgrid import EVEN_ROW_NEIGHBOURS, ODD_ROW_NEIGHBOURS, Hex
 from usvmission.grid.model import Model
 from usvmission.grid.raster import segment_cells
 from usvmission.routing.anchor import Anchor, anchor_point, checker_for
-from usvmission.routing.exact import ExactWater, corridor_path, narrowest_passage
+from usvmission.routing.check import MIN_STRETCH_M
+from usvmission.routing.exact import (
+    KEEP_OUT_M,
+    ExactWater,
+    corridor_path,
+    narrowest_passage,
+)
 from usvmission.routing.search import GridPath, Method, astar
 from usvmission.routing.smooth import (
     Checker,
@@ -307,52 +313,45 @@ def corridor_route(model: Model, s: Anchor, g: Anchor, method: str = "guided") -
     return _finish(model, path, xy, xy, method, (s.name, g.name), elapsed, 0.0, s.berth_m + g.berth_m, True)
 
 
-#: How far (m) a corridor kept out of an area or a lane stays outside its edge.
-KEEP_OUT_M = 1.0
-
-
 def least_penalised(model: Model, exact: ExactWater, a: FloatArray, b: FloatArray, core: FloatArray) -> FloatArray:
     """
     The corridor weighed as the grid weighs cells: of ``core`` (the shortest way through the water) and the
-    corridors kept out of the avoided areas, then out of every penalised area, the cheapest when each metre
-    inside an area costs its policy factor (``avoid_factor``, ``caution_factor``); one running a metre or more
-    against a traffic lane is tried again kept out of those lane parts, and taken only when nothing else is.
+    corridors kept out of the avoided areas, then out of every penalised area (:attr:`ExactWater.penalised`), the
+    cheapest when each metre inside an area costs its policy factor (``avoid_factor``, ``caution_factor``); one
+    running against a traffic lane (as ``check`` judges it) is tried again kept out of those lane parts, and taken
+    only when nothing else is.
     """
     policy = model.area.policy
-    level = {"caution": 1, "avoid": 2}
-    found = [(level[f.action], f.geometry) for f in model.area.areas if f.action in level]
-    worst = {lv: shapely.union_all([geom for k, geom in found if k >= lv]) for lv in sorted({k for k, _ in found})}
     factor = {1: policy.caution_factor, 2: policy.avoid_factor}
-    interior = {lv: shapely.buffer(geom, -0.5) for lv, geom in worst.items()}
+    areas = exact.penalised
     lanes = model.area.lanes
+    line = shapely.LineString(core)
+    if not areas and not any(shapely.intersects(lane.geometry, line) for lane in lanes):
+        return core
 
     def against(xy: FloatArray) -> list[int]:
         return [k for k, lane in enumerate(lanes)
-                if sum(lane.against_m(xy[i:i + 2])[0] for i in range(len(xy) - 1)) >= 1.0]
+                if sum(lane.against_m(xy[i:i + 2])[0] for i in range(len(xy) - 1)) >= MIN_STRETCH_M]
 
-    def out_of(geom: shapely.Geometry) -> shapely.Geometry:  # a way round runs along the edge: just outside it
-        return shapely.buffer(geom, KEEP_OUT_M, quad_segs=2)
-
-    def cost(xy: FloatArray) -> tuple[int, float]:
-        line = shapely.LineString(xy)
-        inside = {lv: float(shapely.length(shapely.intersection(line, geom))) for lv, geom in interior.items()}
+    def cost(xy: FloatArray) -> tuple[int, float]:  # against no lane first, then the cost
+        way = shapely.LineString(xy)
+        inside = {lv: float(shapely.length(shapely.intersection(way, inner))) for lv, (_, inner) in areas.items()}
         extra = sum((factor[lv] - 1.0) * (inside[lv] - inside.get(lv + 1, 0.0)) for lv in inside)
-        return len(against(xy)), float(shapely.length(line)) + extra  # against no lane first, then the cost
+        return len(against(xy)), float(shapely.length(way)) + extra
 
-    if not found and not any(shapely.intersects(lane.geometry, shapely.LineString(core)) for lane in lanes):
-        return core
     best, best_cost = core, cost(core)
-    if best_cost == (0, float(shapely.length(shapely.LineString(core)))):
+    if best_cost == (0, float(shapely.length(line))):
         return core
-    for key, keep_out in [("", None), *((f"penalty>={lv}", worst[lv]) for lv in sorted(worst, reverse=True))]:
-        way = core if keep_out is None else corridor_path(exact.without(key, out_of(keep_out)), a, b)
+    for lv in (None, *sorted(areas, reverse=True)):  # as it is, out of the avoided areas, out of every area
+        water = exact if lv is None else exact.without(f"penalty>={lv}", areas[lv][0])
+        way = core if lv is None else corridor_path(water, a, b)
         if way is None:
             continue
-        wrong = against(way)
         tries = [way]
+        wrong = against(way)
         if wrong:  # the same, kept out of the lane parts it runs against
-            lane_out = shapely.union_all([lanes[k].geometry for k in wrong] + ([] if keep_out is None else [keep_out]))
-            again = corridor_path(exact.without(f"{key}|lanes {wrong}", out_of(lane_out)), a, b)
+            lane_out = shapely.buffer(shapely.union_all([lanes[k].geometry for k in wrong]), KEEP_OUT_M, quad_segs=2)
+            again = corridor_path(water.without(f"lanes {wrong}", lane_out), a, b)
             tries += [again] if again is not None else []
         for xy in tries:
             c = cost(xy)
