@@ -242,13 +242,21 @@ def test_a_survey_flies_with_every_position_in_navigable_water(sitl, tmp_path: P
     assert len(mon.track) > 50
     outside = [(la, lo, watch(la, lo)) for _, la, lo in mon.track if watch(la, lo)]
     assert not outside, outside[:3]
-    # and straight from the chart's own features, not through our navigable-water model
+    _assert_in_charted_water(mon.track)
+
+
+def _assert_in_charted_water(track) -> None:  # type: ignore[no-untyped-def]
+    """Every position off the demo chart's land and in depth for the default vessel, straight from the chart's own
+    LNDARE and DEPARE features, not through our navigable-water model."""
+    from usvmission.charts.reader import read_chart
+    from usvmission.vessel import VesselProfile
+
     chart = read_chart(DEMO_CHART)
     land = shapely.union_all(chart.layer("LNDARE").of_dimension(2).geometries)
     depare = chart.layer("DEPARE")
     deep = shapely.union_all([g for g, d in zip(depare.geometries, depare.attributes["DRVAL1"])
                               if d >= VesselProfile().required_depth_m])
-    lon, lat = [lo for _, _, lo in mon.track], [la for _, la, _ in mon.track]
+    lon, lat = [lo for _, _, lo in track], [la for _, la, _ in track]
     assert not shapely.contains_xy(land, lon, lat).any() and shapely.contains_xy(deep, lon, lat).all()
 
 
@@ -292,6 +300,7 @@ def test_a_survey_split_over_the_item_limit_flies_part_after_part(sitl, tmp_path
             assert mon.completed and len(mon.reached) == len(mission.waypoints()), k
             outside = [(la, lo) for _, la, lo in mon.track if watch(la, lo)]
             assert not outside, (k, outside[:3])
+            _assert_in_charted_water(mon.track)
             ends.append(mon.track[-1][1:])
     for (la, lo), nxt in zip(ends[:-1], parts[1:]):  # the next part's home is where the boat stopped
         assert abs(la - nxt.home_lat_deg) < 2e-4 and abs(lo - nxt.home_lon_deg) < 2e-4

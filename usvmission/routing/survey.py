@@ -235,7 +235,7 @@ def lay_contour(region: shapely.Geometry, field: DepthField, spacing_m: float, n
             best = iso
     if best is None or shapely.length(best) < MIN_LINE_M:
         raise SurveyError(f"survey {name!r}: heading_deg = {CONTOUR!r} needs a depth contour inside the area (a "
-                          "boundary between DEPARE depths) and none is charted there: give a heading instead")
+                          "boundary between DEPARE or DRGARE depths) and none is charted there: give a heading instead")
     contour = shapely.simplify(best, min(1.0, spacing_m / 20))
     out: list[FloatArray] = []
     k = 0
