@@ -247,7 +247,9 @@ def speed_child(side_m: float, pairs_text: str) -> None:
     build_s = time.perf_counter() - t0
     pairs = json.loads(pairs_text)
     first = plan_route(model, tuple(pairs[0][0]), tuple(pairs[0][1]))
-    out = {"cells": model.grid.size, "build_s": build_s, "first_search": first.timings_s["search"],
+    marks = model.env.landmarks
+    out = {"cells": model.grid.size, "build_s": build_s, "landmarks_s": model.timings_s.get("landmarks", 0.0),
+           "landmarks": 0 if marks is None else int(marks.cells.size), "first_search": first.timings_s["search"],
            "first_smooth": first.timings_s["smooth"], "warm": [],
            "model_bytes_per_cell": model.env.model_bytes_per_cell}
     for a, b, _ in pairs:
@@ -274,7 +276,7 @@ def speed(sizes: tuple[float, ...] = (1e6, 1e7, 1e8)) -> None:
     chart = read_chart(cell("US5WA22M.000"))
     v = VesselProfile(**SPEED_VESSEL)  # type: ignore[arg-type]
     probe = build_model(chart, v, HexSide(100, "m"), tuple(float(x) for x in shapely.bounds(chart.coverage())))  # type: ignore[arg-type]
-    print(f"{'cells':>11} {'build s':>8} {'first search+smooth s':>22} {'warm search ms (worst)':>23} {'warm smooth ms (worst)':>23}"
+    print(f"{'cells':>11} {'build s':>8} {'landmarks':>14} {'first search+smooth s':>22} {'warm search ms (worst)':>23} {'warm smooth ms (worst)':>23}"
           f" {'expanded':>9} {'B/cell model':>12} {'RSS MB':>7}")
     for n in sizes:
         side = side_for_cells(probe.area, n)
@@ -289,7 +291,8 @@ def speed(sizes: tuple[float, ...] = (1e6, 1e7, 1e8)) -> None:
             warm_search.append(info["warm"][0][0])
             warm_smooth.append(info["warm"][0][1])
             expanded.append(info["warm"][0][2])
-        print(f"{info['cells']:>11,d} {info['build_s']:>8.1f} {np.mean(firsts):>10.3f} (worst {max(firsts):.3f})"
+        print(f"{info['cells']:>11,d} {info['build_s']:>8.1f} {info['landmarks']:>3d} in {info['landmarks_s']:5.1f} s"
+              f" {np.mean(firsts):>10.3f} (worst {max(firsts):.3f})"
               f" {np.mean(warm_search) * 1e3:>13.1f} ({max(warm_search) * 1e3:6.1f}) {np.mean(warm_smooth) * 1e3:>13.1f}"
               f" ({max(warm_smooth) * 1e3:6.1f}) {int(np.mean(expanded)):>9,d} {info['model_bytes_per_cell']:>12.1f}"
               f" {info['rss_mb']:>7.0f}")

@@ -39,3 +39,16 @@ def random_navigable_cells(env, seed: int, k: int = 2):  # type: ignore[no-untyp
     cells = np.argwhere(env.navigable)
     pick = rng.choice(len(cells), size=k, replace=False)
     return [tuple(int(v) for v in cells[i]) for i in pick]
+
+
+def penalised(env, seed: int, factors: tuple[float, float, float] = (1.0, 2.0, 10.0)):  # type: ignore[no-untyped-def]
+    """The model with caution (level 1) and avoided (level 2) discs at random, weighed by ``factors``."""
+    from dataclasses import replace
+
+    rng = np.random.default_rng(seed)
+    rows, cols = np.indices(env.navigable.shape)
+    level = np.zeros(env.navigable.shape, dtype=np.uint8)
+    for lv in (1, 2, 1, 2):
+        r0, c0, rad = rng.integers(0, rows.shape[0]), rng.integers(0, rows.shape[1]), rng.integers(3, 25)
+        level[(rows - r0) ** 2 + (cols - c0) ** 2 < rad * rad] = lv
+    return replace(env, penalty=level, factors=factors)

@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from tests.maps import random_env, random_navigable_cells
+from tests.maps import penalised, random_env, random_navigable_cells
 from usvmission.errors import NoPathError
 from usvmission.grid.costs import WEIGHT_TABLE
 from usvmission.grid.hexgrid import offset_distance
@@ -124,16 +124,9 @@ def test_one_to_many_matches_pairwise() -> None:
 def test_the_penalty_depth_heuristic_keeps_the_search_optimal(map_seed: int, pair_seed: int, caution: float,
                                                                avoid: float) -> None:
     """Whole regions penalised (caution and avoided discs, any factors): guided A* costs what Dijkstra does."""
-    from dataclasses import replace
-
     _, env = random_env(map_seed)
-    rng = np.random.default_rng(map_seed + 1)
-    rows, cols = np.indices(env.navigable.shape)
-    level = np.zeros(env.navigable.shape, dtype=np.uint8)
-    for lv in (1, 2, 1, 2):
-        r0, c0, rad = rng.integers(0, rows.shape[0]), rng.integers(0, rows.shape[1]), rng.integers(3, 25)
-        level[(rows - r0) ** 2 + (cols - c0) ** 2 < rad * rad] = lv
-    env = replace(env, penalty=level, factors=(1.0, caution, avoid))
+    env = penalised(env, map_seed + 1, (1.0, caution, avoid))
+    level = env.penalty
     depth, _ = env.penalty_depth
     assert depth.shape[0] >= 1 or min(caution, avoid) <= 1.0
     pairs = [random_navigable_cells(env, pair_seed)]
@@ -150,3 +143,62 @@ def test_the_penalty_depth_heuristic_keeps_the_search_optimal(map_seed: int, pai
                 astar(env, a, b, "dijkstra")
             continue
         assert fast.cost == pytest.approx(astar(env, a, b, "dijkstra").cost, rel=1e-9)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 10_000), st.integers(0, 10_000), st.integers(1, 6), st.booleans(), st.floats(0, 2 * np.pi))
+def test_the_landmark_bound_keeps_the_search_optimal(map_seed: int, pair_seed: int, count: int, areas: bool,
+                                                      lane_deg: float) -> None:
+    """With landmarks (and caution and avoided discs, where the depth bound joins them, and a one-way lane the
+    fields do not see), guided and hex A* cost what Dijkstra does, forwards and, from a goal deeper in an area,
+    backwards."""
+    from dataclasses import replace
+
+    _, env = random_env(map_seed)
+    lane = np.zeros(env.navigable.shape, dtype=np.uint8)
+    lane[10:18, :] = 1
+    dirs = np.array([[np.cos(lane_deg), np.sin(lane_deg)]])
+    env = replace(penalised(env, map_seed) if areas else env, landmark_count=count, lane=lane, lane_dirs=dirs)
+    assert env.landmarks is not None and env.landmarks.fields.shape[0] == count
+    pairs = [random_navigable_cells(env, pair_seed), random_navigable_cells(env, pair_seed + 1)]
+    for a, b in pairs:
+        try:
+            ref = astar(env, a, b, "dijkstra")
+        except NoPathError:
+            with pytest.raises(NoPathError):
+                astar(env, a, b, "guided")
+            continue
+        for method in ("guided", "hex"):
+            got = astar(env, a, b, method)  # type: ignore[arg-type]
+            assert got.cost == pytest.approx(ref.cost, rel=1e-12)
+            assert (got.rows[0], got.cols[0]) == a and (got.rows[-1], got.cols[-1]) == b
+
+
+def test_landmarks_cut_the_cells_a_search_round_land_expands() -> None:
+    """On a real cell, pairs that must go round land: the landmark bound expands a fraction of the cells."""
+    from dataclasses import replace
+
+    from tests.conftest import shared_cell
+    from usvmission.charts.reader import read_chart
+    from usvmission.grid.model import build_model
+    from usvmission.units import HexSide
+    from usvmission.vessel import VesselProfile
+
+    chart = read_chart(shared_cell("US5WA22M.000"))
+    model = build_model(chart, VesselProfile(draft_m=2.0, hazard_clearance_m=20.0), HexSide(15, "m"))
+    plain = replace(model.env, landmark_count=0)
+    marked = replace(model.env, landmark_count=6)
+    assert plain.landmarks is None and marked.landmarks is not None
+    ncols = model.grid.ncols
+    water = np.flatnonzero(np.isfinite(marked.landmarks.fields[0]))  # the largest connected water
+    rng = np.random.default_rng(3)
+    ratios: list[float] = []
+    while len(ratios) < 12:
+        a, b = (divmod(int(v), ncols) for v in rng.choice(water, 2))
+        if offset_distance(*a, *b) < 0.3 * max(model.grid.shape):
+            continue
+        p, m = astar(plain, a, b), astar(marked, a, b)
+        assert m.cost == pytest.approx(p.cost, rel=1e-12)
+        if len(p) - 1 >= 1.05 * offset_distance(*a, *b):  # the way round land is longer than the straight line
+            ratios.append(m.extended / p.extended)
+    assert float(np.mean(ratios)) < 0.5, ratios

@@ -30,7 +30,7 @@ import numpy.typing as npt
 import shapely
 
 from usvmission.charts.navigable import NavigableArea
-from usvmission.grid import raster
+from usvmission.grid import landmarks, raster
 from usvmission.grid.hexgrid import EVEN_ROW_NEIGHBOURS, ODD_ROW_NEIGHBOURS, HexGrid
 from usvmission.grid.raster import (
     clear_runs_kernel,
@@ -66,6 +66,8 @@ class EnvironmentModel:
         ``(nrows, ncols)`` uint8, 0 outside traffic lanes, else 1 + index into ``lane_dirs``; or None.
     lane_dirs
         ``(k, 2)`` unit vectors of the direction of traffic of each lane in the grid's plane.
+    landmark_count
+        Landmarks for the search's bound (:attr:`landmarks`); None for the rule by grid size.
     """
 
     grid: Grid
@@ -76,6 +78,7 @@ class EnvironmentModel:
     factors: tuple[float, float, float] = (1.0, 2.0, 10.0)
     lane: npt.NDArray[np.uint8] | None = field(default=None, compare=False)
     lane_dirs: npt.NDArray[np.float64] = field(default_factory=lambda: np.zeros((1, 2)), compare=False)
+    landmark_count: int | None = field(default=None, compare=False)
 
     @cached_property
     def cost_class(self) -> npt.NDArray[np.uint8]:
@@ -149,13 +152,36 @@ class EnvironmentModel:
         add = np.array([floor[k] - floor[k - 1] for k in levels], dtype=np.float64)
         return levels, depth, add, [False] * len(levels)
 
+    @cached_property
+    def landmarks(self) -> landmarks.Landmarks | None:
+        """
+        Landmark cost fields for the search's bound round land (:mod:`~usvmission.grid.landmarks`): by default
+        :data:`~usvmission.grid.landmarks.LANDMARKS` on a hex grid of ``MIN_CELLS`` to ``MAX_CELLS`` cells, none
+        otherwise (or where the fields would not be exact). Made when first asked for (a Dijkstra over the
+        water a landmark, about 1.5 s at 1e7 cells).
+        """
+        size = self.navigable.size
+        count = self.landmark_count
+        if count is None:
+            count = landmarks.LANDMARKS if landmarks.MIN_CELLS <= size <= landmarks.MAX_CELLS else 0
+        if not count or not isinstance(self.grid, HexGrid):
+            return None
+        offs = np.ascontiguousarray(np.stack([EVEN_ROW_NEIGHBOURS, ODD_ROW_NEIGHBOURS]))
+        t0 = time.perf_counter()
+        out = landmarks.place_landmarks(self.navigable, self.cost_class, self.cost_table, offs, count)
+        self.timings_s["landmarks"] = time.perf_counter() - t0
+        return out
+
     @property
     def model_bytes_per_cell(self) -> float:
-        """Bytes per cell of the model's layers (each distinct array once; clear runs once computed)."""
+        """Bytes per cell of the model's layers (each distinct array once; clear runs and landmark fields once
+        computed)."""
+        marks = self.__dict__.get("landmarks")
         arrays = {id(a): a for a in (self.navigable, self.blocked_neighbours, self.penalty, self.lane,
                                     self.__dict__.get("cost_class"), self.__dict__.get("clear_runs"))
                   if a is not None and a.size == self.navigable.size}
-        return sum(a.nbytes for a in arrays.values()) / max(self.navigable.size, 1)
+        extra = marks.fields.nbytes if marks is not None else 0
+        return (sum(a.nbytes for a in arrays.values()) + extra) / max(self.navigable.size, 1)
 
     @cached_property
     def lane_cells(self) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]:

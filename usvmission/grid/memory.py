@@ -4,7 +4,8 @@ How many cells fit: the grid's size limit comes from the memory this process may
 A cell costs at most :data:`BYTES_PER_CELL`: the model's six one-byte layers (labels, eq. 2 neighbour
 counts, cost classes, penalty levels, lanes, clear runs), four bytes of labelling scratch while it is
 built, the search workspace's 13 (float64 cost, uint8 step, int32 stamp), and the penalty-depth field's 2 a
-penalty level (two at most), made when a query's end lies in a penalised area. The allowance is the
+penalty level (two at most), made when a query's end lies in a penalised area; a grid that gets landmarks
+(:mod:`~usvmission.grid.landmarks`) takes 4 bytes a cell more for each. The allowance is the
 smallest of: the address-space limit (``ulimit -v``) less what the process has mapped, the cgroup's
 ``memory.max`` less its ``memory.current``, the machine's available memory, and ``USVMISSION_MEMORY_LIMIT``
 (bytes, or with a K/M/G suffix) when set.
@@ -17,6 +18,7 @@ import resource
 from pathlib import Path
 
 from usvmission.errors import GridError
+from usvmission.grid import landmarks
 
 BYTES_PER_CELL = 28
 #: What the interpreter, the libraries and a chart take besides the cells (bytes).
@@ -76,6 +78,12 @@ def memory_allowance() -> tuple[float, str]:
     return min(found)
 
 
+def bytes_per_cell(cells: int) -> int:
+    """What a cell of a grid of ``cells`` cells costs at most: :data:`BYTES_PER_CELL`, and its landmark fields."""
+    marks = landmarks.LANDMARKS if landmarks.MIN_CELLS <= cells <= landmarks.MAX_CELLS else 0
+    return BYTES_PER_CELL + 4 * marks
+
+
 def check_memory(cells: int) -> None:
     """
     Refuse a grid whose cells would not fit, saying how much memory it needs.
@@ -83,13 +91,14 @@ def check_memory(cells: int) -> None:
     Raises
     ------
     GridError
-        ``cells * BYTES_PER_CELL`` plus the base is more than :func:`memory_allowance`.
+        ``cells * bytes_per_cell(cells)`` plus the base is more than :func:`memory_allowance`.
     """
-    need = cells * BYTES_PER_CELL + BASE_BYTES
+    per_cell = bytes_per_cell(cells)
+    need = cells * per_cell + BASE_BYTES
     allowance, source = memory_allowance()
     if need > allowance:
         raise GridError(
-            f"{cells:.3g} cells need about {need / 2**30:.1f} GiB ({BYTES_PER_CELL} bytes a cell plus "
+            f"{cells:.3g} cells need about {need / 2**30:.1f} GiB ({per_cell} bytes a cell plus "
             f"{BASE_BYTES / 2**30:.1f} GiB); {source} leaves {max(allowance, 0) / 2**30:.1f} GiB: use a larger "
             "hex side or a smaller --bbox"
         )

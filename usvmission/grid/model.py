@@ -249,5 +249,7 @@ def build_model(
     env = build_environment(area, grid, square or 8)
     t2 = time.perf_counter()
     _ = env.clear_blocks  # the segment tests' lookup layers, built once here rather than in the first query
-    timings = {"area": t1 - t0, **env.timings_s, "clear_runs": time.perf_counter() - t2}
+    t3 = time.perf_counter()
+    _ = env.landmarks  # on a large grid, the search's landmark fields: made with the model, and cached with it
+    timings = {"area": t1 - t0, **env.timings_s, "clear_runs": t3 - t2, "landmarks": time.perf_counter() - t3}
     return Model(chart, vessel, area, env, timings)

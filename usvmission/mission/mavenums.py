@@ -105,6 +105,12 @@ class MavType(IntEnum):
     SURFACE_BOAT = 11
 
 
+class MavParamType(IntEnum):
+    """MAV_PARAM_TYPE values we use."""
+
+    REAL32 = 9
+
+
 class MavAutopilot(IntEnum):
     """MAV_AUTOPILOT values we care about."""
 

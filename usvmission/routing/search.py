@@ -41,7 +41,7 @@ import numpy as np
 import numpy.typing as npt
 
 from usvmission.errors import NoPathError
-from usvmission.grid import raster
+from usvmission.grid import heap, raster
 from usvmission.grid.costs import SQUARE4, SQUARE8, EnvironmentModel
 from usvmission.grid.hexgrid import (
     EVEN_ROW_NEIGHBOURS,
@@ -136,50 +136,19 @@ def _tie(mode: int, h: float, sin_ax: float, sin_ay: float, cx: float, cy: float
 
 
 @numba.njit(cache=True, inline="always")
-def _push(hf: npt.NDArray[np.float64], hh: npt.NDArray[np.float64], hn: npt.NDArray[np.int64], n: int,
-          f: float, h: float, node: int) -> int:
-    """Add ``node`` with keys (f, h) to the binary heap of ``n`` entries (parents move down into the hole)."""
-    i = n
-    while i > 0:
-        p = (i - 1) >> 1
-        if hf[p] < f or (hf[p] == f and hh[p] <= h):
-            break
-        hf[i] = hf[p]
-        hh[i] = hh[p]
-        hn[i] = hn[p]
-        i = p
-    hf[i] = f
-    hh[i] = h
-    hn[i] = node
-    return n + 1
-
-
-@numba.njit(cache=True, inline="always")
-def _pop(hf: npt.NDArray[np.float64], hh: npt.NDArray[np.float64], hn: npt.NDArray[np.int64], n: int) -> int:
-    """Remove the least entry (``hn[0]``, read it first); the last entry sinks from the root into the hole."""
-    n -= 1
-    f = hf[n]
-    h = hh[n]
-    node = hn[n]
-    i = 0
-    while True:
-        a = 2 * i + 1
-        if a >= n:
-            break
-        b = a + 1
-        m = a
-        if b < n and (hf[b] < hf[a] or (hf[b] == hf[a] and hh[b] < hh[a])):
-            m = b
-        if f < hf[m] or (f == hf[m] and h <= hh[m]):
-            break
-        hf[i] = hf[m]
-        hh[i] = hh[m]
-        hn[i] = hn[m]
-        i = m
-    hf[i] = f
-    hh[i] = h
-    hn[i] = node
-    return n
+def _landmark_term(n_lm: int, lm: npt.NDArray[np.float32], lm_t: npt.NDArray[np.float64], w_t: float, v: int,
+                   w_v: float) -> float:
+    """The landmarks' bound on the cost from ``v`` to the target (see :mod:`usvmission.grid.landmarks`)."""
+    out = 0.0
+    for i in range(n_lm):
+        f_v = float(lm[i, v])
+        a = lm_t[i] - f_v
+        b = f_v - lm_t[i] - w_v + w_t
+        if b > a:
+            a = b
+        if a > out:  # NaN (a landmark the target cannot reach) is never taken
+            out = a
+    return out
 
 
 @numba.njit(cache=True, nogil=True)
@@ -192,6 +161,8 @@ def search_kernel(
     depth: npt.NDArray[np.uint16] = np.zeros((0, 1, 1), dtype=np.uint16),
     depth_add: npt.NDArray[np.float64] = np.zeros(0, dtype=np.float64),
     goal_depth: npt.NDArray[np.float64] = np.zeros(0, dtype=np.float64),
+    lm: npt.NDArray[np.float32] = np.zeros((0, 1), dtype=np.float32),
+    lm_t: npt.NDArray[np.float64] = np.zeros(0, dtype=np.float64), w_t: float = 0.0,
 ) -> tuple[int, int, int]:
     """
     Best-first search from ``src``; stops when every target is closed (all cells if none).
@@ -201,8 +172,9 @@ def search_kernel(
     a traffic-lane cell more than 90 degrees against the lane's direction is not taken (``lane`` of
     shape (1, 1) means no lanes; with ``reverse`` the search runs from the goal back, so each step is judged
     as the boat will sail it, the other way). ``depth`` and ``depth_add`` tighten the hex heuristics inside
-    penalised regions (:attr:`~usvmission.grid.costs.EnvironmentModel.penalty_depth`). Returns (traversed,
-    extended, targets reached).
+    penalised regions (:attr:`~usvmission.grid.costs.EnvironmentModel.penalty_depth`), the landmark fields
+    ``lm`` (their values ``lm_t`` at the target, NaN where unusable, and the target's weight ``w_t``) round land
+    (:mod:`~usvmission.grid.landmarks`). Returns (traversed, extended, targets reached).
     """
     nrows, ncols = nav.shape
     has_lanes = lane.shape[0] == nrows and lane.shape[1] == ncols
@@ -211,6 +183,7 @@ def search_kernel(
     gc = targets[0] % ncols if ntar == 1 else 0
     h_mode = mode if ntar == 1 else 0
     n_depth = depth.shape[0] if (h_mode == 1 or h_mode == 5) and depth.shape[1] == nrows else 0
+    n_lm = lm.shape[0] if (h_mode == 1 or h_mode == 5) and lm.shape[1] == nrows * ncols else 0
     sr = src // ncols
     sc = src % ncols
     dxk = col_step(kind, s)
@@ -235,14 +208,15 @@ def search_kernel(
     stamp[src] = open_tag
     h0 = _heuristic(h_mode, sr, sc, gr, gc, ax, ay, sx, sy, gx, gy)
     h0 += _depth_term(n_depth, depth, depth_add, sr, sc, goal_depth, h0)
-    n = _push(hf, hh, hn, 0, h0, _tie(h_mode, h0, ax, ay, sx, sy, gx, gy), src)
+    h0 = max(h0, _landmark_term(n_lm, lm, lm_t, w_t, src, wtable[ncls[sr, sc]]))
+    n = heap.push(hf, hh, hn, 0, h0, _tie(h_mode, h0, ax, ay, sx, sy, gx, gy), src)
     traversed = 1
     extended = 0
     reached = 0
     k_count = offs.shape[1]
     while n > 0:
         u = hn[0]
-        n = _pop(hf, hh, hn, n)
+        n = heap.pop(hf, hh, hn, n)
         if stamp[u] == closed_tag:
             continue
         stamp[u] = closed_tag
@@ -275,7 +249,8 @@ def search_kernel(
                 mx, my = (ux - vx, uy - vy) if reverse else (vx - ux, vy - uy)
                 if against_lane(lane[ur, uc], lane_dirs, mx, my) or against_lane(lane[vr, vc], lane_dirs, mx, my):
                     continue
-            gv = gu + stepc[k] * wtable[ncls[vr, vc]]
+            w_v = wtable[ncls[vr, vc]]
+            gv = gu + stepc[k] * w_v
             if stamp[v] == open_tag and gv >= g[v]:
                 continue
             g[v] = gv
@@ -283,16 +258,11 @@ def search_kernel(
             stamp[v] = open_tag
             hv = _heuristic(h_mode, vr, vc, gr, gc, ax, ay, vx, vy, gx, gy)
             hv += _depth_term(n_depth, depth, depth_add, vr, vc, goal_depth, hv)
+            if n_lm:
+                hv = max(hv, _landmark_term(n_lm, lm, lm_t, w_t, v, w_v))
             traversed += 1
-            if n == hf.size:
-                hf2 = np.empty(2 * n, dtype=np.float64)
-                hh2 = np.empty(2 * n, dtype=np.float64)
-                hn2 = np.empty(2 * n, dtype=np.int64)
-                hf2[:n] = hf[:n]
-                hh2[:n] = hh[:n]
-                hn2[:n] = hn[:n]
-                hf, hh, hn = hf2, hh2, hn2
-            n = _push(hf, hh, hn, n, gv + hv, _tie(h_mode, hv, ax, ay, vx, vy, gx, gy), v)
+            hf, hh, hn = heap.grow(hf, hh, hn, n)
+            n = heap.push(hf, hh, hn, n, gv + hv, _tie(h_mode, hv, ax, ay, vx, vy, gx, gy), v)
     return traversed, extended, reached
 
 
@@ -377,14 +347,20 @@ def run_search(env: EnvironmentModel, src: int, targets: IntArray, method: Metho
         flat = env.penalty.reshape(-1)
         depth, add = env.penalty_depth_upto(int(max(flat[src], flat[int(targets[0])])))
         goal_depth = _goal_depth(env, src, int(targets[0]), depth)
+    lm, lm_t, w_t = _NO_LANDMARKS
+    marks = env.landmarks if method in ("hex", "guided") and targets.size == 1 else None
+    if marks is not None:
+        t = int(targets[0])
+        lm, lm_t, w_t = marks.fields, marks.at_target(t, src), float(env.cost_table[env.cost_class.reshape(-1)[t]])
     return search_kernel(
         env.navigable, env.cost_class, env.cost_table, offs, stepc, kind, x0, y0, s,
         src, targets, _MODES[method], ws.g, ws.parent, ws.stamp, ws.next_query(), env.lanes, env.lane_dirs, reverse,
-        depth, add, goal_depth,
+        depth, add, goal_depth, lm, lm_t, w_t,
     )
 
 
 _NO_DEPTH = (np.zeros((0, 1, 1), dtype=np.uint16), np.zeros(0, dtype=np.float64))
+_NO_LANDMARKS = (np.zeros((0, 1), dtype=np.float32), np.zeros(0, dtype=np.float64), 0.0)
 
 
 def _goal_depth(env: EnvironmentModel, src: int, target: int, depth: npt.NDArray[np.uint16]) -> npt.NDArray[np.float64]:

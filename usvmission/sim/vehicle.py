@@ -54,6 +54,7 @@ from usvmission.mission.mavenums import (
     MavAutopilot,
     MavCmd,
     MavFrame,
+    MavParamType,
     MavResult,
     MavType,
     MissionResult,
@@ -425,7 +426,7 @@ class SimVehicle:
         if name not in self.params:
             return
         names = sorted(self.params)
-        self._send("param_value_send", name.encode(), float(self.params[name]), 9, len(names), names.index(name))
+        self._send("param_value_send", name.encode(), float(self.params[name]), MavParamType.REAL32, len(names), names.index(name))
 
     # ------------------------------------------------------------------ navigation
     def _advance(self) -> None:

@@ -27,6 +27,7 @@ from usvmission.mission.mavenums import (
     MavAutopilot,
     MavCmd,
     MavFrame,
+    MavParamType,
     MavResult,
     MavState,
     MavType,
@@ -395,11 +396,13 @@ class MavlinkLink:
             name, lambda: self.send("param_request_read_send", v.system, v.component, name.encode("ascii"), -1),
             timeout_s, retries)
 
-    def set_param(self, name: str, value: float, timeout_s: float = 2.0, retries: int = 3) -> float:
-        """PARAM_SET, then the PARAM_VALUE read back; returns the vehicle's value."""
+    def set_param(self, name: str, value: float, timeout_s: float = 2.0, retries: int = 5) -> float:
+        """PARAM_SET, then the PARAM_VALUE read back; returns the vehicle's value (sent again up to ``retries``
+        times: a link that drops one datagram in five loses a set and its answer about one time in three)."""
         v = self.target
         return self._param_exchange(
-            name, lambda: self.send("param_set_send", v.system, v.component, name.encode("ascii"), float(value), 9),
+            name, lambda: self.send("param_set_send", v.system, v.component, name.encode("ascii"), float(value),
+                                      MavParamType.REAL32),
             timeout_s, retries)
 
 
