@@ -12,6 +12,7 @@ $(STAMP): pyproject.toml
 	@$(PY) -m pip install -q -e '.[dev]' >> $(VENV)/install.log 2>&1 || (cat $(VENV)/install.log; exit 1)
 	@echo "compiling the planning kernels once (numba caches them)..."
 	$(VENV)/bin/usvmission route charts/demo --from 21.83,112.663 --to 21.664787,112.753098 > /dev/null
+	$(PY) -c "import usvmission.grid.landmarks as m; m.warm()"
 	touch $(STAMP)
 
 # plan, write the mission files into out/paper/ (untracked) and fly them on the simulated boat

@@ -119,6 +119,23 @@ def test_one_to_many_matches_pairwise() -> None:
         assert got is not None and got.cost == pytest.approx(ref.cost)
 
 
+def assert_as_cheap_as_dijkstra(env, pairs, methods: tuple[str, ...]) -> None:  # type: ignore[no-untyped-def]
+    """Each method finds, for each pair, a path from end to end that costs what Dijkstra's does (or none where
+    Dijkstra finds none)."""
+    for a, b in pairs:
+        try:
+            ref = astar(env, a, b, "dijkstra")
+        except NoPathError:
+            for method in methods:
+                with pytest.raises(NoPathError):
+                    astar(env, a, b, method)  # type: ignore[arg-type]
+            continue
+        for method in methods:
+            got = astar(env, a, b, method)  # type: ignore[arg-type]
+            assert got.cost == pytest.approx(ref.cost, rel=1e-12)
+            assert (got.rows[0], got.cols[0]) == a and (got.rows[-1], got.cols[-1]) == b
+
+
 @settings(max_examples=120, deadline=None)
 @given(st.integers(0, 10_000), st.integers(0, 10_000), st.floats(1.0, 30.0), st.floats(1.0, 30.0))
 def test_the_penalty_depth_heuristic_keeps_the_search_optimal(map_seed: int, pair_seed: int, caution: float,
@@ -135,14 +152,7 @@ def test_the_penalty_depth_heuristic_keeps_the_search_optimal(map_seed: int, pai
         pick = np.random.default_rng(pair_seed).choice(len(inside), 2, replace=False)
         pairs.append(tuple((int(r), int(c)) for r, c in inside[pick]))
         assert _needs_depth(env, pairs[-1][0][0] * env.grid.ncols + pairs[-1][0][1], np.array([0]), "guided")
-    for a, b in pairs:
-        try:
-            fast = astar(env, a, b, "guided")
-        except NoPathError:
-            with pytest.raises(NoPathError):
-                astar(env, a, b, "dijkstra")
-            continue
-        assert fast.cost == pytest.approx(astar(env, a, b, "dijkstra").cost, rel=1e-9)
+    assert_as_cheap_as_dijkstra(env, pairs, ("guided",))
 
 
 @settings(max_examples=60, deadline=None)
@@ -161,17 +171,7 @@ def test_the_landmark_bound_keeps_the_search_optimal(map_seed: int, pair_seed: i
     env = replace(penalised(env, map_seed) if areas else env, landmark_count=count, lane=lane, lane_dirs=dirs)
     assert env.landmarks is not None and env.landmarks.fields.shape[0] == count
     pairs = [random_navigable_cells(env, pair_seed), random_navigable_cells(env, pair_seed + 1)]
-    for a, b in pairs:
-        try:
-            ref = astar(env, a, b, "dijkstra")
-        except NoPathError:
-            with pytest.raises(NoPathError):
-                astar(env, a, b, "guided")
-            continue
-        for method in ("guided", "hex"):
-            got = astar(env, a, b, method)  # type: ignore[arg-type]
-            assert got.cost == pytest.approx(ref.cost, rel=1e-12)
-            assert (got.rows[0], got.cols[0]) == a and (got.rows[-1], got.cols[-1]) == b
+    assert_as_cheap_as_dijkstra(env, pairs, ("guided", "hex"))
 
 
 def test_landmarks_cut_the_cells_a_search_round_land_expands() -> None:

@@ -209,3 +209,12 @@ def place_landmarks(navigable: npt.NDArray[np.bool_], cost_class: npt.NDArray[np
             np.copyto(nearest, fields[i])
             nearest[~np.isfinite(nearest)] = -1.0
     return Landmarks(np.array(cells, dtype=np.int64), fields)
+
+
+def warm() -> None:
+    """Compile :func:`cost_field_kernel` into numba's cache on a 2 x 2 grid (``make`` does it at install, so the first
+    large model does not wait for it)."""
+    from usvmission.grid.hexgrid import EVEN_ROW_NEIGHBOURS, ODD_ROW_NEIGHBOURS
+
+    offs = np.ascontiguousarray(np.stack([EVEN_ROW_NEIGHBOURS, ODD_ROW_NEIGHBOURS]))
+    cost_field(np.ones((2, 2), dtype=bool), np.zeros((2, 2), dtype=np.uint8), np.ones(9), offs, 0)
