@@ -158,7 +158,7 @@ class EnvironmentModel:
         Landmark cost fields for the search's bound round land (:mod:`~usvmission.grid.landmarks`): by default
         :data:`~usvmission.grid.landmarks.LANDMARKS` on a hex grid of ``MIN_CELLS`` to ``MAX_CELLS`` cells, none
         otherwise (or where the fields would not be exact). Made when first asked for (a Dijkstra over the
-        water a landmark, about 1.5 s at 1e7 cells).
+        water a landmark, about 0.9 s at 1e7 cells; :func:`~usvmission.grid.model.build_model` asks at once).
         """
         size = self.navigable.size
         count = self.landmark_count

@@ -19,6 +19,10 @@ Heuristics (``method``):
 * ``"dijkstra"`` - ``h = 0``;
 * ``"square4"`` / ``"square8"`` - A* on a square grid (Manhattan / octile).
 
+``"guided"`` and ``"hex"`` raise their bound, never above the cost left, where the model has more to say:
+inside penalised areas (the penalty-depth bound, :attr:`~usvmission.grid.costs.EnvironmentModel.penalty_depth`)
+and round land on large grids (the landmarks, :mod:`usvmission.grid.landmarks`).
+
 Counters follow the paper's Table 2: *traversed* is the number of evaluation
 values ``f`` computed, *extended* the number of nodes expanded.
 
