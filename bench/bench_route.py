@@ -6,8 +6,9 @@ Two-point planning benchmark (issue 3).
 2. Smoothed length / exact shortest path at the same clearance (visibility graph over the buffered
    unnavigable polygons) for >= 20 pairs on real cells. Targets: mean <= 1.01, worst <= 1.05.
 3. Search time per query at about 1e5, 1e6 and 1e7 cells on a real cell, with its ratio to networkx
-   astar_path and scipy csgraph.dijkstra on the same graph, measured in the same run.
-   Targets: <= 30 ms per query at 1e6 cells, <= 0.3 s at 1e7.
+   astar_path and scipy csgraph.dijkstra on the same graph, measured in the same run; where the grid gets
+   landmarks (2e6-2e7 cells), the same size again without them, and the ratio.
+   Targets: <= 30 ms per query at 1e6 cells, <= 0.2 s at 1e7 (issue 22).
 """
 
 from __future__ import annotations
@@ -235,10 +236,16 @@ def detour_pairs(k: int) -> list[tuple[tuple[float, float], tuple[float, float],
     return out
 
 
-def speed_child(side_m: float, pairs_text: str) -> None:
-    """One fresh process: build the model, the first query of the first pair, then every pair warm."""
+def speed_child(side_m: float, pairs_text: str, landmarks: bool = True) -> None:
+    """One fresh process: build the model (without landmarks when told), the first query of the first pair, then
+    every pair warm."""
     import json
     import resource
+
+    import usvmission.grid.landmarks as landmark_module
+
+    if not landmarks:
+        landmark_module.MAX_CELLS = 0  # no grid gets them by default
 
     t0 = time.perf_counter()
     chart = read_chart(cell("US5WA22M.000"))
@@ -260,11 +267,33 @@ def speed_child(side_m: float, pairs_text: str) -> None:
     print(json.dumps(out))
 
 
+def _speed_row(side: float, use: list, landmarks: bool) -> dict:  # type: ignore[type-arg]
+    """One table row of :func:`speed`: a fresh process per pair (its first query is the one a user meets)."""
+    import json
+    import subprocess
+
+    firsts, warm_search, warm_smooth, expanded, info = [], [], [], [], {}
+    for k in range(len(use)):
+        order = use[k:] + use[:k]
+        out = subprocess.run([sys.executable, __file__, "--speed-child", str(side), json.dumps(order),
+                              "landmarks" if landmarks else "none"], capture_output=True, text=True, cwd=ROOT, check=True)
+        info = json.loads(out.stdout.strip().splitlines()[-1])
+        firsts.append(info["first_search"] + info["first_smooth"])
+        warm_search.append(info["warm"][0][0])
+        warm_smooth.append(info["warm"][0][1])
+        expanded.append(info["warm"][0][2])
+    print(f"{info['cells']:>11,d} {info['build_s']:>8.1f} {info['landmarks']:>3d} in {info['landmarks_s']:5.1f} s"
+          f" {np.mean(firsts):>10.3f} (worst {max(firsts):.3f})"
+          f" {np.mean(warm_search) * 1e3:>13.1f} ({max(warm_search) * 1e3:6.1f}) {np.mean(warm_smooth) * 1e3:>13.1f}"
+          f" ({max(warm_smooth) * 1e3:6.1f}) {int(np.mean(expanded)):>9,d} {info['model_bytes_per_cell']:>12.1f}"
+          f" {info['rss_mb']:>7.0f}")
+    return {"landmarks": info["landmarks"], "first": float(np.mean(firsts)), "first_worst": max(firsts),
+            "warm": float(np.mean(warm_search)), "warm_worst": max(warm_search)}
+
+
 def speed(sizes: tuple[float, ...] = (1e6, 1e7, 1e8)) -> None:
     """Query time on pairs that must go round land, first (fresh process) and warm, 1e6 to 1e8 cells
     (``speed=1e7``: that size only)."""
-    import json
-    import subprocess
 
     from scipy.sparse import csr_matrix
     from scipy.sparse.csgraph import dijkstra
@@ -281,21 +310,12 @@ def speed(sizes: tuple[float, ...] = (1e6, 1e7, 1e8)) -> None:
     for n in sizes:
         side = side_for_cells(probe.area, n)
         use = pairs if n < 1e8 else pairs[:3]
-        firsts, warm_search, warm_smooth, expanded, info = [], [], [], [], {}
-        for k in range(len(use)):  # a fresh process per pair: its first query is the one a user meets
-            order = use[k:] + use[:k]
-            out = subprocess.run([sys.executable, __file__, "--speed-child", str(side), json.dumps(order)],
-                                 capture_output=True, text=True, cwd=ROOT, check=True)
-            info = json.loads(out.stdout.strip().splitlines()[-1])
-            firsts.append(info["first_search"] + info["first_smooth"])
-            warm_search.append(info["warm"][0][0])
-            warm_smooth.append(info["warm"][0][1])
-            expanded.append(info["warm"][0][2])
-        print(f"{info['cells']:>11,d} {info['build_s']:>8.1f} {info['landmarks']:>3d} in {info['landmarks_s']:5.1f} s"
-              f" {np.mean(firsts):>10.3f} (worst {max(firsts):.3f})"
-              f" {np.mean(warm_search) * 1e3:>13.1f} ({max(warm_search) * 1e3:6.1f}) {np.mean(warm_smooth) * 1e3:>13.1f}"
-              f" ({max(warm_smooth) * 1e3:6.1f}) {int(np.mean(expanded)):>9,d} {info['model_bytes_per_cell']:>12.1f}"
-              f" {info['rss_mb']:>7.0f}")
+        row = _speed_row(side, use, True)
+        if row["landmarks"]:  # the same size without them, in this run: the baseline the landmark bound must beat
+            base = _speed_row(side, use, False)
+            print(f"  ratio without / with landmarks: first query mean {base['first'] / row['first']:.1f}x, worst "
+                  f"{base['first_worst'] / row['first_worst']:.1f}x; warm search mean {base['warm'] / row['warm']:.1f}x,"
+                  f" worst {base['warm_worst'] / row['warm_worst']:.1f}x")
     print("baselines in this process on the same graph and pairs (ratio: their time / ours, warm):")
     for n, tools in ((1e5, ("networkx", "scipy")), (1e6, ("scipy",))):
         m = build_model(chart, v, HexSide(side_for_cells(probe.area, n), "m"),
@@ -528,7 +548,7 @@ def penalised() -> None:
 
 if __name__ == "__main__":
     if len(sys.argv) > 1 and sys.argv[1] == "--speed-child":
-        speed_child(float(sys.argv[2]), sys.argv[3])
+        speed_child(float(sys.argv[2]), sys.argv[3], sys.argv[4] != "none")
         sys.exit(0)
     parts = [a for a in sys.argv[1:] if not a.endswith(".000")] or ["table2", "optimality", "speed"]
     for part in parts:

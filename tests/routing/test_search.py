@@ -175,19 +175,31 @@ def test_the_landmark_bound_keeps_the_search_optimal(map_seed: int, pair_seed: i
 
 
 def test_landmarks_cut_the_cells_a_search_round_land_expands() -> None:
-    """On a real cell, pairs that must go round land: the landmark bound expands a fraction of the cells."""
+    """On a real cell, pairs that must go round land: the landmark bound expands a fraction of the cells, and the
+    routes planned with it are in charted water."""
     from dataclasses import replace
+
+    import shapely
 
     from tests.conftest import shared_cell
     from usvmission.charts.reader import read_chart
     from usvmission.grid.model import build_model
+    from usvmission.routing.route import plan_route
     from usvmission.units import HexSide
     from usvmission.vessel import VesselProfile
 
     chart = read_chart(shared_cell("US5WA22M.000"))
-    model = build_model(chart, VesselProfile(draft_m=2.0, hazard_clearance_m=20.0), HexSide(15, "m"))
+    vessel = VesselProfile(draft_m=2.0, hazard_clearance_m=20.0)
+    model = build_model(chart, vessel, HexSide(15, "m"))
     plain = replace(model.env, landmark_count=0)
     marked = replace(model.env, landmark_count=6)
+    with_marks = replace(model, env=marked)
+    legs: list[list[tuple[float, float]]] = []
+
+    def latlon(cell: tuple[int, int]) -> tuple[float, float]:
+        lon, lat = model.frame.to_lonlat(*model.grid.centre(*cell))
+        return float(lat), float(lon)
+
     assert plain.landmarks is None and marked.landmarks is not None
     ncols = model.grid.ncols
     water = np.flatnonzero(np.isfinite(marked.landmarks.fields[0]))  # the largest connected water
@@ -201,4 +213,15 @@ def test_landmarks_cut_the_cells_a_search_round_land_expands() -> None:
         assert m.cost == pytest.approx(p.cost, rel=1e-12)
         if len(p) - 1 >= 1.05 * offset_distance(*a, *b):  # the way round land is longer than the straight line
             ratios.append(m.extended / p.extended)
+            if len(ratios) <= 4:
+                legs.append(plan_route(with_marks, latlon(a), latlon(b)).waypoints_latlon)
     assert float(np.mean(ratios)) < 0.5, ratios
+    # the routes a user gets from those searches, judged from the chart's own features: off LNDARE, in DEPARE or
+    # DRGARE charted at least the vessel's depth
+    land = shapely.union_all(chart.layer("LNDARE").of_dimension(2).geometries)
+    deep = shapely.union_all([g for name in ("DEPARE", "DRGARE") for g, d in
+                              zip(chart.layer(name).geometries, chart.layer(name).attributes["DRVAL1"])
+                              if d is not None and d >= vessel.required_depth_m])
+    for way in legs:
+        line = shapely.LineString([(lon, lat) for lat, lon in way])
+        assert not shapely.intersects(line, land) and shapely.covers(deep, line)

@@ -31,7 +31,12 @@ import shapely
 
 from usvmission.charts.navigable import NavigableArea
 from usvmission.grid import landmarks, raster
-from usvmission.grid.hexgrid import EVEN_ROW_NEIGHBOURS, ODD_ROW_NEIGHBOURS, HexGrid
+from usvmission.grid.hexgrid import (
+    EVEN_ROW_NEIGHBOURS,
+    NEIGHBOURS_BY_PARITY,
+    ODD_ROW_NEIGHBOURS,
+    HexGrid,
+)
 from usvmission.grid.raster import (
     clear_runs_kernel,
     fill_centres,
@@ -131,8 +136,8 @@ class EnvironmentModel:
         for i in range(m):
             if not done[i]:
                 assert self.penalty is not None
-                offs = np.ascontiguousarray(np.stack([EVEN_ROW_NEIGHBOURS, ODD_ROW_NEIGHBOURS]))
-                raster.hex_depth_kernel(self.navigable & (self.penalty >= levels[i]), self.navigable, offs, depth[i])
+                raster.hex_depth_kernel(self.navigable & (self.penalty >= levels[i]), self.navigable,
+                                        NEIGHBOURS_BY_PARITY, depth[i])
                 done[i] = True
         return depth[:m], add[:m]
 
@@ -160,15 +165,11 @@ class EnvironmentModel:
         otherwise (or where the fields would not be exact). Made when first asked for (a Dijkstra over the
         water a landmark, about 0.9 s at 1e7 cells; :func:`~usvmission.grid.model.build_model` asks at once).
         """
-        size = self.navigable.size
-        count = self.landmark_count
-        if count is None:
-            count = landmarks.LANDMARKS if landmarks.MIN_CELLS <= size <= landmarks.MAX_CELLS else 0
+        count = landmarks.default_count(self.navigable.size) if self.landmark_count is None else self.landmark_count
         if not count or not isinstance(self.grid, HexGrid):
             return None
-        offs = np.ascontiguousarray(np.stack([EVEN_ROW_NEIGHBOURS, ODD_ROW_NEIGHBOURS]))
         t0 = time.perf_counter()
-        out = landmarks.place_landmarks(self.navigable, self.cost_class, self.cost_table, offs, count)
+        out = landmarks.place_landmarks(self.navigable, self.cost_class, self.cost_table, count)
         self.timings_s["landmarks"] = time.perf_counter() - t0
         return out
 

@@ -49,6 +49,8 @@ CUBE_DIRECTIONS = np.array(
 #: Offset neighbours (drow, dcol) of an even row and of an odd row, in CUBE_DIRECTIONS order.
 EVEN_ROW_NEIGHBOURS = np.array([(0, 1), (-1, 1), (-1, 0), (0, -1), (1, 0), (1, 1)], dtype=np.int64)
 ODD_ROW_NEIGHBOURS = np.array([(0, 1), (-1, 0), (-1, -1), (0, -1), (1, -1), (1, 0)], dtype=np.int64)
+#: Both tables by row parity, ``(2, 6, 2)``: the ``offs`` the grid kernels take.
+NEIGHBOURS_BY_PARITY = np.ascontiguousarray(np.stack([EVEN_ROW_NEIGHBOURS, ODD_ROW_NEIGHBOURS]))
 
 
 def offset_to_cube(row: npt.ArrayLike, col: npt.ArrayLike) -> tuple[IntArray, IntArray, IntArray]:

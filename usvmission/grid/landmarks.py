@@ -30,6 +30,8 @@ import numba
 import numpy as np
 import numpy.typing as npt
 
+from usvmission.grid.hexgrid import NEIGHBOURS_BY_PARITY
+
 #: Landmarks a large hex grid gets, at 4 bytes a cell each.
 LANDMARKS = 8
 #: Grids of at least this many cells get landmarks (below it a search is fast without them).
@@ -141,8 +143,14 @@ def cost_field_kernel(nav: npt.NDArray[np.bool_], ncls: npt.NDArray[np.uint8], s
 
 
 
+def default_count(cells: int) -> int:
+    """How many landmarks a hex grid of ``cells`` cells gets by default: :data:`LANDMARKS` from :data:`MIN_CELLS` to
+    :data:`MAX_CELLS`, else none."""
+    return LANDMARKS if MIN_CELLS <= cells <= MAX_CELLS else 0
+
+
 def cost_field(navigable: npt.NDArray[np.bool_], cost_class: npt.NDArray[np.uint8], cost_table: FloatArray,
-               offs: npt.NDArray[np.int64], src: int, out: npt.NDArray[np.float32] | None = None
+               src: int, out: npt.NDArray[np.float32] | None = None
                ) -> tuple[npt.NDArray[np.float32], int, float]:
     """
     The cost field from flat cell ``src`` into ``out`` (float32, ``inf`` unreached; a new array if None), the
@@ -151,7 +159,7 @@ def cost_field(navigable: npt.NDArray[np.bool_], cost_class: npt.NDArray[np.uint
     """
     step_q = np.round(np.where(np.isfinite(cost_table), cost_table, 0.0) * 4.0).astype(np.int64)
     out_q = np.full(navigable.size, UNREACHED, dtype=np.int32)
-    reached = cost_field_kernel(navigable, cost_class, step_q, offs, src, out_q)
+    reached = cost_field_kernel(navigable, cost_class, step_q, NEIGHBOURS_BY_PARITY, src, out_q)
     unreached = out_q == UNREACHED
     top = float(np.max(out_q, where=~unreached, initial=0)) * 0.25 if reached >= 0 else np.inf
     if out is None:
@@ -168,7 +176,7 @@ def exact_in_float32(cost_table: FloatArray) -> bool:
 
 
 def place_landmarks(navigable: npt.NDArray[np.bool_], cost_class: npt.NDArray[np.uint8], cost_table: FloatArray,
-                    offs: npt.NDArray[np.int64], count: int) -> Landmarks | None:
+                    count: int) -> Landmarks | None:
     """
     ``count`` landmarks by the farthest-point rule on the largest connected water, or None when the fields
     would not be exact in float32 (or there is no water).
@@ -186,7 +194,7 @@ def place_landmarks(navigable: npt.NDArray[np.bool_], cost_class: npt.NDArray[np
         left = candidates[~seen[candidates]]
         if not left.size:
             break
-        f, reached, _ = cost_field(navigable, cost_class, cost_table, offs, int(left[left.size // 2]))
+        f, reached, _ = cost_field(navigable, cost_class, cost_table, int(left[left.size // 2]))
         seen |= np.isfinite(f)
         if reached > best:
             seed_field, best = f, reached
@@ -199,7 +207,7 @@ def place_landmarks(navigable: npt.NDArray[np.bool_], cost_class: npt.NDArray[np
     cells, fields = [], np.empty((count, flat.size), dtype=np.float32)
     for i in range(count):
         cell = int(np.argmax(nearest))
-        _, _, top = cost_field(navigable, cost_class, cost_table, offs, cell, fields[i])
+        _, _, top = cost_field(navigable, cost_class, cost_table, cell, fields[i])
         if top >= 2.0 ** 22:
             return None
         cells.append(cell)
@@ -214,7 +222,4 @@ def place_landmarks(navigable: npt.NDArray[np.bool_], cost_class: npt.NDArray[np
 def warm() -> None:
     """Compile :func:`cost_field_kernel` into numba's cache on a 2 x 2 grid (``make`` does it at install, so the first
     large model does not wait for it)."""
-    from usvmission.grid.hexgrid import EVEN_ROW_NEIGHBOURS, ODD_ROW_NEIGHBOURS
-
-    offs = np.ascontiguousarray(np.stack([EVEN_ROW_NEIGHBOURS, ODD_ROW_NEIGHBOURS]))
-    cost_field(np.ones((2, 2), dtype=bool), np.zeros((2, 2), dtype=np.uint8), np.ones(9), offs, 0)
+    cost_field(np.ones((2, 2), dtype=bool), np.zeros((2, 2), dtype=np.uint8), np.ones(9), 0)

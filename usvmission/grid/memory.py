@@ -80,8 +80,7 @@ def memory_allowance() -> tuple[float, str]:
 
 def bytes_per_cell(cells: int) -> int:
     """What a cell of a grid of ``cells`` cells costs at most: :data:`BYTES_PER_CELL`, and its landmark fields."""
-    marks = landmarks.LANDMARKS if landmarks.MIN_CELLS <= cells <= landmarks.MAX_CELLS else 0
-    return BYTES_PER_CELL + 4 * marks
+    return BYTES_PER_CELL + 4 * landmarks.default_count(cells)
 
 
 def check_memory(cells: int) -> None:

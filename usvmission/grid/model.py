@@ -250,6 +250,6 @@ def build_model(
     t2 = time.perf_counter()
     _ = env.clear_blocks  # the segment tests' lookup layers, built once here rather than in the first query
     t3 = time.perf_counter()
-    _ = env.landmarks  # on a large grid, the search's landmark fields: made with the model, and cached with it
-    timings = {"area": t1 - t0, **env.timings_s, "clear_runs": t3 - t2, "landmarks": time.perf_counter() - t3}
+    _ = env.landmarks  # on a large grid, the search's landmark fields (timed in env.timings_s), cached with the model
+    timings = {"area": t1 - t0, **env.timings_s, "clear_runs": t3 - t2}
     return Model(chart, vessel, area, env, timings)

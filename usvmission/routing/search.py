@@ -48,8 +48,7 @@ from usvmission.errors import NoPathError
 from usvmission.grid import heap, raster
 from usvmission.grid.costs import SQUARE4, SQUARE8, EnvironmentModel
 from usvmission.grid.hexgrid import (
-    EVEN_ROW_NEIGHBOURS,
-    ODD_ROW_NEIGHBOURS,
+    NEIGHBOURS_BY_PARITY,
     HexGrid,
     offset_distance,
 )
@@ -336,8 +335,7 @@ def _neighbour_tables(env: EnvironmentModel, method: Method) -> tuple[npt.NDArra
         return np.ascontiguousarray(offs), stepc
     if not is_hex:
         raise ValueError(f"method {method!r} needs a hex-grid model")
-    offs = np.stack([EVEN_ROW_NEIGHBOURS, ODD_ROW_NEIGHBOURS])
-    return np.ascontiguousarray(offs), np.ones(6, dtype=np.float64)
+    return NEIGHBOURS_BY_PARITY, np.ones(6, dtype=np.float64)
 
 
 def run_search(env: EnvironmentModel, src: int, targets: IntArray, method: Method, ws: Workspace,
