@@ -83,3 +83,33 @@ def test_bad_points(capsys, args: list[str], needle: str) -> None:  # type: igno
     code = main(["route", str(DEMO_CHART), *args, "--hex-side", "0.002 deg"])
     err = capsys.readouterr().err
     assert code == 1 and needle in err and err.count("\n") == 1
+
+
+def test_the_same_spec_planned_ten_times_gives_the_same_mission_files(tmp_path: Path) -> None:
+    """
+    Issue 30: one answer for one question. Task points inside the Naval Research Laboratory's entry-restricted
+    area (US4MD81M), where the threads of the cost network all ask for the penalty-depth field at once, planned
+    10 times from scratch (no cache): the mission files are the same bytes every time, the GeoJSON the same
+    geometry (only its timings differ).
+    """
+    chart = shared_cell("US4MD81M.000")
+    spec = tmp_path / "nrl.toml"
+    points = [("start", 38.640, -76.470), ("goal", 38.690, -76.455)]
+    tasks = [("a", 38.655, -76.462), ("b", 38.675, -76.470), ("c", 38.665, -76.452), ("d", 38.685, -76.465)]
+    text = f'name = "nrl"\ncharts = ["{chart}"]\n[vessel]\ndraft_m = 2.0\nhazard_clearance_m = 20\n'
+    text += '[grid]\nhex_side = "15 m"\n'
+    text += "".join(f"[{n}]\nlat = {lat}\nlon = {lon}\n" for n, lat, lon in points)
+    text += "".join(f'[[task]]\nname = "{n}"\nlat = {lat}\nlon = {lon}\n' for n, lat, lon in tasks)
+    spec.write_text(text)
+    runs = []
+    for k in range(10):
+        out = tmp_path / f"run{k}"
+        assert main(["plan", str(spec), "-o", str(out), "--no-cache"]) == 0
+        files = {ext: (out / f"nrl.{ext}").read_bytes() for ext in ("plan", "waypoints", "param")}
+        shapes = [f["geometry"] for f in json.loads((out / "nrl.geojson").read_text())["features"]]
+        runs.append((files, shapes))
+    first = runs[0]
+    assert len(first[0]["plan"]) > 0 and len(first[1]) > 0
+    for files, shapes in runs[1:]:
+        assert files == first[0]
+        assert shapes == first[1]

@@ -167,7 +167,7 @@ def test_the_landmark_bound_keeps_the_search_optimal(map_seed: int, pair_seed: i
     _, env = random_env(map_seed)
     lane = np.zeros(env.navigable.shape, dtype=np.uint8)
     lane[10:18, :] = 1
-    dirs = np.array([[np.cos(lane_deg), np.sin(lane_deg)]])
+    dirs = np.array([[0.0, 0.0], [np.cos(lane_deg), np.sin(lane_deg)]])  # row 0: no lane (as lane_layer makes)
     env = replace(penalised(env, map_seed) if areas else env, landmark_count=count, lane=lane, lane_dirs=dirs)
     assert env.landmarks is not None and env.landmarks.fields.shape[0] == count
     pairs = [random_navigable_cells(env, pair_seed), random_navigable_cells(env, pair_seed + 1)]

@@ -10,13 +10,13 @@ from __future__ import annotations
 import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from functools import cached_property
 
 import numpy as np
 import numpy.typing as npt
 import shapely
 
 from usvmission.errors import ChartContentError
+from usvmission.once import once
 
 #: Structures standing in the water: obstacles kept clear by the hazard clearance (enc-safety.md section 3).
 STRUCTURE_CLASSES = (
@@ -165,7 +165,7 @@ class Chart:
             return self.extent
         return self._own_coverage
 
-    @cached_property
+    @once
     def _own_coverage(self) -> shapely.Geometry:
         covr = self.layer("M_COVR").of_dimension(2)
         if len(covr):

@@ -100,7 +100,7 @@ def _route(args: argparse.Namespace) -> tuple[Any, dict[str, Any], list[str]]:
         m = route.metrics
         route_picture(
             model, stem.with_suffix(".png"), [route.xy], [route.raw_xy],
-            [("start", *route.xy[0]), ("goal", *route.xy[-1])],
+            [("start", float(route.xy[0][0]), float(route.xy[0][1])), ("goal", float(route.xy[-1][0]), float(route.xy[-1][1]))],
             f"{args.method} A*: {m.distance_nmi:.2f} nmi, {m.waypoint_count} waypoints, {m.turning_times} turns",
         )
         written = [str(stem.with_suffix(".geojson")), str(stem.with_suffix(".png"))]

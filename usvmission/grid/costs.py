@@ -23,7 +23,6 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
-from functools import cached_property
 
 import numpy as np
 import numpy.typing as npt
@@ -44,6 +43,7 @@ from usvmission.grid.raster import (
     ring_segments,
 )
 from usvmission.grid.squaregrid import SquareGrid
+from usvmission.once import instance_lock, once
 
 Grid = HexGrid | SquareGrid
 #: Weight of a navigable cell by its number of unnavigable neighbours (0..8).
@@ -85,31 +85,36 @@ class EnvironmentModel:
     lane_dirs: npt.NDArray[np.float64] = field(default_factory=lambda: np.zeros((1, 2)), compare=False)
     landmark_count: int | None = field(default=None, compare=False)
 
-    @cached_property
+    def __post_init__(self) -> None:
+        if self.lane is not None and self.lane.size and int(self.lane.max()) >= len(self.lane_dirs):
+            raise ValueError(f"lane index {int(self.lane.max())} has no direction: lane_dirs has {len(self.lane_dirs)} "
+                             "rows (row 0 is 'no lane')")
+
+    @once
     def cost_class(self) -> npt.NDArray[np.uint8]:
         """One byte per cell for the search: ``n + 9 * penalty level``."""
         if self.penalty is None:
             return self.blocked_neighbours
         return (self.blocked_neighbours + np.uint8(9) * self.penalty).astype(np.uint8)
 
-    @cached_property
+    @once
     def cost_table(self) -> npt.NDArray[np.float64]:
         """Weight of each cost class."""
         return np.concatenate([WEIGHT_TABLE * f for f in self.factors])
 
-    @cached_property
+    @once
     def lanes(self) -> npt.NDArray[np.uint8]:
         """The lane layer (all zero when there is none: a 1x1 array the kernels broadcast as 'no lanes')."""
         return self.lane if self.lane is not None else np.zeros((1, 1), dtype=np.uint8)
 
-    @cached_property
+    @once
     def clear_runs(self) -> npt.NDArray[np.uint8]:
         """Per cell, the run of clear cells (navigable, cost class 0, no lane) from it rightwards (<= 255)."""
         out = np.empty(self.navigable.shape, dtype=np.uint8)
         clear_runs_kernel(self.navigable, self.cost_class, self.lanes, out)
         return out
 
-    @cached_property
+    @once
     def clear_blocks(self) -> npt.NDArray[np.bool_]:
         """Per 16 x 16 block of cells, whether all are clear (see :func:`~usvmission.grid.raster.clear_blocks`)."""
         return raster.clear_blocks(self.clear_runs)
@@ -133,12 +138,14 @@ class EnvironmentModel:
         asked for: 0.05-0.1 s a level at 1e7 cells)."""
         levels, depth, add, done = self._depth_store
         m = sum(1 for k in levels if k <= level)
-        for i in range(m):
-            if not done[i]:
-                assert self.penalty is not None
-                raster.hex_depth_kernel(self.navigable & (self.penalty >= levels[i]), self.navigable,
-                                        NEIGHBOURS_BY_PARITY, depth[i])
-                done[i] = True
+        if not all(done[:m]):
+            with instance_lock(self):  # one thread fills a level while the others wait: never two kernels in one array
+                for i in range(m):
+                    if not done[i]:
+                        assert self.penalty is not None
+                        raster.hex_depth_kernel(self.navigable & (self.penalty >= levels[i]), self.navigable,
+                                                NEIGHBOURS_BY_PARITY, depth[i])
+                        done[i] = True
         return depth[:m], add[:m]
 
     @property
@@ -146,7 +153,7 @@ class EnvironmentModel:
         """The penalty levels :attr:`penalty_depth` has a field for, in its order."""
         return self._depth_store[0]
 
-    @cached_property
+    @once
     def _depth_store(self) -> tuple[list[int], npt.NDArray[np.uint16], npt.NDArray[np.float64], list[bool]]:
         """The levels the depth bound has, their fields (filled when first asked for), weights and state."""
         if self.penalty is None or not isinstance(self.grid, HexGrid):
@@ -157,7 +164,7 @@ class EnvironmentModel:
         add = np.array([floor[k] - floor[k - 1] for k in levels], dtype=np.float64)
         return levels, depth, add, [False] * len(levels)
 
-    @cached_property
+    @once
     def landmarks(self) -> landmarks.Landmarks | None:
         """
         Landmark cost fields for the search's bound round land (:mod:`~usvmission.grid.landmarks`): by default
@@ -184,7 +191,7 @@ class EnvironmentModel:
         extra = marks.fields.nbytes if marks is not None else 0
         return (sum(a.nbytes for a in arrays.values()) + extra) / max(self.navigable.size, 1)
 
-    @cached_property
+    @once
     def lane_cells(self) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]:
         """Rows and columns of every cell in a traffic lane."""
         if self.lane is None:

@@ -11,7 +11,6 @@ import math
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from functools import cached_property
 from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
@@ -31,6 +30,7 @@ from usvmission.grid.costs import EnvironmentModel, Grid, build_environment
 from usvmission.grid.hexgrid import HexGrid
 from usvmission.grid.memory import check_memory
 from usvmission.grid.squaregrid import EQUAL_AREA_FACTOR, SquareGrid
+from usvmission.once import once
 from usvmission.units import HexSide
 from usvmission.vessel import VesselProfile
 
@@ -58,7 +58,7 @@ class Model:
         """The plane of the grid."""
         return self.area.frame
 
-    @cached_property
+    @once
     def exact(self) -> ExactWater | None:
         """Exact clearance tests on the chart's polygons (None in a lon/lat plane, where only the grid answers)."""
         if self.frame.kind != "tmerc" or shapely.is_empty(self.area.free):

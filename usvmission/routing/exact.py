@@ -19,7 +19,6 @@ from __future__ import annotations
 import heapq
 import math
 from dataclasses import dataclass, field, replace
-from functools import cached_property
 
 import numpy as np
 import numpy.typing as npt
@@ -27,6 +26,7 @@ import shapely
 import shapely.ops
 
 from usvmission.charts.navigable import NavigableArea, clear_buffer
+from usvmission.once import instance_lock, once
 
 FloatArray = npt.NDArray[np.float64]
 #: Legs and points may come this much nearer than a clearance (floating point), as in ``check``.
@@ -57,7 +57,7 @@ class ExactWater:
         default_factory=dict, repr=False, compare=False)
     _variants: dict[str, ExactWater] = field(default_factory=dict, repr=False, compare=False)
 
-    @cached_property
+    @once
     def penalised(self) -> dict[int, tuple[shapely.Geometry, shapely.Geometry]]:
         """
         Per penalty level present (1 caution, 2 avoid, as the grid's), the areas at that level or above twice:
@@ -75,33 +75,35 @@ class ExactWater:
     def without(self, key: str, geometry: shapely.Geometry) -> ExactWater:
         """The same water with ``geometry`` taken out of the navigable polygon (the unsafe boundary and the
         clearance tests are the same), made once per ``key``: a corridor that keeps out of avoided areas."""
-        if key not in self._variants:
-            water = shapely.difference(self.area.water, geometry)
-            self._variants[key] = ExactWater(replace(self.area, water=water), self.clearance_m, self.buoy_clearance_m)
-        return self._variants[key]
+        with instance_lock(self):
+            if key not in self._variants:
+                water = shapely.difference(self.area.water, geometry)
+                self._variants[key] = ExactWater(replace(self.area, water=water), self.clearance_m,
+                                                 self.buoy_clearance_m)
+            return self._variants[key]
 
-    @cached_property
+    @once
     def free(self) -> shapely.Geometry:
         """Deep water inside the coverage, less land, dangers, structures and closed areas (no clearance)."""
         free = self.area.free
         shapely.prepare(free)
         return free
 
-    @cached_property
+    @once
     def edges(self) -> shapely.Geometry:
         """The unsafe boundary: the boundary of :attr:`free`."""
         edge = shapely.boundary(self.free)
         shapely.prepare(edge)
         return edge
 
-    @cached_property
+    @once
     def marks(self) -> shapely.Geometry:
         """The floating marks, kept clear by the buoy clearance."""
         m = shapely.union_all([f.geometry for f in self.area.features if f.rule == "floating mark"])
         shapely.prepare(m)
         return m
 
-    @cached_property
+    @once
     def parts(self) -> npt.NDArray[np.object_]:
         """The connected parts of the navigable water (at the clearance)."""
         parts: npt.NDArray[np.object_] = shapely.get_parts(self.area.water)
@@ -137,11 +139,12 @@ class ExactWater:
     def triangulation(self, k: int) -> tuple[shapely.STRtree, FloatArray, npt.NDArray[np.int64]]:
         """Triangles of water part ``k`` (made once): ``(a tree over them, (n, 3, 2) corners, (n, 3) neighbour
         across each edge or -1)``."""
-        if k not in self._triangles:
-            tris = shapely.get_parts(shapely.constrained_delaunay_triangles(self.parts[k]))
-            corners = shapely.get_coordinates(shapely.get_exterior_ring(tris)).reshape(-1, 4, 2)[:, :3]
-            self._triangles[k] = (shapely.STRtree(tris), corners, _neighbours(corners))
-        return self._triangles[k]
+        with instance_lock(self):
+            if k not in self._triangles:
+                tris = shapely.get_parts(shapely.constrained_delaunay_triangles(self.parts[k]))
+                corners = shapely.get_coordinates(shapely.get_exterior_ring(tris)).reshape(-1, 4, 2)[:, :3]
+                self._triangles[k] = (shapely.STRtree(tris), corners, _neighbours(corners))
+            return self._triangles[k]
 
 
 def _neighbours(corners: FloatArray) -> npt.NDArray[np.int64]:
