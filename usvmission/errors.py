@@ -176,6 +176,25 @@ class VehicleSilent(LinkTimeout):
                                  f"{silent_s:.0f} s, not even a heartbeat (it rebooted, crashed or lost power){said}")
 
 
+class LinkLost(LinkError):
+    """
+    The connection itself broke: the vehicle closed or reset it (its process died or rebooted), or the device
+    went away. ``reason`` says how, ``stage`` what was under way (``during the mission upload, after 312 of
+    655 items were sent``).
+    """
+
+    def __init__(self, url: str, reason: str, stage: str = "") -> None:
+        self.url = url
+        self.reason = reason
+        self.stage = stage
+        during = f" {stage}" if stage else ""
+        super().__init__(f"the link to {url} was lost{during}: {reason}")
+
+    def during(self, stage: str) -> LinkLost:
+        """The same loss, saying what was under way (kept if already said)."""
+        return self if self.stage else LinkLost(self.url, self.reason, stage)
+
+
 class MissionRejected(LinkError):
     """The vehicle NACKed a mission transfer."""
 
@@ -207,4 +226,11 @@ class StartRefused(LinkError):
 
 
 class MonitorError(LinkError):
-    """The mission did not complete: timeout, disarm, or a mode change away from AUTO."""
+    """
+    The mission did not complete: not progressing, aground, disarmed, out of AUTO, rebooted, silent. ``fault``
+    names which (a :class:`usvmission.vehicle.watch.Fault`, or None where no watch judged it).
+    """
+
+    def __init__(self, message: str, fault: object = None) -> None:
+        self.fault = fault
+        super().__init__(message)

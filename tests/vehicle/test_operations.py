@@ -87,7 +87,8 @@ def test_monitor_of_a_mission_never_started_says_so() -> None:
     vehicle, port = start_boat(speedup=20)
     try:
         with ready(port, short_mission()) as link:
-            with pytest.raises(MonitorError, match=r"has not started after \d+ s of vehicle time.*usvmission start"):
+            with pytest.raises(MonitorError, match=r"not armed \(it is in HOLD\): its mission has not started after \d+ s of "
+                                                       r"vehicle time.*usvmission start"):
                 monitor_mission(link, timeout_s=1, stall_s=10)
     finally:
         vehicle.stop()
@@ -332,17 +333,28 @@ def test_start_never_sends_the_boat_across_charted_shallows(capsys, tmp_path) ->
         vehicle.stop()
 
 
-def test_a_vehicle_that_reboots_mid_mission_is_named(capsys) -> None:  # type: ignore[no-untyped-def]
-    """Its clock goes back to zero (what a reboot looks like in GLOBAL_POSITION_INT): one line, exit 1."""
+def test_a_vehicle_that_reboots_mid_mission_is_named_once_and_watched_after(capsys, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    """
+    A reboot mid-mission (silent, then booting, disarmed in MANUAL, its clock from zero): monitor says once that
+    it rebooted at item k of n, keeps watching, and ends with one line saying the mission cannot go on by itself;
+    the track is kept to the last position.
+    """
+    import json
+    import threading
+
     vehicle, port = start_boat(speedup=5)
     try:
         with ready(port, short_mission()) as link:
             start_mission(link, check=OPEN_WATER)
-        import threading
-
-        threading.Timer(1.5, lambda: setattr(vehicle, "sim_time_s", 0.0)).start()
-        assert main(["monitor", "--connect", f"udpout:127.0.0.1:{port}", "--until-complete"]) == 1
-        line = capsys.readouterr().err.strip()
-        assert line.startswith("error: MonitorError: the vehicle rebooted (its clock went back") and "\n" not in line
+        threading.Timer(1.5, vehicle.reboot).start()
+        track = tmp_path / "track.geojson"
+        assert main(["monitor", "--connect", f"udpout:127.0.0.1:{port}", "--until-complete",
+                     "--track", str(track)]) == 1
+        err = capsys.readouterr().err.strip().splitlines()
+        assert sum("rebooted" in line and "at item" in line for line in err) == 2  # the note once, the verdict once
+        assert err[-1].startswith("error: MonitorError: the vehicle rebooted at item ")
+        assert "is now disarmed in MANUAL: the mission cannot go on by itself" in err[-1]
+        coords = json.loads(track.read_text())["features"][0]["geometry"]["coordinates"]
+        assert len(coords) > 3
     finally:
         vehicle.stop()

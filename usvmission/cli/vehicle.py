@@ -189,9 +189,8 @@ def cmd_start(args: argparse.Namespace) -> int:
 
 def cmd_monitor(args: argparse.Namespace) -> int:
     """``usvmission monitor --connect URL [--track FILE] [--until-complete] [--timeout-s S] [--chart CHART...]``."""
-    from usvmission.atomic import write_text
     from usvmission.cli.progress import bar_callback, warn
-    from usvmission.output.track_geojson import track_geojson
+    from usvmission.output.track_geojson import TrackWriter
     from usvmission.vehicle.operations import monitor_mission
 
     watch = None
@@ -199,20 +198,23 @@ def cmd_monitor(args: argparse.Namespace) -> int:
         from usvmission.charts.watch import DangerWatch
 
         watch = DangerWatch(chart_from_args(args, args.chart), vessel_from_args(args), policy_from_args(args))
+    writer = TrackWriter(args.track) if args.track else None
     update, close = bar_callback()
     try:
         with _link(args) as link:
             result = monitor_mission(link, timeout_s=args.timeout_s or 600.0, until_complete=args.until_complete,
                                      progress=lambda k, n: update("waypoints", k, n), stall_s=args.stall_s,
-                                     watch=watch, warn=warn, depth_at=watch.charted_depth if watch else None)
+                                     watch=watch, warn=warn, depth_at=watch.charted_depth if watch else None,
+                                     track=writer.update if writer else None, silent_s=args.silent_s,
+                                     reconnect_s=args.reconnect_s)
     finally:
         close()
-    if args.track:
-        write_text(args.track, json.dumps(track_geojson(result.track)))
+        if writer is not None:
+            writer.flush()
     state = "complete" if result.completed else "not complete"
     extra = f", {len(result.warnings)} safety warnings" if watch is not None else ""
-    print(f"mission {state}: {len(result.reached)} of {result.waypoints} waypoints reached in {result.wall_s:.1f} s "
-          f"wall, {result.last_sim_time_s:.0f} s vehicle time{extra}")
+    print(f"mission {state}: {len(result.reached)} of {result.waypoints} waypoints reached in {result.mission_s:.0f} s "
+          f"of mission time ({result.wall_s:.1f} s wall){extra}")
     return 0
 
 
@@ -309,6 +311,10 @@ def add_commands(sub: Any) -> None:
     mon.add_argument("--stall-s", type=float, default=60.0,
                      help="vehicle seconds without coming nearer the next waypoint before the mission counts as "
                           "stuck (default 60; a hold extends it)")
+    mon.add_argument("--silent-s", type=float, default=15.0,
+                     help="wall seconds without any message before the vehicle counts as gone (default 15)")
+    mon.add_argument("--reconnect-s", type=float, default=60.0,
+                     help="how long a lost connection (a rebooted TCP vehicle) is opened again for (default 60 s)")
     mon.add_argument("--chart", nargs="+", help="chart(s): warn when the vehicle leaves navigable water for the vessel")
     add_vessel_options(mon)
     mon.set_defaults(handler=cmd_monitor)

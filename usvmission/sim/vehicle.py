@@ -525,6 +525,27 @@ class SimVehicle:
             self._send("global_position_int_send", int(self.sim_time_s * 1000) & 0xFFFFFFFF, to_e7(lat), to_e7(lon),
                        0, 0, int(vn * 100), int(ve * 100), 0, int(hdg * 100))
 
+    def reboot(self, silent_s: float = 1.0) -> None:
+        """
+        What an ArduPilot reboot does to the link: silent for ``silent_s`` (wall), then booting again (CALIBRATING
+        heartbeats), disarmed in MANUAL (Rover's INITIAL_MODE 0), its clock from zero, the stored mission kept
+        (it lives in EEPROM) with the current item back at 0.
+        """
+        self.crashed = True
+        self.armed = False
+        self.mode = RoverMode.MANUAL
+        self.current = 0
+        self.state_mission = MissionState.NOT_STARTED if len(self.stored[MissionType.MISSION]) > 1 else MissionState.NO_MISSION
+        self.sim_time_s = 0.0
+        self.hold_until_s = None
+        self._announced_ready = False
+
+        def back() -> None:
+            self._first_client_s = time.monotonic()
+            self.crashed = False
+
+        threading.Timer(silent_s, back).start()
+
     @property
     def calibrating(self) -> bool:
         """Still starting up: the first client arrived less than ``calibrating_s`` ago (or none yet)."""

@@ -13,14 +13,16 @@ The MAVLink link over pymavlink: the only module of the package that imports it.
 
 from __future__ import annotations
 
+import contextlib
 import re
+import sys
 import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from usvmission.errors import LinkError, LinkTimeout
+from usvmission.errors import LinkError, LinkLost, LinkTimeout
 from usvmission.mission.items import MissionItem, to_e7
 from usvmission.mission.mavenums import (
     NOT_READY_STATES,
@@ -82,16 +84,34 @@ def open_mavfile(url: str, source_system: int, source_component: int) -> Any:
 
     if not CONNECTION.match(url):
         raise LinkError(f"--connect {url!r} is not a connection string; use {CONNECTION_FORMS}")
-    try:
-        conn = mavutil.mavlink_connection(url, source_system=source_system, source_component=source_component,
-                                          autoreconnect=False)
+    try:  # pymavlink prints its retries ("[Errno 111] Connection refused sleeping"): never onto our stdout
+        with contextlib.redirect_stdout(sys.stderr):
+            conn = mavutil.mavlink_connection(url, source_system=source_system, source_component=source_component,
+                                              autoreconnect=False, retries=0)
     except OSError as exc:
         raise LinkError(f"cannot open {url}: {exc.strerror or 'the operating system refused'}") from None
     except ValueError:
         raise LinkError(f"--connect {url!r} is not a connection string; use {CONNECTION_FORMS}") from None
     conn.mav = v20.MAVLink(conn, srcSystem=source_system, srcComponent=source_component, use_native=False)
     conn.mav.robust_parsing = True
+    _raise_on_loss(conn, url)
     return conn
+
+
+def _raise_on_loss(conn: Any, url: str) -> None:
+    """
+    Make a TCP connection raise :class:`LinkLost` where pymavlink would print "EOF on TCP socket" and go on
+    reading an empty socket (about 60,000 times a second: 20 MB of log in 15 s when a vehicle rebooted).
+    """
+    def eof() -> None:
+        raise LinkLost(url, "the vehicle closed the connection (its process ended or it rebooted)")
+
+    def reset() -> None:
+        raise LinkLost(url, "the connection was reset (the vehicle's process died or it rebooted)")
+
+    if hasattr(conn, "handle_eof"):
+        conn.handle_eof = eof
+        conn.handle_disconnect = reset
 
 
 def enable_signing(conn: Any, key: bytes, accept_unsigned: bool = False) -> None:
@@ -204,6 +224,7 @@ class MavlinkLink:
     def __init__(self, url: str, signing_key: bytes | None = None, source_system: int = GCS_SYSTEM,
                  source_component: int = GCS_COMPONENT) -> None:
         self.url = url
+        self._key = signing_key
         self.conn = open_mavfile(url, source_system, source_component)
         if signing_key is not None:
             enable_signing(self.conn, signing_key)
@@ -249,7 +270,7 @@ class MavlinkLink:
         """
         end = time.monotonic() + timeout_s
         while time.monotonic() < end:
-            msg = self.conn.recv_match(type="HEARTBEAT", blocking=True, timeout=max(0.05, end - time.monotonic()))
+            msg = self._read(max(0.05, end - time.monotonic()), "HEARTBEAT")
             if msg is None:
                 continue
             sysid, compid = msg.get_srcSystem(), msg.get_srcComponent()
@@ -297,7 +318,7 @@ class MavlinkLink:
             left = end - time.monotonic()
             if left <= 0:
                 return None
-            msg = self.conn.recv_match(blocking=True, timeout=left)
+            msg = self._read(left)
             if msg is None:
                 return None
             kind = msg.get_type()
@@ -314,6 +335,61 @@ class MavlinkLink:
             if tgt not in (None, 0, self.conn.source_system):
                 continue
             return msg
+
+    def _read(self, timeout_s: float, kind: str | None = None) -> Any:
+        """One message from the connection (pymavlink's ``recv_match``), a broken connection as LinkLost."""
+        try:
+            return self.conn.recv_match(type=kind, blocking=True, timeout=timeout_s)
+        except LinkLost:
+            raise
+        except OSError as exc:  # a reset socket, a serial device unplugged (SerialException is an OSError)
+            raise LinkLost(self.url, exc.strerror or str(exc) or type(exc).__name__) from None
+
+    def reconnect(self, timeout_s: float = 60.0, progress: Any = None) -> Vehicle:
+        """
+        Open the connection again and wait for the same vehicle's heartbeat (after a reboot or a dropped link).
+
+        A TCP vehicle that rebooted listens again once it is up: the connection is re-opened every half second
+        until ``timeout_s``. UDP and serial links keep their socket or device and wait for the heartbeat.
+
+        Raises
+        ------
+        LinkLost
+            The vehicle did not come back within ``timeout_s``.
+        """
+        system = self.vehicle.system if self.vehicle else None
+        component = self.vehicle.component if self.vehicle else None
+        end = time.monotonic() + timeout_s
+        last = "no heartbeat"
+        while time.monotonic() < end:
+            if self.url.startswith(("tcp:", "tcpin:")) or not self._alive():
+                try:
+                    fresh = open_mavfile(self.url, self.conn.source_system, self.conn.source_component)
+                except LinkError as exc:
+                    last = str(exc)
+                    time.sleep(0.5)
+                    continue
+                if self._key is not None:
+                    enable_signing(fresh, self._key)
+                with self.lock:
+                    old, self.conn = self.conn, fresh
+                try:
+                    old.close()
+                except (OSError, AttributeError):
+                    pass
+            try:
+                self.state = VehicleState()
+                return self.connect(min(5.0, max(0.1, end - time.monotonic())), system, component)
+            except LinkLost as exc:
+                last = exc.reason
+                time.sleep(0.5)
+            except LinkTimeout:
+                last = "no heartbeat"
+        raise LinkLost(self.url, f"the vehicle did not come back within {timeout_s:g} s ({last})")
+
+    def _alive(self) -> bool:
+        """Whether the connection still has its socket or device (pymavlink sets ``port`` None on a closed one)."""
+        return getattr(self.conn, "port", True) is not None
 
     def wait_ready(self, timeout_s: float = 30.0) -> bool:
         """
@@ -348,8 +424,18 @@ class MavlinkLink:
 
     def send(self, fn_name: str, *args: Any) -> None:
         """Call a pymavlink ``*_send`` method under the send lock."""
-        with self.lock:
+        with self.lock, self.lost_as_link_lost():
             getattr(self.conn.mav, fn_name)(*args)
+
+    @contextlib.contextmanager
+    def lost_as_link_lost(self) -> Any:
+        """Turn an operating-system error on the connection into :class:`LinkLost`."""
+        try:
+            yield
+        except LinkLost:
+            raise
+        except OSError as exc:
+            raise LinkLost(self.url, exc.strerror or str(exc) or type(exc).__name__) from None
 
     def command(self, cmd: MavCmd, *params: float, timeout_s: float = 3.0, retries: int = 6) -> tuple[MavResult, list[str]]:
         """
@@ -415,7 +501,7 @@ class MavlinkPort:
     def send(self, msg: Message) -> None:
         """Send one protocol message to the vehicle."""
         v = self.link.target
-        with self.link.lock:
+        with self.link.lock, self.link.lost_as_link_lost():
             send_message(self.link.conn.mav, msg, v.system, v.component)
 
     def receive(self, timeout_s: float) -> Message | None:

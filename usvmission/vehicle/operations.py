@@ -21,12 +21,20 @@ change away from AUTO, a reboot or a silent vehicle end it with an error.
 from __future__ import annotations
 
 import math
-import re
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
-from usvmission.errors import LinkTimeout, MonitorError, StartRefused, VehicleRefused
+from usvmission.errors import (
+    LinkLost,
+    LinkTimeout,
+    MissionRejected,
+    MonitorError,
+    StartRefused,
+    VehicleRefused,
+)
+from usvmission.mission.fence_area import fence_test
 from usvmission.mission.geometry import sailed_points
 from usvmission.mission.items import Mission
 from usvmission.mission.mavenums import (
@@ -42,6 +50,24 @@ from usvmission.vehicle.link import MavlinkLink
 from usvmission.vehicle.protocol import TransferParams, download
 from usvmission.vehicle.transfer import mission_from_download
 from usvmission.vehicle.verify import compare
+from usvmission.vehicle.watch import (
+    Back,
+    Current,
+    Event,
+    Fault,
+    FenceTest,
+    Heartbeat,
+    Legs,
+    Lost,
+    MissionWatch,
+    Position,
+    Quiet,
+    Reached,
+    Text,
+    WatchParams,
+    distance_m,
+    verdict,
+)
 
 MAV_MODE_FLAG_SAFETY_ARMED = 128
 Progress = Callable[[int, int], None]
@@ -50,11 +76,6 @@ Watch = Callable[[float, float], str | None]
 #: A straight-leg check: ((lat, lon) from, (lat, lon) to) -> why it is unsafe, or None.
 LegCheck = Callable[[tuple[float, float], tuple[float, float]], str | None]
 GLOBAL_POSITION_INT_ID = MavMsgId.GLOBAL_POSITION_INT
-#: Least wall time before a mission counts as not started: at a high SITL speed-up (2000x) the vehicle's states
-#: arrive about every 200 of its seconds, so its clock alone would call a running mission not started.
-NOT_STARTED_WALL_S = 3.0
-_LOITER = re.compile(r"Loiter for (\d+) seconds")
-_AGROUND = re.compile(r"aground", re.IGNORECASE)
 
 
 def _mission_current(link: MavlinkLink, timeout_s: float) -> tuple[int, int] | None:
@@ -145,9 +166,9 @@ def check_start(link: MavlinkLink, check: StartCheck, params: TransferParams = T
     except LinkTimeout:
         radius = 2.0
     allowed = radius + check.margin_m
-    to_first = _distance_m(boat, first)
+    to_first = distance_m(boat, first)
     if check.expected is not None:  # the plan's own start: from there the first leg is the planned one
-        from_start = _distance_m(boat, (check.expected.home_lat_deg, check.expected.home_lon_deg))
+        from_start = distance_m(boat, (check.expected.home_lat_deg, check.expected.home_lon_deg))
         if from_start <= allowed:
             return f"the boat is {from_start:.0f} m from the mission's start"
         where = (f"the boat is {from_start:.0f} m from the mission's start and {to_first:.0f} m from its first "
@@ -232,42 +253,55 @@ class MonitorResult:
     track: list[tuple[float, float, float]] = field(default_factory=list)
     texts: list[str] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
     completed: bool = False
     wall_s: float = 0.0
     last_sim_time_s: float = 0.0
+    mission_s: float = 0.0
     waypoints: int = 0
 
 
-@dataclass(frozen=True)
-class _Legs:
-    """The mission's positional items as the monitor follows them."""
+def legs_of(mission: Mission, speed_mps: float) -> Legs:
+    """The mission's positional items as the watch follows them (its own DO_CHANGE_SPEED beats ``speed_mps``)."""
+    points, legs, _ = sailed_points(mission)
+    if len(points) > len(legs):  # home starts the path
+        starts = dict(zip(legs, points[:-1]))
+        targets = dict(zip(legs, points[1:]))
+    else:
+        targets = dict(zip(legs, points))
+        starts = dict(zip(legs, [points[0], *points[:-1]]))
+    holds = {it.seq: float(it.param1) for it in mission.items if it.command == MavCmd.NAV_WAYPOINT and it.seq in targets}
+    for it in mission.items:
+        if it.command == MavCmd.DO_CHANGE_SPEED and it.param2 > 0:
+            speed_mps = float(it.param2)
+            break
+    return Legs(targets, starts, holds, max(0.1, speed_mps))
 
-    targets: dict[int, tuple[float, float]]  # seq -> (lat, lon)
-    starts: dict[int, tuple[float, float]]  # seq -> where its leg starts
-    holds_s: dict[int, float]
-    speed_mps: float
 
-    @classmethod
-    def of(cls, mission: Mission, speed_mps: float) -> _Legs:
-        points, legs, _ = sailed_points(mission)
-        if len(points) > len(legs):  # home starts the path
-            starts = dict(zip(legs, points[:-1]))
-            targets = dict(zip(legs, points[1:]))
-        else:
-            targets = dict(zip(legs, points))
-            starts = dict(zip(legs, [points[0], *points[:-1]]))
-        holds = {it.seq: float(it.param1) for it in mission.items if it.command == MavCmd.NAV_WAYPOINT and it.seq in targets}
-        for it in mission.items:
-            if it.command == MavCmd.DO_CHANGE_SPEED and it.param2 > 0:
-                speed_mps = float(it.param2)
-                break
-        return cls(targets, starts, holds, max(0.1, speed_mps))
+def vehicle_fence(link: MavlinkLink, params: TransferParams = TransferParams()) -> FenceTest | None:
+    """The fence the vehicle holds, as a test of where it lets the boat go (None without one or when unreadable)."""
+    try:
+        items = download(link.port(), MissionType.FENCE, params)
+    except (LinkTimeout, MissionRejected):
+        return None
+    return fence_test(items)
 
-    def expected_s(self, seq: int) -> float:
-        """Time the leg ending at ``seq`` needs at the mission speed, with its hold."""
-        if seq not in self.targets:
-            return 0.0
-        return _distance_m(self.starts[seq], self.targets[seq]) / self.speed_mps + self.holds_s.get(seq, 0.0)
+
+def event_of(msg: Any, component: int) -> Event | None:
+    """A watch event from a pymavlink message of the vehicle (None for what the watch does not follow)."""
+    kind = msg.get_type()
+    if kind == "GLOBAL_POSITION_INT":
+        return Position(msg.time_boot_ms / 1000.0, msg.lat / 1e7, msg.lon / 1e7)
+    if kind == "MISSION_ITEM_REACHED":
+        return Reached(int(msg.seq))
+    if kind == "MISSION_CURRENT":
+        return Current(int(msg.seq), int(getattr(msg, "mission_state", 0)))
+    if kind == "STATUSTEXT":
+        return Text(str(msg.text).rstrip("\x00"))
+    if kind == "HEARTBEAT" and msg.get_srcComponent() == component:
+        return Heartbeat(bool(msg.base_mode & MAV_MODE_FLAG_SAFETY_ARMED), int(msg.custom_mode),
+                         int(msg.system_status) in NOT_READY_STATES)
+    return None
 
 
 def monitor_mission(
@@ -282,187 +316,111 @@ def monitor_mission(
     depth_at: Callable[[float, float], str] | None = None,
     silent_s: float = 15.0,
     leg_factor: float = 3.0,
+    track: Callable[[list[tuple[float, float, float]]], None] | None = None,
+    reconnect_s: float = 60.0,
+    clock: Callable[[], float] = time.monotonic,
 ) -> MonitorResult:
     """
     Watch the mission until it completes (or, without ``until_complete``, for ``timeout_s`` wall seconds).
 
-    With ``until_complete`` there is no wall-clock deadline: a mission may last hours. It fails only when the
-    vehicle stops progressing, grounds, disarms, leaves AUTO, reboots or goes silent.
+    With ``until_complete`` there is no wall-clock deadline: a mission may last hours. The rules are
+    :class:`~usvmission.vehicle.watch.MissionWatch`'s; this loop reads the link, feeds it, and on a broken
+    connection (a TCP vehicle that rebooted or died) opens it again and goes on watching.
 
     Parameters
     ----------
-    stall_s
-        Vehicle seconds (its GLOBAL_POSITION_INT clock) without a new item and without coming 2 m nearer the
-        current waypoint after which the mission counts as not progressing (a hold extends it).
+    stall_s, leg_factor, silent_s
+        The watch's thresholds (:class:`~usvmission.vehicle.watch.WatchParams`).
+    watch
+        A position check (the chart's dangers): each new warning goes to ``warn`` once.
+    warn
+        Where notes and warnings are said as they happen.
     mission
         The mission the vehicle flies (default: read back from it); its waypoints are what is counted.
     depth_at
         The charted depth at a position in words, for a grounding report.
-    silent_s
-        Wall seconds without any message from the vehicle after which it counts as gone.
-    leg_factor
-        A leg taking more than this times its length over the mission speed (plus ``stall_s`` and its hold)
-        counts as not progressing, even while the boat moves.
+    track
+        Called with the track so far after each position (a :class:`~usvmission.output.track_geojson.TrackWriter`'s
+        ``update``), so the record grows as the boat sails whatever ends the watch.
+    reconnect_s
+        How long a lost connection is re-opened for before the watch gives up.
 
     Raises
     ------
     MonitorError
-        Not progressing, aground (with where and the charted depth), disarmed, out of AUTO, rebooted or silent.
+        Not progressing, held at the fence, aground, disarmed, out of AUTO, rebooted and unable to go on,
+        silent, or the link lost for good; ``fault`` says which.
     """
     held = mission if mission is not None else stored_mission(link)
     try:
         wp_speed = link.get_param("WP_SPEED")
     except LinkTimeout:
         wp_speed = 1.0
-    legs = _Legs.of(held, wp_speed)
+    legs = legs_of(held, wp_speed)
     if not legs.targets:
         raise MonitorError("the vehicle holds no mission to monitor: upload one and start it (usvmission start)")
-    out = MonitorResult(waypoints=len(legs.targets))
+    fence = vehicle_fence(link) if held.fence or mission is None else fence_test(held.fence)
+    w = MissionWatch(legs, WatchParams(stall_s, leg_factor, silent_s), clock, fence, depth_at)
+    out = MonitorResult(waypoints=w.waypoints)
     _drain(link)
-    t0 = time.monotonic()
+    t0 = clock()
     end = t0 + timeout_s if not until_complete else math.inf
-    reached: set[int] = set()
-    was_armed = seen_auto = seen_running = False
-    stale_complete_seq: int | None = None
-    seq = -1
-    last_t = -1.0
-    best_d = math.inf
-    samples = 0  # positions since the last progress
-    progress_t = -1.0  # vehicle time of the last progress
-    leg_t = first_t = -1.0  # vehicle time the current leg began, and of the first position
-    confirm_t = -1.0  # vehicle time the vehicle last said (MISSION_CURRENT) it is still on the current item
-    allowance = stall_s
+    heard = clock()
     warned: str | None = None
-    heard = time.monotonic()
-    pos: tuple[float, float] | None = None
     types = {"MISSION_CURRENT", "MISSION_ITEM_REACHED", "GLOBAL_POSITION_INT", "HEARTBEAT", "STATUSTEXT"}
 
-    def fail(what: str) -> MonitorError:
-        return MonitorError(f"{what} after reaching {len(reached)} of {out.waypoints} waypoints")
+    def say(notes: list[str]) -> None:
+        for note in notes:
+            out.notes.append(note)
+            if warn:
+                warn(note)
 
-    def mark(done: set[int]) -> None:
-        new = {k for k in done if k in legs.targets} - reached
-        if new:
-            reached.update(new)
-            out.reached = sorted(reached)
-            if progress:
-                progress(len(reached), out.waypoints)
-
-    while time.monotonic() < end:
-        msg = link.recv(types, min(1.0, max(0.0, end - time.monotonic())))
-        now = time.monotonic()
-        if msg is None:
-            if now - heard > silent_s:
-                last = f"; its last message: {link.last_text()!r}" if link.last_text() else ""
-                raise fail(f"nothing heard from the vehicle for {now - heard:.0f} s (it rebooted, crashed or the "
-                           f"link dropped){last}")
-            continue
-        heard = now
-        kind = msg.get_type()
-        if kind == "GLOBAL_POSITION_INT":
-            t, lat, lon = msg.time_boot_ms / 1000.0, msg.lat / 1e7, msg.lon / 1e7
-            if last_t >= 0 and t < last_t - 1.0:
-                raise fail(f"the vehicle rebooted (its clock went back from {last_t:.0f} s to {t:.0f} s)")
-            last_t = out.last_sim_time_s = t
-            pos = (lat, lon)
-            out.track.append((t, lat, lon))
-            if progress_t < 0:
-                progress_t = first_t = t
-            if leg_t < 0 and seen_running:
-                leg_t = t  # the leg's clock starts at the first position after it began
-            if (not seen_running and stale_complete_seq is None and t - first_t > stall_s and samples >= 3
-                    and time.monotonic() - t0 > NOT_STARTED_WALL_S):  # a sped-up SITL: states come ~1/10 s apart
-                raise MonitorError(f"the mission has not started after {t - first_t:.0f} s of vehicle time "
-                                   "(run `usvmission start`)")
-            target = legs.targets.get(seq)
-            d = _distance_m(pos, target) if target else 0.0
-            samples += 1
-            if target is None:
-                if seen_running:
-                    progress_t, samples = t, 0  # at a DO_ item: nothing to approach
-            elif d < best_d - 2.0:
-                best_d, progress_t, samples = d, t, 0
-            running = seen_running or stale_complete_seq is not None
-            # judged only once the vehicle itself has said, since, that it is still on this item: on a lossy link
-            # a lost MISSION_CURRENT would otherwise leave us timing a leg it has already finished
-            if running and confirm_t - progress_t > allowance and samples >= 3:  # sparse reports: judge on several
-                if stale_complete_seq is not None and not seen_running:
-                    raise MonitorError(f"the mission is not progressing: the vehicle still reports its previous mission "
-                                       f"complete at item {stale_complete_seq} (run `usvmission start` to fly the new one)")
-                raise fail(f"the mission is not progressing: {t - progress_t:.0f} s without coming nearer item {seq} "
-                           f"({d:.0f} m away)")
-            need = legs.expected_s(seq)
-            if seen_running and leg_t >= 0 and need > 0 and confirm_t - leg_t > leg_factor * need + stall_s:
-                raise fail(f"the mission is not progressing: the leg to item {seq} has taken {confirm_t - leg_t:.0f} s, "
-                           f"more than {leg_factor:g} x the {need:.0f} s it needs at {legs.speed_mps:g} m/s")
-            if watch is not None:
-                note = watch(lat, lon)
-                if note and note != warned:
-                    out.warnings.append(note)
-                    if warn:
-                        warn(note)
-                warned = note
-        elif kind == "MISSION_ITEM_REACHED":
-            if seen_running or stale_complete_seq is None:
-                seen_running = True
-                mark({int(msg.seq)})
-                progress_t = out.last_sim_time_s
-                if int(msg.seq) >= seq:  # done with it, whether or not its MISSION_CURRENT reaches us
-                    seq = int(msg.seq) + 1
-                    leg_t, samples, best_d = -1.0, 0, math.inf
-                    allowance = stall_s + legs.holds_s.get(seq, 0.0)
-        elif kind == "MISSION_CURRENT":
-            state = int(getattr(msg, "mission_state", 0))
-            new_seq = int(msg.seq)
-            if state == MissionState.ACTIVE:
-                seen_running = True
-                stale_complete_seq = None
-            if new_seq == seq:
-                confirm_t = out.last_sim_time_s
-            if new_seq != seq:
-                confirm_t = out.last_sim_time_s
-                if seen_running and seq >= 1 and new_seq > seq:
-                    mark(set(range(seq, new_seq)))  # the items passed on the way
-                seq = new_seq
-                progress_t, leg_t, samples = out.last_sim_time_s, -1.0, 0
-                best_d = math.inf
-                allowance = stall_s + legs.holds_s.get(seq, 0.0)
-            if state == MissionState.COMPLETE:
-                if seen_running:
-                    mark(set(legs.targets))
-                    out.completed = True
-                elif stale_complete_seq is None:
-                    stale_complete_seq = seq
-        elif kind == "STATUSTEXT":
-            text = str(msg.text).rstrip("\x00")
-            out.texts.append(text)
-            if _AGROUND.search(text):
-                lat, lon = _latlon_in(text) or pos or (math.nan, math.nan)
-                depth = f", {depth_at(lat, lon)}" if depth_at is not None and lat == lat else ""
-                raise fail(f"vehicle aground at {lat:.6f}, {lon:.6f}{depth} ({text})")
-            if (m := _LOITER.search(text)) is not None:
-                allowance = stall_s + float(m.group(1))
-            if text.startswith("Mission Complete") and seen_running:
-                mark(set(legs.targets))
-                out.completed = True
-        elif kind == "HEARTBEAT" and msg.get_srcComponent() == link.target.component:
-            if seen_running and int(msg.system_status) in NOT_READY_STATES:
-                raise fail("the vehicle rebooted (its heartbeat says it is starting up)")
-            armed = bool(msg.base_mode & MAV_MODE_FLAG_SAFETY_ARMED)
-            if was_armed and not armed and not out.completed:
-                raise fail("vehicle disarmed")
-            was_armed = was_armed or armed
-            seen_auto = seen_auto or (armed and msg.custom_mode == RoverMode.AUTO)
-            if msg.custom_mode != RoverMode.AUTO and not out.completed and seen_auto:
+    try:
+        while clock() < end:
+            try:
+                msg = link.recv(types, min(1.0, max(0.0, end - clock())))
+            except LinkLost as exc:
+                say(w.feed(Lost(exc.reason)))
                 try:
-                    mode = RoverMode(msg.custom_mode).name
-                except ValueError:
-                    mode = str(msg.custom_mode)
-                raise fail(f"vehicle left AUTO (now {mode})")
-        if out.completed and until_complete:
-            out.wall_s = time.monotonic() - t0
-            return out
-    out.wall_s = time.monotonic() - t0
+                    link.reconnect(reconnect_s)
+                except LinkLost as gone:
+                    w.state.transitions.append(Fault.LINK_LOST.name)
+                    raise verdict(Fault.LINK_LOST, f"{gone} after reaching {len(w.state.reached)} of "
+                                                        f"{w.waypoints} waypoints") from None
+                heard = clock()
+                say(w.feed(Back()))
+                continue
+            now = clock()
+            if msg is None:
+                if now - heard > silent_s:
+                    w.feed(Quiet(now - heard, link.last_text()))
+                continue
+            heard = now
+            event = event_of(msg, link.target.component)
+            if event is None:
+                continue
+            before = len(w.state.reached)
+            say(w.feed(event))
+            if len(w.state.reached) != before and progress:
+                progress(len(w.state.reached), w.waypoints)
+            if isinstance(event, Position):
+                if track is not None:
+                    track(w.state.track)
+                if watch is not None:
+                    note = watch(event.lat_deg, event.lon_deg)
+                    if note and note != warned:
+                        out.warnings.append(note)
+                        if warn:
+                            warn(note)
+                    warned = note
+            if w.state.completed and until_complete:
+                break
+    finally:
+        st = w.state
+        out.reached, out.track, out.texts, out.completed = sorted(st.reached), st.track, st.texts, st.completed
+        out.last_sim_time_s = st.last_t_s
+        out.mission_s = st.mission_s + (st.last_t_s - w.run_from_t if w.run_from_t >= 0 else 0.0)
+        out.wall_s = clock() - t0
     return out
 
 
@@ -473,17 +431,3 @@ def _drain(link: MavlinkLink, max_s: float = 1.0) -> None:
         pass
 
 
-_LATLON = re.compile(r"(-?\d+\.\d+)\s*,\s*(-?\d+\.\d+)")
-
-
-def _latlon_in(text: str) -> tuple[float, float] | None:
-    """A "LAT, LON" pair in a STATUSTEXT."""
-    m = _LATLON.search(text)
-    return (float(m.group(1)), float(m.group(2))) if m else None
-
-
-def _distance_m(a: tuple[float, float], b: tuple[float, float]) -> float:
-    """Small-distance approximation between two (lat, lon) points."""
-    dlat = math.radians(b[0] - a[0])
-    dlon = math.radians(b[1] - a[1]) * math.cos(math.radians((a[0] + b[0]) / 2))
-    return 6_371_000.0 * math.hypot(dlat, dlon)

@@ -8,6 +8,7 @@ partial.
 
 from __future__ import annotations
 
+import functools
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, replace
@@ -15,6 +16,7 @@ from typing import Protocol
 
 from usvmission.errors import (
     LinkError,
+    LinkLost,
     LinkTimeout,
     MissionRejected,
     MissionVerifyError,
@@ -123,14 +125,24 @@ def upload_and_verify(
     rtt = RoundTrip(params)
     counts: dict[str, int] = {}
     acked: dict[str, bool] = {}
+    sent = [0]  # items of the current list the vehicle has asked for so far
+
+    def counted(kind: str, done: int, total: int) -> None:
+        sent[0] = done
+        if progress:
+            progress(f"upload {kind}", done, total)
+
     for mtype, items in parts:
         kind = mtype.name.lower()
-        cb = (lambda done, total, k=kind: progress(f"upload {k}", done, total)) if progress else None
+        sent[0] = 0
         for attempt in (0, 1):
             started = time.monotonic()
             try:
-                acked[kind] = upload(port, items, mtype, params, progress=cb, rtt=rtt)
+                acked[kind] = upload(port, items, mtype, params, progress=functools.partial(counted, kind), rtt=rtt)
                 break
+            except LinkLost as exc:
+                raise exc.during(f"during the {kind} upload, after {sent[0]} of {len(items)} items were sent"
+                                 f"{_lost_note(kind, counts)}") from None
             except MissionRejected as exc:
                 booting = readiness is not None and readiness.not_ready_since(started - 2.0)
                 if exc.result == "NO_SPACE" and booting and attempt == 0:
@@ -160,6 +172,8 @@ def _read_back(port: MissionPort, mission: Mission, mtype: MissionType, items: t
     kind = mtype.name.lower()
     try:
         got = download(port, mtype, params, rtt=rtt)
+    except LinkLost as exc:
+        raise exc.during(f"while reading the {kind} back after uploading it") from None
     except LinkTimeout as exc:
         raise _timed_out(exc, kind, "read-back", readiness) from None
     except MissionRejected as exc:
@@ -186,6 +200,15 @@ def verify_stored(port: MissionPort, mission: Mission, fence: bool = True, rally
         _read_back(port, mission, mtype, items, params, rtt)
         counts[mtype.name.lower()] = len(items)
     return UploadReport(counts, True, {}, rtt.srtt_s)
+
+
+def _lost_note(kind: str, done: dict[str, int]) -> str:
+    """What the vehicle now holds after a transfer of ``kind`` broke off (``done``: the lists already sent)."""
+    if kind == "mission":
+        return " (its stored mission is now partial: upload it again)"
+    if kind == "fence":
+        return " (ArduPilot stores a fence only when complete: it keeps its old fence, and its mission was not touched)"
+    return ""
 
 
 def _refused(exc: MissionRejected, kind: str, mtype: MissionType, n: int, limits: VehicleLimits,

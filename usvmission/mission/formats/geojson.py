@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
+from usvmission.mission.fence_area import fence_rings
 from usvmission.mission.items import Mission
 from usvmission.mission.mavenums import MavCmd
 
@@ -24,16 +25,12 @@ def mission_features(mission: Mission) -> list[dict[str, Any]]:
             props["kind"] = "home"
         feats.append({"type": "Feature", "properties": props,
                       "geometry": {"type": "Point", "coordinates": [it.lon_deg, it.lat_deg]}})
-    k = 0
-    fence = mission.fence
-    while k < len(fence):
-        n = max(int(fence[k].param1), 1)
-        ring = [[v.lon_deg, v.lat_deg] for v in fence[k : k + n]]
-        inclusion = fence[k].command == MavCmd.NAV_FENCE_POLYGON_VERTEX_INCLUSION
+    for inclusion, ring in fence_rings(mission.fence):
         if len(ring) >= 3:
-            feats.append({"type": "Feature", "properties": {"kind": "fence", "inclusion": inclusion, "vertices": n},
-                          "geometry": {"type": "Polygon", "coordinates": [ring + [ring[0]]]}})
-        k += n
+            coords = [[lon, lat] for lon, lat in ring]
+            feats.append({"type": "Feature", "properties": {"kind": "fence", "inclusion": inclusion,
+                                                             "vertices": len(ring)},
+                          "geometry": {"type": "Polygon", "coordinates": [coords + [coords[0]]]}})
     for it in mission.rally:
         feats.append({"type": "Feature", "properties": {"kind": "rally", "seq": it.seq},
                       "geometry": {"type": "Point", "coordinates": [it.lon_deg, it.lat_deg]}})
