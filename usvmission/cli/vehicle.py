@@ -181,8 +181,10 @@ def cmd_start(args: argparse.Namespace) -> int:
 
     expected = read_mission_file(args.plan) if args.plan else None
     check = StartCheck(args.start_margin_m, leg_check_from_args(args), expected)
+    from usvmission.cli.progress import warn
+
     with _link(args) as link:
-        said = start_mission(link, ready_timeout_s=args.ready_timeout_s, check=check)
+        said = start_mission(link, ready_timeout_s=args.ready_timeout_s, check=check, progress=warn)
     print(f"mission started (AUTO, armed): {said[0]}")
     return 0
 
@@ -293,7 +295,9 @@ def add_commands(sub: Any) -> None:
 
     start = sub.add_parser("start", help="set AUTO, arm and start the mission")
     link_args(start, "wall-clock seconds to wait for the vehicle's first heartbeat (default 10)")
-    start.add_argument("--ready-timeout-s", type=float, default=30.0, help="seconds to wait for the vehicle to be ready and arm (default 30)")
+    start.add_argument("--ready-timeout-s", type=float, default=120.0,
+                       help="seconds to wait for the vehicle to be ready to arm, as it reports it (its pre-arm checks, "
+                            "GPS fix; default 120, enough for a cold start)")
     start.add_argument("--plan", metavar="FILE", help="the mission the vehicle must hold (.plan, .waypoints, ...): "
                                                       "refuse to start another")
     start.add_argument("--start-margin-m", type=float, default=25.0,

@@ -23,6 +23,7 @@ class MavCmd(IntEnum):
     COMPONENT_ARM_DISARM = 400
     MISSION_START = 300
     REQUEST_MESSAGE = 512
+    PREFLIGHT_REBOOT_SHUTDOWN = 246
     NAV_FENCE_RETURN_POINT = 5000
     NAV_FENCE_POLYGON_VERTEX_INCLUSION = 5001
     NAV_FENCE_POLYGON_VERTEX_EXCLUSION = 5002
@@ -153,6 +154,11 @@ class MavState(IntEnum):
 
 #: Heartbeat states in which a vehicle is still starting up (ArduPilot answers uploads with NO_SPACE then).
 NOT_READY_STATES = (MavState.BOOT, MavState.CALIBRATING)
+#: MAV_SYS_STATUS_PREARM_CHECK in SYS_STATUS's sensor bits: present and enabled while the autopilot runs its arming
+#: checks, healthy once they pass (ArduPilot sets it from its periodic pre-arm checks).
+MAV_SYS_STATUS_PREARM_CHECK = 0x10000000
+#: GPS_RAW_INT fix_type of a 3D fix.
+GPS_FIX_3D = 3
 
 
 class MissionState(IntEnum):

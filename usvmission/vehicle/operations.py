@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from usvmission.errors import (
+    LinkError,
     LinkLost,
     LinkTimeout,
     MissionRejected,
@@ -38,6 +39,8 @@ from usvmission.mission.fence_area import fence_test
 from usvmission.mission.geometry import sailed_points
 from usvmission.mission.items import Mission
 from usvmission.mission.mavenums import (
+    GPS_FIX_3D,
+    MAV_SYS_STATUS_PREARM_CHECK,
     NOT_READY_STATES,
     MavCmd,
     MavMsgId,
@@ -190,59 +193,142 @@ def check_start(link: MavlinkLink, check: StartCheck, params: TransferParams = T
     return f"{where}; the straight leg there is safe by the chart"
 
 
-def start_mission(link: MavlinkLink, ready_timeout_s: float = 30.0, confirm_timeout_s: float = 10.0,
-                  check: StartCheck | None = StartCheck()) -> list[str]:
+#: STATUSTEXT prefixes that give the vehicle's reason for refusing to arm (ArduPilot AP_Arming).
+_ARM_REASON = ("PreArm:", "Arm:")
+
+
+def arming_reason(texts: list[str]) -> str:
+    """The vehicle's own reason for refusing to arm among its STATUSTEXT ("" without one), the latest first."""
+    for text in reversed(texts):
+        if text.startswith(_ARM_REASON):
+            return text
+    return ""
+
+
+def wait_armable(link: MavlinkLink, timeout_s: float, progress: Callable[[str], None] | None = None) -> list[str]:
+    """
+    Wait until the vehicle says it could arm: its heartbeat out of BOOT/CALIBRATING, then SYS_STATUS's pre-arm
+    bit healthy (ArduPilot's own checks: EKF, GPS, fence, ...) where it reports one, else a 3D GPS fix. Returns the
+    STATUSTEXT seen meanwhile. A vehicle that sends no SYS_STATUS within 3 s is taken as ready once its heartbeat is.
+
+    Raises
+    ------
+    VehicleRefused
+        Not ready within ``timeout_s``, with the vehicle's own pre-arm reason where it gave one.
+    """
+    end = time.monotonic() + timeout_s
+    texts: list[str] = []
+    try:
+        link.wait_ready(timeout_s)
+    except LinkTimeout:
+        raise VehicleRefused("arming", f"not ready after {timeout_s:g} s (its heartbeat still says "
+                                       f"{link.state.status.name})", texts) from None
+    first = time.monotonic()
+    seen_status = False
+    said = ""
+    while time.monotonic() < end:
+        msg = link.recv({"SYS_STATUS", "GPS_RAW_INT", "STATUSTEXT"}, min(1.0, max(0.0, end - time.monotonic())))
+        if msg is None:
+            if not seen_status and time.monotonic() - first > 3.0:
+                return texts
+            continue
+        kind = msg.get_type()
+        if kind == "STATUSTEXT":
+            texts.append(str(msg.text).rstrip("\x00"))
+            reason = arming_reason(texts[-1:])
+            if reason and reason != said and progress:
+                progress(f"waiting for the vehicle: {reason}")
+            said = reason or said
+        elif kind == "SYS_STATUS":
+            seen_status = True
+            if msg.onboard_control_sensors_present & MAV_SYS_STATUS_PREARM_CHECK:
+                if msg.onboard_control_sensors_health & MAV_SYS_STATUS_PREARM_CHECK:
+                    return texts
+            else:
+                seen_status = False  # no pre-arm bit: judged by the GPS fix
+        elif kind == "GPS_RAW_INT" and not seen_status and int(msg.fix_type) >= GPS_FIX_3D:
+            return texts
+    reason = arming_reason(texts) or "no pre-arm reason given"
+    raise VehicleRefused("arming", f"not ready to arm after {timeout_s:g} s", [reason])
+
+
+def start_mission(link: MavlinkLink, ready_timeout_s: float = 120.0, confirm_timeout_s: float = 10.0,
+                  check: StartCheck | None = StartCheck(),
+                  progress: Callable[[str], None] | None = None) -> list[str]:
     """
     Make the vehicle fly its mission from item 1: ready, checks, HOLD, current item 1, AUTO, arm, MISSION_START.
 
-    Returns the vehicle's STATUSTEXT seen meanwhile (the start check's line first, when made).
+    Returns the vehicle's STATUSTEXT seen meanwhile (the start check's line first, when made). On any failure the
+    vehicle is left as it was found: its mode set back, and disarmed again if this call armed it.
 
     Raises
     ------
     StartRefused
         The start check refused (``check``; None skips it).
     VehicleRefused
-        A step refused (with the vehicle's STATUSTEXT), not ready in time, or the mission did not start.
+        A step refused (with the vehicle's own reason: its "PreArm: ..." or "Arm: ..." text where it gave one),
+        not ready in time, or the mission did not start.
     """
     texts: list[str] = []
     link.wait_ready(ready_timeout_s)
     if check is not None:
         texts.append(check_start(link, check, position_timeout_s=ready_timeout_s))
-    if link.state.custom_mode == RoverMode.AUTO:  # re-entering AUTO is what restarts a finished mission
-        result, said = link.command(MavCmd.DO_SET_MODE, 1, float(RoverMode.HOLD))
+    texts += wait_armable(link, ready_timeout_s, progress)
+    found_mode = link.state.custom_mode
+    found_armed = bool(link.state.base_mode & MAV_MODE_FLAG_SAFETY_ARMED)
+    armed_here = False
+    try:
+        if link.state.custom_mode == RoverMode.AUTO:  # re-entering AUTO is what restarts a finished mission
+            result, said = link.command(MavCmd.DO_SET_MODE, 1, float(RoverMode.HOLD))
+            texts += said
+            if result != MavResult.ACCEPTED:
+                raise VehicleRefused("HOLD mode (to restart the mission)", result.name, texts)
+        result, said = link.command(MavCmd.DO_SET_MISSION_CURRENT, 1)
+        texts += said
+        if result != MavResult.ACCEPTED:  # older firmware: the deprecated MISSION_SET_CURRENT message
+            v = link.target
+            link.send("mission_set_current_send", v.system, v.component, 1)
+        result, said = link.command(MavCmd.DO_SET_MODE, 1, float(RoverMode.AUTO))  # before arming: a refusal leaves it disarmed
         texts += said
         if result != MavResult.ACCEPTED:
-            raise VehicleRefused("HOLD mode (to restart the mission)", result.name, texts)
-    result, said = link.command(MavCmd.DO_SET_MISSION_CURRENT, 1)
-    texts += said
-    if result != MavResult.ACCEPTED:  # older firmware: the deprecated MISSION_SET_CURRENT message
-        v = link.target
-        link.send("mission_set_current_send", v.system, v.component, 1)
-    result, said = link.command(MavCmd.DO_SET_MODE, 1, float(RoverMode.AUTO))  # before arming: a refusal leaves it disarmed
-    texts += said
-    if result != MavResult.ACCEPTED:
-        raise VehicleRefused("AUTO mode", result.name, texts)
-    end = time.monotonic() + ready_timeout_s
-    while True:
-        result, said = link.command(MavCmd.COMPONENT_ARM_DISARM, 1)
+            raise VehicleRefused("AUTO mode", result.name, texts)
+        end = time.monotonic() + min(ready_timeout_s, 30.0)
+        while True:
+            result, said = link.command(MavCmd.COMPONENT_ARM_DISARM, 1)
+            texts += said
+            if result == MavResult.ACCEPTED:
+                armed_here = not found_armed
+                break
+            if time.monotonic() > end:
+                reason = arming_reason(texts)
+                raise VehicleRefused("arming", result.name, [reason] if reason else texts)
+            time.sleep(1.0)
+        result, said = link.command(MavCmd.MISSION_START, 0, 0)
         texts += said
-        if result == MavResult.ACCEPTED:
-            break
-        if time.monotonic() > end:
-            raise VehicleRefused("arming", result.name, texts)
-        time.sleep(1.0)
-    result, said = link.command(MavCmd.MISSION_START, 0, 0)
-    texts += said
-    if result != MavResult.ACCEPTED:
-        raise VehicleRefused("MISSION_START", result.name, texts)
-    end = time.monotonic() + confirm_timeout_s
-    last: tuple[int, int] | None = None
-    while time.monotonic() < end:
-        last = _mission_current(link, max(0.0, end - time.monotonic())) or last
-        if last and last[0] >= 1 and last[1] in (MissionState.ACTIVE, MissionState.UNKNOWN):
-            return texts
-    state = f"item {last[0]}, {MissionState(last[1]).name}" if last else "no MISSION_CURRENT"
-    raise VehicleRefused("MISSION_START", f"the mission did not start ({state})", texts)
+        if result != MavResult.ACCEPTED:
+            raise VehicleRefused("MISSION_START", result.name, texts)
+        end = time.monotonic() + confirm_timeout_s
+        last: tuple[int, int] | None = None
+        while time.monotonic() < end:
+            last = _mission_current(link, max(0.0, end - time.monotonic())) or last
+            if last and last[0] >= 1 and last[1] in (MissionState.ACTIVE, MissionState.UNKNOWN):
+                return texts
+        state = f"item {last[0]}, {MissionState(last[1]).name}" if last else "no MISSION_CURRENT"
+        raise VehicleRefused("MISSION_START", f"the mission did not start ({state})", texts)
+    except (VehicleRefused, LinkTimeout):
+        _leave_as_found(link, found_mode, armed_here)
+        raise
+
+
+def _leave_as_found(link: MavlinkLink, mode: int, disarm: bool) -> None:
+    """Put the vehicle back as ``start`` found it (best effort: the link may be what failed)."""
+    try:
+        if disarm:
+            link.command(MavCmd.COMPONENT_ARM_DISARM, 0, retries=2)
+        if link.state.custom_mode != mode:
+            link.command(MavCmd.DO_SET_MODE, 1, float(mode), retries=2)
+    except LinkError:
+        pass
 
 
 @dataclass

@@ -1,0 +1,121 @@
+"""
+Faults against the real autopilot (ArduPilot Rover 4.6.2 SITL, ../shared/sitl), as a user meets them on the
+command line (issue 30): the vehicle process killed mid-upload, and a forced reboot mid-mission while `monitor`
+watches over TCP. Each ends in one line and exit 1; the monitor reconnects, says the reboot once, and keeps the
+track it had.
+"""
+
+from __future__ import annotations
+
+import json
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import pytest
+
+from tests.conftest import ROOT, ardurover, sitl_instance
+
+pytestmark = [pytest.mark.sitl, pytest.mark.ardupilot]
+HOME = (21.83, 112.663)
+#: The force code of MAV_CMD_PREFLIGHT_REBOOT_SHUTDOWN's param6: reboot even while armed (ArduPilot GCS_Common).
+FORCE_REBOOT = 20190226
+
+
+def usvmission(*args: str) -> subprocess.Popen:  # type: ignore[type-arg]
+    return subprocess.Popen([sys.executable, "-m", "usvmission", *args], cwd=ROOT, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+
+
+def big_plan(path: Path, n: int = 654) -> Path:
+    """A mission of n waypoints and home (655 items: Rover's limit) in open water off the paper's start."""
+    from usvmission.mission.formats.qgc_plan import write_plan
+    from usvmission.mission.items import Mission, renumber, waypoint
+    from usvmission.mission.mavenums import MissionType
+
+    pts = [waypoint(HOME[0] - 0.0001 * (k % 50), HOME[1] + 0.0001 * (k // 50), 0.0, 5.0) for k in range(n)]
+    items = renumber([waypoint(*HOME, 0.0, 5.0), *pts], MissionType.MISSION)
+    write_plan(Mission(*HOME, items, (), ()), path)
+    return path
+
+
+def test_the_vehicle_killed_mid_upload_ends_in_one_line(tmp_path: Path) -> None:
+    """SIGKILL of the SITL during a 655-item upload over TCP (at real speed it takes ~28 s): one line naming what
+    was sent and what the vehicle holds now, exit 1, no traceback (it was ConnectionResetError through
+    protocol.py)."""
+    ardurover()
+    from usvmission.sim import ardupilot
+
+    sim = ardupilot.start(*HOME, speedup=1, instance=sitl_instance(), workdir=Path(tempfile.mkdtemp()))
+    try:
+        proc = usvmission("upload", "--connect", sim.url, str(big_plan(tmp_path / "big.plan")))
+        time.sleep(4.0)
+        sim.process.send_signal(signal.SIGKILL)
+        out, err = proc.communicate(timeout=60)
+    finally:
+        sim.stop()
+    assert proc.returncode == 1, (out, err)
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in err, err
+    assert lines[0].startswith(f"error: LinkLost: the link to {sim.url} was lost during the mission upload, after ")
+    assert "of 655 items were sent (its stored mission is now partial" in lines[0]
+
+
+def test_a_reboot_mid_mission_is_said_once_and_monitor_reconnects(tmp_path: Path) -> None:
+    """
+    A forced MAV_CMD_PREFLIGHT_REBOOT_SHUTDOWN mid-mission while `monitor --until-complete` watches over TCP (it
+    printed "EOF on TCP socket" ~900,000 times and never reconnected): monitor reconnects, says once that the
+    vehicle rebooted at item k of n, sees it come back disarmed, ends with one line and exit 1, and the track it
+    wrote as it went holds the positions from before the reboot.
+    """
+    ardurover()
+    from usvmission.mission.mavenums import MavCmd, MavResult
+    from usvmission.sim import ardupilot
+    from usvmission.vehicle.link import MavlinkLink
+
+    sim = ardupilot.start(*HOME, speedup=20, instance=sitl_instance(), workdir=Path(tempfile.mkdtemp()))
+    serial1 = f"tcp:127.0.0.1:{sim.port + 2}"
+    plan = ROOT / "missions" / "paper" / "paper.plan"
+    track = tmp_path / "track.geojson"
+    def run(*step: str) -> subprocess.CompletedProcess:  # type: ignore[type-arg]
+        return subprocess.run([sys.executable, "-m", "usvmission", *step], cwd=ROOT, capture_output=True,
+                              text=True, timeout=240)
+
+    try:
+        # FENCE_ENABLE 1 from the .param without the fence itself: the vehicle refuses to arm, and says why
+        assert run("upload", "--connect", sim.url, str(plan), "--no-fence", "--set-params").returncode == 0
+        refused = run("start", "--connect", sim.url, "--plan", str(plan), "--ready-timeout-s", "40")
+        assert refused.returncode == 1
+        line = refused.stderr.strip().splitlines()[-1]
+        assert line.startswith("error: VehicleRefused: vehicle refused arming") and "PreArm" in line, refused.stderr
+        assert "Field Elevation" not in line
+        with MavlinkLink(sim.url) as link:  # left as it was found: disarmed, not in AUTO
+            link.connect(timeout_s=10)
+            link.recv({"HEARTBEAT"}, 2.0)
+            assert not link.state.base_mode & 128 and link.state.custom_mode != 10
+        for step in (["upload", "--connect", sim.url, str(plan), "--set-params"],
+                     ["start", "--connect", sim.url, "--plan", str(plan)]):
+            done = run(*step)
+            assert done.returncode == 0, done.stderr
+        mon = usvmission("monitor", "--connect", sim.url, "--until-complete", "--track", str(track))
+        time.sleep(8.0)
+        with MavlinkLink(serial1) as link:  # a second ground station on SERIAL1 forces the reboot
+            link.connect(timeout_s=10)
+            result, _ = link.command(MavCmd.PREFLIGHT_REBOOT_SHUTDOWN, 1, 0, 0, 0, 0, FORCE_REBOOT)
+            assert result == MavResult.ACCEPTED
+        before = json.loads(track.read_text())["features"][0]["geometry"]["coordinates"]
+        out, err = mon.communicate(timeout=120)
+    finally:
+        sim.stop()
+    assert mon.returncode == 1, (out, err)
+    assert "Traceback" not in err and "EOF on TCP socket" not in out + err
+    lines = err.strip().splitlines()
+    assert sum(line.startswith("warning: the link was lost") for line in lines) == 1, lines
+    assert sum(line.startswith("warning: the vehicle rebooted (") for line in lines) == 1, lines  # said once
+    assert lines[-1].startswith("error: MonitorError: the vehicle rebooted at item ")
+    assert "the mission cannot go on by itself" in lines[-1]
+    assert len(before) > 5
+    assert len(json.loads(track.read_text())["features"][0]["geometry"]["coordinates"]) >= len(before)
