@@ -105,6 +105,10 @@ class MissionLimitError(MissionError, ValueError):
     """The mission has more items than the vehicle accepts."""
 
 
+class FenceError(MissionError, ValueError):
+    """No geofence within the vehicle's storage keeps the charted land out of the area it allows."""
+
+
 class InvalidItemError(MissionError, ValueError):
     """A mission item no vehicle should be sent: a position out of range, a frame or command the dialect lacks."""
 

@@ -85,3 +85,29 @@ def test_invalid_item_is_neither_exported_nor_uploaded(capsys, tmp_path: Path) -
         assert "latitude 123" in capsys.readouterr().err and vehicle.stored[MissionType.MISSION] == before
     finally:
         vehicle.stop()
+
+
+def test_upload_no_fence_warns_of_waypoints_outside_the_fence_the_vehicle_holds(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    """Issue 30: the paper mission's fence on the vehicle, then a mission north of it sent with --no-fence: a
+    warning naming how many waypoints and the first one, and the upload itself still verified; inside, no warning."""
+    from usvmission.mission.formats.qgc_plan import write_plan
+    from usvmission.mission.items import Mission, renumber, waypoint
+
+    def plan_of(name: str, dlat: float) -> Path:
+        pts = [waypoint(21.83 + dlat * k, 112.663, 0.0, 5.0) for k in range(6)]
+        path = tmp_path / name
+        write_plan(Mission(21.83, 112.663, renumber(pts, MissionType.MISSION)), path)
+        return path
+
+    vehicle, port = start_boat(speedup=20)
+    try:
+        url = f"udpout:127.0.0.1:{port}"
+        assert main(["upload", "--connect", url, str(ROOT / "missions" / "paper" / "paper.plan")]) == 0
+        capsys.readouterr()
+        assert main(["upload", "--connect", url, str(plan_of("near.plan", 0.00002)), "--no-fence"]) == 0
+        assert "outside the fence" not in capsys.readouterr().err
+        assert main(["upload", "--connect", url, str(plan_of("far.plan", 0.01)), "--no-fence"]) == 0
+        err = capsys.readouterr().err
+        assert "waypoint(s) lie outside the fence the vehicle already holds (first: item " in err
+    finally:
+        vehicle.stop()

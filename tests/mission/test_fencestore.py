@@ -64,45 +64,61 @@ def islands_model(seed: int, n_islands: int):  # type: ignore[no-untyped-def]
             islands.append(blob)
     water = shapely.difference(shapely.box(-2000, -3000, 22_000, 3000), shapely.union_all(islands))
     lon, lat = FRAME.to_lonlat(xs, ys)
-    model = SimpleNamespace(frame=FRAME, area=SimpleNamespace(water=water))
+    model = SimpleNamespace(frame=FRAME, area=SimpleNamespace(water=water, land=shapely.union_all(islands)))
     return model, np.column_stack([lon, lat]), route, islands
 
 
-@settings(max_examples=15, deadline=None)
+def allowed_of(fences) -> shapely.Geometry:  # type: ignore[no-untyped-def]
+    """The area a fence allows, in the test plane."""
+    from usvmission.mission.fence import allowed_area
+
+    return allowed_area(fences, FRAME)
+
+
+@settings(max_examples=25, deadline=None)
 @given(st.integers(0, 10_000), st.integers(3, 60))
-def test_a_long_route_among_islands_keeps_its_nearest_islands(seed: int, n_islands: int) -> None:
+def test_a_long_route_among_islands_lets_no_island_in(seed: int, n_islands: int) -> None:
     """
-    The fence always fits Rover's storage, holds every leg, touches no leg; whatever is left out is named with why,
-    and storage runs out on the farthest islands: the nearest island is always fenced.
+    Issue 30's invariant: the area the fence allows (inclusion less exclusions) holds no land, while the fence
+    fits Rover's storage, holds every leg with 5 m to spare and no exclusion touches a leg; or, where no fence in
+    the storage can keep the land out, the builder refuses and says so. (The old builder took its parts inside
+    the route's buffer but wrote a coarser inclusion beyond it, and an exclusion only had to miss the route: this
+    test fails on it.)
     """
+    from usvmission.errors import FenceError
+
     model, lonlat, route, islands = islands_model(seed, n_islands)
-    fences = build_fences(model, lonlat, 400.0, 255, 83)  # type: ignore[arg-type]
+    try:
+        fences = build_fences(model, lonlat, 400.0, 255, 83)  # type: ignore[arg-type]
+    except FenceError as exc:
+        assert "fence storage keeps the charted land out" in str(exc)
+        assert n_islands > 10  # a few islands always fit
+        return
     items = fence_items(fences)
     assert FenceStorage().fits(items) and fences.storage_bytes == FenceStorage().items_bytes(items)
     held = shapely.buffer(route, 5.0)
-    ix, iy = FRAME.to_xy(fences.inclusion[0][:, 0], fences.inclusion[0][:, 1])
-    assert shapely.covers(shapely.buffer(shapely.Polygon(np.column_stack([ix, iy])), 1e-3), held)
-    kept = []
+    allowed = allowed_of(fences)
+    assert shapely.covers(shapely.buffer(allowed, 1e-3), held)
     for ring in fences.exclusion:
         ex, ey = FRAME.to_xy(ring[:, 0], ring[:, 1])
-        poly = shapely.Polygon(np.column_stack([ex, ey]))
-        assert not shapely.intersects(poly, held)
-        kept.append(float(shapely.distance(poly, route)))
-    assert all(o.reason for o in fences.left_out)
-    near = [float(shapely.distance(b, route)) for b in islands if shapely.distance(b, route) < 400.0]
-    if near:
-        assert fences.exclusion, "islands within the operating area and not one of them fenced"
-        nearest = min(near)
-        assert min(kept) <= nearest + 60.0  # the nearest island is fenced (its outline may sit a little inside it)
-    room = [o.distance_m for o in fences.left_out if "no room" in o.reason]
-    if room:
-        assert min(room) >= min(kept)  # storage ran out on farther islands, never before a nearer one
+        assert not shapely.intersects(shapely.Polygon(np.column_stack([ex, ey])), held)
+    land_inside = float(shapely.area(shapely.intersection(allowed, shapely.union_all(islands))))
+    assert land_inside < 1.0, land_inside
+    assert fences.allowed_land_m2 < 1.0
 
 
-def test_the_paper_mission_fits_and_keeps_every_island(paper_result) -> None:  # type: ignore[no-untyped-def]
+def test_the_paper_mission_fence_lets_in_no_land_by_the_charts_own_features(paper_result) -> None:  # type: ignore[no-untyped-def]
+    """The paper's mission on the demo chart: the fence fits, and what it allows holds no LNDARE, no DEPARE
+    shallower than the vessel needs and no danger within the clearance, measured from the chart's features."""
     from usvmission.mission.export import mission_from_plan
+    from usvmission.mission.fence import _metric, fence_allowed_unsafe
     from usvmission.mission.items import MissionParams
 
     mission, fences = mission_from_plan(paper_result, MissionParams())
     assert fences is not None and FenceStorage().fits(mission.fence)
-    assert len(fences.exclusion) >= 3 and not fences.left_out
+    route = np.array([[mission.home_lon_deg, mission.home_lat_deg]] +
+                     [[it.lon_deg, it.lat_deg] for it in mission.waypoints()])
+    vessel = paper_result.spec.vessel
+    by_class, _ = fence_allowed_unsafe(paper_result.model.chart, fences, _metric(paper_result.model, route), route,
+                                       vessel.required_depth_m, vessel.hazard_clearance_m)
+    assert "LNDARE" not in by_class and sum(by_class.values()) < 100.0, by_class

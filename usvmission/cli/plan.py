@@ -28,6 +28,7 @@ from usvmission.errors import InputError, UsvMissionError
 from usvmission.mission.files import (
     build_mission,
     build_missions,
+    fence_report,
     mission_params,
     mission_summary,
     read_mission_file,
@@ -185,7 +186,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
                                                fence_storage_bytes=storage).items()})
     files = {k: out_dir / p.name for k, p in staged.items()}
     report = plan_report(result)
-    report["mission"] = mission_summary(mission, fences)
+    report["mission"] = mission_summary(mission, fences) | fence_report(result, mission, fences)
     report["missions"] = [mission_summary(m, fences) for m in missions]
     report["files"] = {k: str(v) for k, v in files.items()}
     if args.json:
@@ -206,6 +207,10 @@ def cmd_plan(args: argparse.Namespace) -> int:
                   file=sys.stderr)
         for warning in report["passage"]["warnings"]:
             print(f"warning: {warning}", file=sys.stderr)
+        land = report["mission"]["fence_allowed_unsafe_m2"].get("LNDARE", 0.0)
+        if land:
+            print(f"warning: the geofence lets the boat reach {land:.0f} m^2 of charted land (LNDARE): see the "
+                  "report's mission.fence_unsafe_inside", file=sys.stderr)
         if result.check is not None:
             for finding in result.check.alarms:
                 print(f"warning: check found {finding.line()}", file=sys.stderr)

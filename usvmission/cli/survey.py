@@ -82,7 +82,9 @@ def cmd_survey(args: argparse.Namespace) -> int:
     starts = {s for s, _ in survey.line_points}
     ends = {e for _, e in survey.line_points}
     chunks = _missions(points, starts, ends, args.line_start, args.line_end, args.item_limit, vessel.cruise_speed_mps)
-    report: dict[str, Any] = {"survey": [survey.as_dict()], "planned_s": round(planned_s, 2), "missions": len(chunks)}
+    chunks, fence_notes = _with_fences(model, chunks, vessel, not args.no_fence)
+    report: dict[str, Any] = {"survey": [survey.as_dict()], "planned_s": round(planned_s, 2), "missions": len(chunks),
+                              "fences": fence_notes}
     out = Path(args.output) if args.output else Path("out") / name
     with file_set(out) as stage:
         files = {}
@@ -166,6 +168,39 @@ def _missions(points: list[Any], starts: set[int], ends: set[int], on: LineActio
     return split_mission(mission, item_limit, [(on.item(), off.item() if off else None)] if on else [])
 
 
+def _with_fences(model: Any, chunks: tuple[Any, ...], vessel: Any, fence: bool) -> tuple[tuple[Any, ...],
+                                                                                       list[dict[str, Any]]]:
+    """
+    Each survey mission with the geofence of its own part (as ``plan`` builds it: no charted land inside), a
+    rally point where it starts, and the vehicle parameters it expects (so ``upload --set-params`` has its .param).
+    """
+    from dataclasses import replace as with_
+
+    import numpy as np
+
+    from usvmission.mission.export import fence_items, rally_items
+    from usvmission.mission.fence import build_fences
+    from usvmission.mission.fencestore import FenceStorage
+    from usvmission.mission.items import MissionParams, vehicle_parameters
+
+    params = MissionParams()
+    out, notes = [], []
+    for chunk in chunks:
+        items: tuple[Any, ...] = ()
+        if fence:
+            route = np.array([[chunk.home_lon_deg, chunk.home_lat_deg]] +
+                             [[it.lon_deg, it.lat_deg] for it in chunk.waypoints()], dtype=float)
+            fences = build_fences(model, route, params.fence_margin_m, params.fence_max_vertices,
+                                  params.fence_total_vertices, FenceStorage(params.fence_storage_bytes))
+            items = fence_items(fences)
+            notes.append({"fence_bytes": fences.storage_bytes, "fence_margin_m": fences.margin_m,
+                          "fence_polygons": len(fences.inclusion) + len(fences.exclusion),
+                          "fence_left_out": len(fences.left_out)})
+        out.append(with_(chunk, fence=items, rally=rally_items([(chunk.home_lat_deg, chunk.home_lon_deg)]),
+                         vehicle_params=vehicle_parameters(vessel, fence=bool(items))))
+    return tuple(out), notes
+
+
 def add_commands(sub: Any) -> None:
     """Register ``survey``."""
     p = sub.add_parser("survey", help="lay a survey's parallel lines over the navigable water of an area, as a mission")
@@ -188,6 +223,7 @@ def add_commands(sub: Any) -> None:
     p.add_argument("--from", dest="from_", action=LatLon, default=None, metavar="LAT,LON",
                    help="where the boat starts (default: the first line's start)")
     p.add_argument("--name", default=None, help="the survey's name (default: the area file's name)")
+    p.add_argument("--no-fence", action="store_true", help="write the missions without a geofence")
     p.add_argument("--item-limit", type=int, default=655,
                    help="mission items the vehicle holds; more are split into several missions (default 655, Rover)")
     p.add_argument("--line-start", type=line_action, default=None, metavar="CMD,P1[,P2[,P3]]",

@@ -90,6 +90,16 @@ def cmd_upload(args: argparse.Namespace) -> int:
     with _link(args) as link:
         summary = do_upload(link, mission, not args.no_fence, not args.no_rally, _transfer(args), args.set_params,
                             limits)
+        if args.no_fence:
+            outside = waypoints_outside_vehicle_fence(link, mission)
+            if outside:
+                from usvmission.cli.progress import warn
+
+                seq, lat, lon = outside[0]
+                warn(f"{len(outside)} waypoint(s) lie outside the fence the vehicle already holds (first: item {seq} at "
+                     f"{lat:.6f}, {lon:.6f}): where its fence is enabled the boat stops at the fence edge; upload the "
+                     "mission's own fence (without --no-fence)")
+                summary["outside_vehicle_fence"] = [{"seq": k, "lat": a, "lon": b} for k, a, b in outside]
     if args.json:
         json.dump(summary, sys.stdout, indent=2)
         print()
@@ -122,6 +132,16 @@ def _upload_with_mavsdk(args: argparse.Namespace, mission: Any) -> int:
     counts = ", ".join(f"{v} {k}" for k, v in report.counts.items())
     print(f"uploaded through MAVSDK and verified {counts} items in {time.perf_counter() - t0:.2f} s")
     return 0
+
+
+def waypoints_outside_vehicle_fence(link: Any, mission: Any) -> list[tuple[int, float, float]]:
+    """The mission's waypoints (seq, lat, lon) outside the fence the vehicle holds (none without a fence)."""
+    from usvmission.vehicle.operations import vehicle_fence
+
+    test = vehicle_fence(link)
+    if test is None:
+        return []
+    return [(it.seq, it.lat_deg, it.lon_deg) for it in mission.waypoints() if not test(it.lat_deg, it.lon_deg)[0]]
 
 
 def cmd_download(args: argparse.Namespace) -> int:

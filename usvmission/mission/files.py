@@ -40,10 +40,35 @@ def mission_summary(mission: Any, fences: Any) -> dict[str, Any]:
         "fence_polygons": (len(fences.inclusion) + len(fences.exclusion)) if fences else 0,
         "fence_polygons_dropped": fences.dropped if fences else 0,
         "fence_bytes": fences.storage_bytes if fences else 0,
-        "fence_left_out": [{"distance_m": round(o.distance_m, 1), "area_m2": round(o.area_m2, 1), "reason": o.reason}
+        "fence_margin_m": fences.margin_m if fences else 0.0,
+        "fence_left_out": [{"distance_m": round(o.distance_m, 1), "area_m2": round(o.area_m2, 1), "reason": o.reason,
+                            "lat": round(o.lat_deg, 7), "lon": round(o.lon_deg, 7), "land_m2": round(o.land_m2, 1)}
                            for o in fences.left_out] if fences else [],
         "rally_items": len(mission.rally), "task_items": mission.task_items, "vehicle_params": mission.vehicle_params,
     }
+
+
+def fence_report(result: Any, mission: Any, fences: Any) -> dict[str, Any]:
+    """
+    What a plan's fence lets the boat reach, from the chart's own features (``fence_allowed_unsafe_m2`` per S-57
+    class, and each feature with its name, position, area inside and distance from the route); empty without a
+    fence.
+    """
+    if not fences or not fences.inclusion:
+        return {"fence_allowed_unsafe_m2": {}, "fence_unsafe_inside": []}
+    import numpy as np
+
+    from usvmission.mission.fence import _metric, fence_allowed_unsafe
+
+    route = np.array([[mission.home_lon_deg, mission.home_lat_deg]] +
+                     [[it.lon_deg, it.lat_deg] for it in mission.waypoints()], dtype=float)
+    vessel = result.spec.vessel
+    by_class, found = fence_allowed_unsafe(result.model.chart, fences, _metric(result.model, route), route,
+                                           vessel.required_depth_m, vessel.hazard_clearance_m)
+    return {"fence_allowed_unsafe_m2": {k: round(v, 1) for k, v in by_class.items()},
+            "fence_unsafe_inside": [{"class": f.object_class, "name": f.name, "lat": round(f.lat_deg, 7),
+                                     "lon": round(f.lon_deg, 7), "area_m2": round(f.area_m2, 1),
+                                     "distance_m": round(f.distance_m, 1)} for f in found]}
 
 
 def write_mission_files(mission: Any, stem: Path, formats: tuple[str, ...], track_latlon: Any = (),
