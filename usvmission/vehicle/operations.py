@@ -224,13 +224,13 @@ def wait_armable(link: MavlinkLink, timeout_s: float, progress: Callable[[str], 
         raise VehicleRefused("arming", f"not ready after {timeout_s:g} s (its heartbeat still says "
                                        f"{link.state.status.name})", texts) from None
     first = time.monotonic()
-    seen_status = False
+    judged_by = ""  # "prearm" (SYS_STATUS's pre-arm bit), "gps" (GPS_RAW_INT's fix), or "" (nothing reported yet)
     said = ""
     while time.monotonic() < end:
         msg = link.recv({"SYS_STATUS", "GPS_RAW_INT", "STATUSTEXT"}, min(1.0, max(0.0, end - time.monotonic())))
+        if not judged_by and time.monotonic() - first > 3.0:
+            return texts  # neither reported (STATUSTEXT chatter may keep coming): ready by its heartbeat
         if msg is None:
-            if not seen_status and time.monotonic() - first > 3.0:
-                return texts
             continue
         kind = msg.get_type()
         if kind == "STATUSTEXT":
@@ -239,15 +239,16 @@ def wait_armable(link: MavlinkLink, timeout_s: float, progress: Callable[[str], 
             if reason and reason != said and progress:
                 progress(f"waiting for the vehicle: {reason}")
             said = reason or said
-        elif kind == "SYS_STATUS":
-            seen_status = True
-            if msg.onboard_control_sensors_present & MAV_SYS_STATUS_PREARM_CHECK:
-                if msg.onboard_control_sensors_health & MAV_SYS_STATUS_PREARM_CHECK:
-                    return texts
-            else:
-                seen_status = False  # no pre-arm bit: judged by the GPS fix
-        elif kind == "GPS_RAW_INT" and not seen_status and int(msg.fix_type) >= GPS_FIX_3D:
-            return texts
+        elif kind == "SYS_STATUS" and msg.onboard_control_sensors_present & MAV_SYS_STATUS_PREARM_CHECK:
+            judged_by = "prearm"
+            if msg.onboard_control_sensors_health & MAV_SYS_STATUS_PREARM_CHECK:
+                return texts
+        elif kind == "GPS_RAW_INT" and judged_by != "prearm":
+            judged_by = "gps"
+            if int(msg.fix_type) >= GPS_FIX_3D:
+                return texts
+    if not judged_by:
+        return texts  # it reports neither: its arming answer will tell
     reason = arming_reason(texts) or "no pre-arm reason given"
     raise VehicleRefused("arming", f"not ready to arm after {timeout_s:g} s", [reason])
 
