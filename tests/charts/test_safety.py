@@ -53,7 +53,7 @@ def _raw(cell: str, layer: str) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     return shapely.from_wkb(wkb), {str(f): v for f, v in zip(meta["fields"], values)}
 
 
-def _metric(lonlat: np.ndarray) -> pyproj.Transformer:
+def fence_frame(lonlat: np.ndarray) -> pyproj.Transformer:
     lon0, lat0 = lonlat.mean(axis=0)
     return pyproj.Transformer.from_crs("EPSG:4326", f"+proj=tmerc +lon_0={lon0} +lat_0={lat0} +datum=WGS84",
                                        always_xy=True)
@@ -61,7 +61,7 @@ def _metric(lonlat: np.ndarray) -> pyproj.Transformer:
 
 def _distance_m(route_lonlat: np.ndarray, geoms: np.ndarray) -> np.ndarray:
     """Distance in metres from the route line to each geometry."""
-    t = _metric(route_lonlat)
+    t = fence_frame(route_lonlat)
     line = shapely.LineString(np.column_stack(t.transform(route_lonlat[:, 0], route_lonlat[:, 1])))
     geoms = shapely.transform(shapely.force_2d(geoms), lambda xy: np.column_stack(t.transform(xy[:, 0], xy[:, 1])))
     return shapely.distance(line, geoms)
@@ -102,7 +102,7 @@ def test_cove_point_pair_with_ends_moved_clear_routes_round_the_pier() -> None:
     assert _structure_clearance("US4MD81M", route.lonlat) >= CLEARANCE_M / 2
     straight = np.array([[a[1], a[0]], [b[1], b[0]]])
     assert _structure_clearance("US4MD81M", straight) < CLEARANCE_M / 2  # the straight line would not keep clear
-    t = _metric(straight)
+    t = fence_frame(straight)
     direct = np.hypot(*np.subtract(*[t.transform(*p) for p in straight]))
     assert route.length_m > 1.1 * direct  # a detour, not the straight line
 
@@ -138,7 +138,7 @@ def test_lane_example_no_longer_runs_against_the_lane() -> None:
     route = _route("US5WA22M", (47.32052, -122.44179), (47.3, -122.475))
     geoms, f = _raw("US5WA22M", "TSSLPT")
     orient = float(f["ORIENT"][0])
-    t = _metric(route.lonlat)
+    t = fence_frame(route.lonlat)
     x, y = t.transform(route.lonlat[:, 0], route.lonlat[:, 1])
     lane = shapely.transform(geoms[0], lambda xy: np.column_stack(t.transform(xy[:, 0], xy[:, 1])))
     against_m = 0.0
@@ -162,7 +162,7 @@ def test_restricted_areas_are_reported_with_metres_inside() -> None:
     nrl = [p for p in found if p.object_class == "MIPARE"]
     assert nrl and "8" in nrl[0].restrn.split(",")
     geoms, f = _raw("US4MD81M", "MIPARE")
-    t = _metric(route.lonlat)
+    t = fence_frame(route.lonlat)
     line = shapely.LineString(np.column_stack(t.transform(route.lonlat[:, 0], route.lonlat[:, 1])))
     inside = max(shapely.intersection(line, shapely.transform(g, lambda xy: np.column_stack(t.transform(xy[:, 0], xy[:, 1])))).length
                  for g in geoms)

@@ -69,6 +69,9 @@ def bad_plan(tmp: Path, edit: Callable[[dict], None]) -> str:  # type: ignore[ty
 
 
 OFFLINE = [  # (error class, argv builder, words the line must hold)
+    (errors.FenceError, lambda t: ["plan", spec_with(t, "[tour]", "[mission]\nfence_storage_bytes = 60\n[tour]"),
+                                   "-o", str(t / "out")],
+     ["no fence within the vehicle's 59 usable bytes of fence storage keeps the charted land out", "fence = false"]),
     (errors.InputError, lambda t: ["upload", "--connect", "udpout:127.0.0.1:9", str(PLAN), "--fence-storage-bytes", "10"],
      ["--fence-storage-bytes 10", "cannot hold one triangle (31 bytes)"]),
     (errors.InputError, lambda t: ["bridge", "--connect", "udpout:127.0.0.1:9", "--nmea-out", "udpout:127.0.0.1:10110",
@@ -211,7 +214,7 @@ def test_every_error_class_is_exercised() -> None:
               and not any(issubclass(o, c) and o is not c for o in vars(errors).values() if isinstance(o, type))}
     covered = {k for k, _, _ in OFFLINE} | {errors.MissionRejected, errors.MissionVerifyError, errors.VehicleRefused,
                                             errors.MonitorError, errors.StartRefused, errors.VehicleSilent,
-                                            errors.MissionLimitError}
+                                            errors.MissionLimitError, errors.LinkLost}
     assert leaves <= covered, sorted(c.__name__ for c in leaves - covered)
 
 
@@ -233,3 +236,33 @@ def test_start_inside_a_closed_area_names_it(capsys) -> None:  # type: ignore[no
     line = run(capsys, ["route", str(cell), "--from", "38.660976,-76.473828", "--to", "38.66158,-76.464669",
                         "--bbox", "-76.50,38.64,-76.44,38.68", "--area", "military=closed", "--area", "entry_restricted=closed"])
     assert "start (38.660976, -76.473828) is not navigable: inside MIPARE 'Naval Research Laboratory" in line, line
+
+
+def test_a_vehicle_that_closes_the_connection_is_one_linklost_line(capsys) -> None:  # type: ignore[no-untyped-def]
+    """A TCP peer that accepts and closes at once (a vehicle process dying as we connect): one LinkLost line, exit 1,
+    and none of pymavlink's "EOF on TCP socket" (which it used to print in a spin). The real SITL killed mid-upload
+    is tests/sim/test_faults_ardupilot.py."""
+    import socket
+    import threading
+
+    server = socket.socket()
+    server.bind(("127.0.0.1", 0))
+    server.listen(1)
+    port = server.getsockname()[1]
+
+    def close_at_once() -> None:
+        conn, _ = server.accept()
+        conn.close()
+
+    threading.Thread(target=close_at_once, daemon=True).start()
+    try:
+        assert main(["upload", "--connect", f"tcp:127.0.0.1:{port}", str(PLAN), "--timeout-s", "5"]) == 1
+    finally:
+        server.close()
+    out, err = capsys.readouterr()
+    line = err.strip()
+    assert "\n" not in line and line.startswith(f"error: LinkLost: the link to tcp:127.0.0.1:{port} was lost: ")
+    # an EOF, or a reset where our heartbeat was written after the peer closed: both say so
+    assert line.endswith(("the vehicle closed the connection (its process ended or it rebooted)",
+                          "the connection was reset (the vehicle's process died or it rebooted)"))
+    assert "EOF" not in out + err

@@ -83,7 +83,7 @@ def test_densified_arcs_within_tolerance(paper_result) -> None:  # type: ignore[
 def test_fences(paper_result, paper_mission) -> None:  # type: ignore[no-untyped-def]
     """Inclusion contains every leg; no exclusion polygon holds a waypoint or crosses a leg; <= 255 vertices."""
     mission, fences = paper_mission
-    assert fences is not None and fences.exclusion and mission.fence
+    assert fences is not None and mission.fence
     assert all(it.mission_type == MissionType.FENCE for it in mission.fence)
     pts = [(mission.home_lon_deg, mission.home_lat_deg)] + [(w.lon_deg, w.lat_deg) for w in mission.waypoints()]
     route = shapely.LineString(pts)

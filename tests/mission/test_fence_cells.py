@@ -35,7 +35,7 @@ CASES = {
 def test_the_fence_lets_in_no_charted_land(name: str, tmp_path: Path) -> None:
     from usvmission.charts.reader import read_chart
     from usvmission.mission.export import mission_from_plan
-    from usvmission.mission.fence import _metric, allowed_area, fence_allowed_unsafe
+    from usvmission.mission.fence import fence_frame, allowed_area, fence_allowed_unsafe
     from usvmission.mission.fencestore import FenceStorage
     from usvmission.mission.items import MissionParams
     from usvmission.planner import plan
@@ -54,7 +54,7 @@ def test_the_fence_lets_in_no_charted_land(name: str, tmp_path: Path) -> None:
     assert fences is not None and FenceStorage().fits(mission.fence)
     route = np.array([[mission.home_lon_deg, mission.home_lat_deg]] +
                      [[it.lon_deg, it.lat_deg] for it in mission.waypoints()])
-    frame = _metric(result.model, route)
+    frame = fence_frame(result.model, route)
     # straight from the cell's LNDARE polygons, read again
     land = shapely.union_all([frame.geometry_to_xy(g) for g in read_chart(cell).layer("LNDARE").of_dimension(2).geometries])
     allowed = allowed_area(fences, frame)

@@ -111,7 +111,7 @@ def test_the_paper_mission_fence_lets_in_no_land_by_the_charts_own_features(pape
     """The paper's mission on the demo chart: the fence fits, and what it allows holds no LNDARE, no DEPARE
     shallower than the vessel needs and no danger within the clearance, measured from the chart's features."""
     from usvmission.mission.export import mission_from_plan
-    from usvmission.mission.fence import _metric, fence_allowed_unsafe
+    from usvmission.mission.fence import fence_frame, fence_allowed_unsafe
     from usvmission.mission.items import MissionParams
 
     mission, fences = mission_from_plan(paper_result, MissionParams())
@@ -119,6 +119,6 @@ def test_the_paper_mission_fence_lets_in_no_land_by_the_charts_own_features(pape
     route = np.array([[mission.home_lon_deg, mission.home_lat_deg]] +
                      [[it.lon_deg, it.lat_deg] for it in mission.waypoints()])
     vessel = paper_result.spec.vessel
-    by_class, _ = fence_allowed_unsafe(paper_result.model.chart, fences, _metric(paper_result.model, route), route,
+    by_class, _ = fence_allowed_unsafe(paper_result.model.chart, fences, fence_frame(paper_result.model, route), route,
                                        vessel.required_depth_m, vessel.hazard_clearance_m)
     assert "LNDARE" not in by_class and sum(by_class.values()) < 100.0, by_class

@@ -254,3 +254,52 @@ def test_serial_radio_that_drops_is_reopened(tmp_path) -> None:  # type: ignore[
                 os.close(fd)
             except OSError:
                 pass
+
+
+def test_a_stream_joined_mid_frame_counts_no_bad_frames_but_later_garbage_does() -> None:
+    """Issue 30: the bridge counted 24 bad frames at start-up: the tail of a frame it joined mid-way. Bytes before
+    an endpoint's first good frame are not errors; garbage between good frames still is."""
+    from pymavlink.dialects.v20 import ardupilotmega as v20
+
+    from usvmission.vehicle.router import Endpoint
+
+    mav = v20.MAVLink(None, srcSystem=1, srcComponent=1)
+    frame = bytes(mav.heartbeat_encode(11, 3, 0, 0, 4).pack(mav))
+    chunks = [frame[7:], frame * 3, frame[:6] + b"\x13\x37garbage" + frame]
+
+    class Conn:
+        def recv(self) -> bytes:
+            return chunks.pop(0) if chunks else b""
+
+    parser = v20.MAVLink(None)
+    parser.robust_parsing = True
+    ep = Endpoint("vehicle", "udpin:127.0.0.1:1", conn=Conn(), parser=parser)
+    ep.read()
+    assert ep.stats.parse_errors == 0 and ep.stats.frames_in == 0
+    assert len(ep.read()) == 3 and ep.stats.parse_errors == 0
+    ep.read()
+    assert ep.stats.parse_errors > 0
+
+
+def test_the_bridge_watch_ignores_the_position_before_a_fix() -> None:
+    """Issue 30: at boot ArduPilot reports 0, 0 until its GPS has a fix; the bridge warned "outside chart coverage"
+    from it. A 0, 0 position is not judged; the first real one is."""
+    from types import SimpleNamespace
+
+    seen: list[tuple[float, float]] = []
+
+    def watch(lat: float, lon: float) -> str | None:
+        seen.append((lat, lon))
+        return None
+
+    from usvmission.vehicle.router import Router
+
+    bridge = Router("udpin:127.0.0.1:0", [], local_url=None, watch=watch)
+
+    def position(lat: int, lon: int) -> SimpleNamespace:
+        return SimpleNamespace(get_type=lambda: "GLOBAL_POSITION_INT", lat=lat, lon=lon)
+
+    bridge._from_vehicle(position(0, 0), 0)
+    assert seen == []
+    bridge._from_vehicle(position(218300000, 1126630000), 0)
+    assert seen == [(21.83, 112.663)]

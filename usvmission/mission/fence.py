@@ -73,7 +73,8 @@ class Fences:
         return len(self.left_out)
 
 
-def _metric(model: Any, route_lonlat: FloatArray) -> LocalFrame:
+def fence_frame(model: Any, route_lonlat: FloatArray) -> LocalFrame:
+    """The metric plane fences are built and measured in: the model's own, or one about the route."""
     if model.frame.kind == "tmerc":
         return model.frame  # type: ignore[no-any-return]
     mid = route_lonlat.mean(axis=0)
@@ -175,7 +176,7 @@ def build_fences(model: Any, route_lonlat: FloatArray, margin_m: float, max_vert
     FenceError
         No fence within the storage keeps the charted land out of the area it allows.
     """
-    frame = _metric(model, route_lonlat)
+    frame = fence_frame(model, route_lonlat)
     x, y = frame.to_xy(route_lonlat[:, 0], route_lonlat[:, 1])
     route = shapely.LineString(np.column_stack([x, y]))
     free, land = _free_water(model, frame)

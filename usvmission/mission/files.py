@@ -58,12 +58,12 @@ def fence_report(result: Any, mission: Any, fences: Any) -> dict[str, Any]:
         return {"fence_allowed_unsafe_m2": {}, "fence_unsafe_inside": []}
     import numpy as np
 
-    from usvmission.mission.fence import _metric, fence_allowed_unsafe
+    from usvmission.mission.fence import fence_frame, fence_allowed_unsafe
 
     route = np.array([[mission.home_lon_deg, mission.home_lat_deg]] +
                      [[it.lon_deg, it.lat_deg] for it in mission.waypoints()], dtype=float)
     vessel = result.spec.vessel
-    by_class, found = fence_allowed_unsafe(result.model.chart, fences, _metric(result.model, route), route,
+    by_class, found = fence_allowed_unsafe(result.model.chart, fences, fence_frame(result.model, route), route,
                                            vessel.required_depth_m, vessel.hazard_clearance_m)
     return {"fence_allowed_unsafe_m2": {k: round(v, 1) for k, v in by_class.items()},
             "fence_unsafe_inside": [{"class": f.object_class, "name": f.name, "lat": round(f.lat_deg, 7),

@@ -105,7 +105,8 @@ class Endpoint:
         good = []
         for m in msgs:
             if m.get_type() == "BAD_DATA":
-                self.stats.parse_errors += 1
+                if self.stats.frames_in or good:  # before the first frame: a stream joined mid-frame, not an error
+                    self.stats.parse_errors += 1
             else:
                 good.append(m)
         self.stats.frames_in += len(good)
@@ -220,7 +221,7 @@ class Router:
             what = {0: "mission", 1: "fence", 2: "rally points"}.get(int(getattr(msg, "mission_type", 0)), "mission")
             text = f"{what} changed by GCS {target}: re-read it"
             self.say(text, MAV_SEVERITY_NOTICE, exclude=uploader)
-        elif kind == "GLOBAL_POSITION_INT" and self.watch is not None:
+        elif kind == "GLOBAL_POSITION_INT" and self.watch is not None and (msg.lat or msg.lon):  # 0, 0: no fix yet
             note = self.watch(msg.lat / 1e7, msg.lon / 1e7)
             if note and note != self.warned:
                 self.say(note, MAV_SEVERITY_WARNING)
