@@ -131,17 +131,23 @@ def outage() -> None:
             time.sleep(10.0)
             t0 = time.monotonic()
             relay.loss = Loss(1.0, 0.0, 0.0)
-            time.sleep(25.0)
+            ended = None
+            while time.monotonic() - t0 < 25.0:
+                if ended is None and mon.poll() is not None:
+                    ended = time.monotonic() - t0
+                time.sleep(0.1)
             relay.loss = Loss(0.0, 0.0, 0.0)
             try:
                 out, err = mon.communicate(timeout=60)
                 rc = mon.returncode
+                ended = ended if ended is not None else time.monotonic() - t0
             except subprocess.TimeoutExpired:  # still watching after the outage: what it should do
                 mon.send_signal(signal.SIGINT)
                 out, err = mon.communicate(timeout=30)
                 rc = mon.returncode
-                err += "\n(still watching 60 s after the link came back: stopped with Ctrl-C)"
-            report(f"25 s radio outage (UDP), --silent-s {silent}", rc, out, err, time.monotonic() - t0, track)
+                ended = time.monotonic() - t0
+                err += "\n(rode out the outage: still watching 60 s after the link came back, stopped with Ctrl-C)"
+            report(f"25 s radio outage (UDP), --silent-s {silent}", rc, out, err, ended, track)
         finally:
             sim.stop()
             relay.close()

@@ -266,3 +266,34 @@ def test_a_vehicle_that_closes_the_connection_is_one_linklost_line(capsys) -> No
     assert line.endswith(("the vehicle closed the connection (its process ended or it rebooted)",
                           "the connection was reset (the vehicle's process died or it rebooted)"))
     assert "EOF" not in out + err
+
+
+def test_a_serial_radio_unplugged_mid_download_is_one_linklost_line(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    """A serial link (a pseudo-terminal standing in for a USB radio): the vehicle's heartbeats arrive, then the
+    device goes away during the download. One LinkLost line, exit 1, no traceback from pyserial."""
+    import os
+    import threading
+    import time
+
+    from pymavlink.dialects.v20 import ardupilotmega as v20
+
+    master, slave = os.openpty()
+    path = os.ttyname(slave)
+    mav = v20.MAVLink(None, srcSystem=1, srcComponent=1)
+    beat = bytes(mav.heartbeat_encode(11, 3, 0, 0, 4).pack(mav))
+
+    def radio() -> None:
+        end = time.monotonic() + 1.5
+        while time.monotonic() < end:
+            os.write(master, beat)
+            time.sleep(0.2)
+        os.close(master)  # unplugged
+        os.close(slave)
+
+    threading.Thread(target=radio, daemon=True).start()
+    code = main(["download", "--connect", f"{path},57600", "-o", str(tmp_path / "got.plan")])
+    out, err = capsys.readouterr()
+    assert code == 1, err
+    line = err.strip()
+    assert "\n" not in line and line.startswith(f"error: LinkLost: the link to {path},57600 was lost"), line
+    assert not (tmp_path / "got.plan").exists()

@@ -111,3 +111,31 @@ def test_upload_no_fence_warns_of_waypoints_outside_the_fence_the_vehicle_holds(
         assert "waypoint(s) lie outside the fence the vehicle already holds (first: item " in err
     finally:
         vehicle.stop()
+
+
+def test_upload_with_chart_warns_of_a_fence_that_lets_in_land(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    """Issue 30: a .plan drawn elsewhere whose fence (a box over the demo chart) takes in its islands: upload --chart
+    says how much charted land the boat could reach, once; the committed paper plan's fence (ours) gets no warning."""
+    import numpy as np
+
+    from tests.conftest import DEMO_CHART
+    from usvmission.mission.export import fence_items
+    from usvmission.mission.fence import Fences
+    from usvmission.mission.formats.qgc_plan import write_plan
+    from usvmission.mission.items import Mission, renumber, waypoint
+
+    box = np.array([(112.52, 21.52), (112.98, 21.52), (112.98, 21.98), (112.52, 21.98)])
+    pts = [waypoint(21.83, 112.663, 0.0, 5.0), waypoint(21.84, 112.663, 0.0, 5.0)]
+    path = tmp_path / "box.plan"
+    write_plan(Mission(21.83, 112.663, renumber(pts, MissionType.MISSION), fence_items(Fences((box,), ()))), path)
+    vehicle, port = start_boat(speedup=20)
+    try:
+        url = f"udpout:127.0.0.1:{port}"
+        assert main(["upload", "--connect", url, str(path), "--chart", str(DEMO_CHART)]) == 0
+        err = capsys.readouterr().err
+        assert err.count("m^2 of charted land (LNDARE)") == 1
+        assert main(["upload", "--connect", url, str(ROOT / "missions" / "paper" / "paper.plan"), "--chart",
+                     str(DEMO_CHART)]) == 0
+        assert "charted land" not in capsys.readouterr().err
+    finally:
+        vehicle.stop()

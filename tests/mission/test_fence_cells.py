@@ -35,7 +35,7 @@ CASES = {
 def test_the_fence_lets_in_no_charted_land(name: str, tmp_path: Path) -> None:
     from usvmission.charts.reader import read_chart
     from usvmission.mission.export import mission_from_plan
-    from usvmission.mission.fence import fence_frame, allowed_area, fence_allowed_unsafe
+    from usvmission.mission.fence import allowed_area, fence_allowed_unsafe, fence_frame
     from usvmission.mission.fencestore import FenceStorage
     from usvmission.mission.items import MissionParams
     from usvmission.planner import plan

@@ -111,7 +111,7 @@ def test_the_paper_mission_fence_lets_in_no_land_by_the_charts_own_features(pape
     """The paper's mission on the demo chart: the fence fits, and what it allows holds no LNDARE, no DEPARE
     shallower than the vessel needs and no danger within the clearance, measured from the chart's features."""
     from usvmission.mission.export import mission_from_plan
-    from usvmission.mission.fence import fence_frame, fence_allowed_unsafe
+    from usvmission.mission.fence import fence_allowed_unsafe, fence_frame
     from usvmission.mission.items import MissionParams
 
     mission, fences = mission_from_plan(paper_result, MissionParams())
@@ -122,3 +122,31 @@ def test_the_paper_mission_fence_lets_in_no_land_by_the_charts_own_features(pape
     by_class, _ = fence_allowed_unsafe(paper_result.model.chart, fences, fence_frame(paper_result.model, route), route,
                                        vessel.required_depth_m, vessel.hazard_clearance_m)
     assert "LNDARE" not in by_class and sum(by_class.values()) < 100.0, by_class
+
+
+def test_each_part_of_a_split_mission_carries_its_own_fence(paper_result) -> None:  # type: ignore[no-untyped-def]
+    """Split at 10 items, each part's fence (built for that part's route, so it may take a wider margin than the
+    whole route's) holds that part's legs with 5 m to spare, fits the storage and lets in no charted land."""
+    from usvmission.mission.export import missions_from_plan
+    from usvmission.mission.fence import allowed_area, fence_frame
+    from usvmission.mission.fence_area import fence_rings
+    from usvmission.mission.items import MissionParams
+
+    parts, whole = missions_from_plan(paper_result, MissionParams(item_limit=10))
+    assert len(parts) > 2 and whole is not None
+    whole_route = np.array([[parts[0].home_lon_deg, parts[0].home_lat_deg]])
+    frame = fence_frame(paper_result.model, whole_route)
+    land = shapely.union_all([frame.geometry_to_xy(g) for g in
+                              paper_result.model.chart.layer("LNDARE").of_dimension(2).geometries])
+    assert float(shapely.area(shapely.intersection(allowed_area(whole, frame), land))) < 1.0
+    for part in parts:
+        assert FenceStorage().fits(part.fence)
+        rings = fence_rings(part.fence)
+        polys = {k: [shapely.Polygon(np.column_stack(frame.to_xy(np.array(r)[:, 0], np.array(r)[:, 1])))
+                     for inc, r in rings if inc == k] for k in (True, False)}
+        assert len(polys[True]) == 1
+        poly = shapely.difference(polys[True][0], shapely.union_all(polys[False])) if polys[False] else polys[True][0]
+        pts = [(part.home_lon_deg, part.home_lat_deg)] + [(w.lon_deg, w.lat_deg) for w in part.waypoints()]
+        px, py = frame.to_xy(np.array([p[0] for p in pts]), np.array([p[1] for p in pts]))
+        assert shapely.covers(poly, shapely.buffer(shapely.LineString(np.column_stack([px, py])), 4.9))
+        assert float(shapely.area(shapely.intersection(poly, land))) < 1.0

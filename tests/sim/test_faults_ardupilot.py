@@ -119,3 +119,49 @@ def test_a_reboot_mid_mission_is_said_once_and_monitor_reconnects(tmp_path: Path
     assert "the mission cannot go on by itself" in lines[-1]
     assert len(before) > 5
     assert len(json.loads(track.read_text())["features"][0]["geometry"]["coordinates"]) >= len(before)
+
+
+def test_a_boat_held_at_its_fence_edge_is_named_as_such(tmp_path: Path) -> None:
+    """
+    Rover stops a boat at the edge of its fence (FENCE_ACTION never fires for a target outside it): the monitor
+    used to call that "not progressing ... 951 m away". With the next waypoint outside the fence the vehicle holds,
+    it names the fence and how far inside its edge the boat is.
+    """
+    ardurover()
+    import numpy as np
+
+    from usvmission.errors import MonitorError
+    from usvmission.geo import metric_frame
+    from usvmission.mission.export import fence_items
+    from usvmission.mission.fence import Fences
+    from usvmission.mission.items import Mission, renumber, waypoint
+    from usvmission.mission.mavenums import MissionType
+    from usvmission.sim import ardupilot
+    from usvmission.vehicle.link import MavlinkLink
+    from usvmission.vehicle.operations import StartCheck, monitor_mission, start_mission
+    from usvmission.vehicle.transfer import upload_and_verify
+    from usvmission.vehicle.watch import Fault
+
+    frame = metric_frame(HOME[1], HOME[0])
+    box = np.array([(-150.0, -150.0), (150.0, -150.0), (150.0, 150.0), (-150.0, 150.0)])  # 150 m round home
+    lon, lat = frame.to_lonlat(box[:, 0], box[:, 1])
+    fence = fence_items(Fences((np.column_stack([lon, lat]),), ()))
+    first_lon, first_lat = frame.to_lonlat(0.0, 80.0)  # inside the fence
+    goal_lon, goal_lat = frame.to_lonlat(0.0, 400.0)  # 400 m north: 250 m outside the fence
+    items = renumber([waypoint(*HOME, 0.0, 5.0), waypoint(float(first_lat), float(first_lon), 0.0, 5.0),
+                      waypoint(float(goal_lat), float(goal_lon), 0.0, 5.0)], MissionType.MISSION)
+    mission = Mission(*HOME, items, fence, ())
+    sim = ardupilot.start(*HOME, speedup=20, instance=sitl_instance(), workdir=Path(tempfile.mkdtemp()))
+    try:
+        with MavlinkLink(sim.url) as link:
+            link.connect(timeout_s=30)
+            assert upload_and_verify(link.port(), mission, readiness=link).verified
+            for name, value in (("FENCE_TYPE", 4.0), ("FENCE_ACTION", 2.0), ("FENCE_ENABLE", 1.0), ("WP_RADIUS", 5.0)):
+                link.set_param(name, value)
+            start_mission(link, check=StartCheck(expected=mission))
+            with pytest.raises(MonitorError, match=r"held at the fence: it is \d+\.\d m inside the fence edge and its "
+                                                   r"next waypoint \(item 2, \d+ m away\) is outside the fence") as info:
+                monitor_mission(link, mission=mission, stall_s=30.0)
+            assert info.value.fault == Fault.FENCE
+    finally:
+        sim.stop()

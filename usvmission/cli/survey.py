@@ -176,11 +176,7 @@ def _with_fences(model: Any, chunks: tuple[Any, ...], vessel: Any, fence: bool) 
     """
     from dataclasses import replace as with_
 
-    import numpy as np
-
-    from usvmission.mission.export import fence_items, rally_items
-    from usvmission.mission.fence import build_fences
-    from usvmission.mission.fencestore import FenceStorage
+    from usvmission.mission.export import own_fence, rally_items
     from usvmission.mission.items import MissionParams, vehicle_parameters
 
     params = MissionParams()
@@ -188,11 +184,7 @@ def _with_fences(model: Any, chunks: tuple[Any, ...], vessel: Any, fence: bool) 
     for chunk in chunks:
         items: tuple[Any, ...] = ()
         if fence:
-            route = np.array([[chunk.home_lon_deg, chunk.home_lat_deg]] +
-                             [[it.lon_deg, it.lat_deg] for it in chunk.waypoints()], dtype=float)
-            fences = build_fences(model, route, params.fence_margin_m, params.fence_max_vertices,
-                                  params.fence_total_vertices, FenceStorage(params.fence_storage_bytes))
-            items = fence_items(fences)
+            items, fences = own_fence(model, chunk, params)
             notes.append({"fence_bytes": fences.storage_bytes, "fence_margin_m": fences.margin_m,
                           "fence_polygons": len(fences.inclusion) + len(fences.exclusion),
                           "fence_left_out": len(fences.left_out)})

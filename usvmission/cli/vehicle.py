@@ -87,6 +87,14 @@ def cmd_upload(args: argparse.Namespace) -> int:
     if args.backend == "mavsdk":
         return _upload_with_mavsdk(args, mission)
     limits = _limits(args)  # a bad option is refused before any link is opened
+    if args.chart and mission.fence and not args.no_fence:
+        from usvmission.cli.progress import warn
+        from usvmission.mission.fence import land_inside
+
+        land = land_inside(chart_from_args(args, args.chart), mission.fence)
+        if land >= 1.0:
+            warn(f"the geofence lets the boat reach {land:.0f} m^2 of charted land (LNDARE): plan the mission again "
+                 "with usvmission plan, whose fences keep the land out")
     with _link(args) as link:
         summary = do_upload(link, mission, not args.no_fence, not args.no_rally, _transfer(args), args.set_params,
                             limits)
@@ -301,6 +309,8 @@ def add_commands(sub: Any) -> None:
                          "with its end marker)")
     up.add_argument("--no-fence", action="store_true", help="do not upload the geofence")
     up.add_argument("--no-rally", action="store_true", help="do not upload the rally point")
+    up.add_argument("--chart", nargs="+", help="chart(s): warn when the mission's geofence lets the boat reach "
+                                               "charted land")
     up.add_argument("--set-params", action="store_true", help="also set WP_RADIUS and the other vehicle parameters")
     up.add_argument("--backend", choices=["pymavlink", "mavsdk"], default="pymavlink",
                     help="who sends the mission (default pymavlink: ours); either way it is read back and verified")

@@ -35,6 +35,15 @@ def fence_items(fences: Fences) -> tuple[MissionItem, ...]:
     return renumber(items, MissionType.FENCE)
 
 
+def own_fence(model: object, mission: Mission, params: MissionParams) -> tuple[tuple[MissionItem, ...], Fences]:
+    """The fence of a mission's own waypoints (home first), as :func:`build_fences` makes it."""
+    route = np.array([[mission.home_lon_deg, mission.home_lat_deg]] +
+                     [[it.lon_deg, it.lat_deg] for it in mission.waypoints()], dtype=float)
+    fences = build_fences(model, route, params.fence_margin_m, params.fence_max_vertices, params.fence_total_vertices,
+                          FenceStorage(params.fence_storage_bytes))
+    return fence_items(fences), fences
+
+
 def rally_items(points: list[tuple[float, float]]) -> tuple[MissionItem, ...]:
     """NAV_RALLY_POINT items (frame GLOBAL_RELATIVE_ALT, alt 0)."""
     items = [MissionItem(0, MavFrame.GLOBAL_RELATIVE_ALT, MavCmd.NAV_RALLY_POINT, autocontinue=0,
@@ -90,7 +99,8 @@ def missions_from_plan(result: PlanResult, params: MissionParams = MissionParams
                                                                                                Fences | None]:
     """
     The plan's mission, split where it holds more than ``params.item_limit`` items into missions that each start
-    where the last ended (:func:`~usvmission.mission.split.split_mission`); the fence and rally go with each.
+    where the last ended (:func:`~usvmission.mission.split.split_mission`), each with the fence of its own part and
+    the rally point.
 
     Raises
     ------
@@ -100,7 +110,10 @@ def missions_from_plan(result: PlanResult, params: MissionParams = MissionParams
     mission, fences = mission_from_plan(result, params, split=True)
     switches = [(sv.line_start.item(), sv.line_end.item() if sv.line_end else None)
                 for sv in result.spec.surveys if sv.line_start is not None]
-    return split_mission(mission, params.item_limit, switches), fences
+    parts = split_mission(mission, params.item_limit, switches)
+    if len(parts) > 1 and params.fence:  # each part its own fence: a shorter route, a tighter fence
+        parts = tuple(replace(part, fence=own_fence(result.model, part, params)[0]) for part in parts)
+    return parts, fences
 
 
 def with_home(mission: Mission, lat: float, lon: float) -> Mission:

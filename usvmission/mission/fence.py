@@ -367,3 +367,17 @@ def fence_allowed_unsafe(chart: Any, fences: Fences, frame: LocalFrame, route_lo
         add(cls, [shapely.buffer(g, clearance_m) for g, d in zip(geoms, danger) if d],
             [n for n, d in zip(names, danger) if d])
     return by_class, found
+
+
+def land_inside(chart: Any, fence: Sequence[Any]) -> float:
+    """m^2 of the chart's LNDARE inside the area a fence (its mission items) allows; 0 without a polygon."""
+    from usvmission.mission.fence_area import fence_rings
+
+    rings = [(inc, np.array(r, dtype=float)) for inc, r in fence_rings(fence) if len(r) >= 3]
+    inclusion = tuple(r for inc, r in rings if inc)
+    if not inclusion:
+        return 0.0
+    frame = metric_frame(float(inclusion[0][0, 0]), float(inclusion[0][0, 1]))
+    allowed = allowed_area(Fences(inclusion, tuple(r for inc, r in rings if not inc)), frame)
+    land = [frame.geometry_to_xy(g) for g in chart.layer("LNDARE").of_dimension(2).geometries]
+    return float(shapely.area(shapely.intersection(allowed, shapely.union_all(land)))) if land else 0.0

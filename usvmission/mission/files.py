@@ -58,7 +58,7 @@ def fence_report(result: Any, mission: Any, fences: Any) -> dict[str, Any]:
         return {"fence_allowed_unsafe_m2": {}, "fence_unsafe_inside": []}
     import numpy as np
 
-    from usvmission.mission.fence import fence_frame, fence_allowed_unsafe
+    from usvmission.mission.fence import fence_allowed_unsafe, fence_frame
 
     route = np.array([[mission.home_lon_deg, mission.home_lat_deg]] +
                      [[it.lon_deg, it.lat_deg] for it in mission.waypoints()], dtype=float)

@@ -102,7 +102,7 @@ class Endpoint:
             return []
         self.stats.bytes_in += len(data)
         msgs = self.parser.parse_buffer(bytes(data)) or []
-        good = []
+        good: list[Any] = []
         for m in msgs:
             if m.get_type() == "BAD_DATA":
                 if self.stats.frames_in or good:  # before the first frame: a stream joined mid-frame, not an error
