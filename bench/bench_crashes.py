@@ -6,7 +6,10 @@ network asks for the penalty-depth field at once: 8 of 65 runs died with SIGSEGV
 no cache. Counts the crashes (a signal, or any exit but 0) and the distinct answers (the .plan's bytes, the
 route's distance), and prints the time per run, mean and worst.
 
-    python bench/bench_crashes.py [--runs N]
+    python bench/bench_crashes.py [--runs N] [--against REV]
+
+``--against REV`` also plans the entry-restricted spec ``--runs`` times on commit REV (a git worktree of it, its
+own numba cache), in the same run: before the fix (``--against 2daa6c7``) it died with SIGSEGV in 3 of 30 runs.
 """
 
 from __future__ import annotations
@@ -48,13 +51,13 @@ def nrl_spec(folder: Path) -> Path:
     return path
 
 
-def run_many(label: str, cmd: list[str], answer, runs: int) -> None:  # type: ignore[no-untyped-def]
+def run_many(label: str, cmd: list[str], answer, runs: int, cwd: Path = ROOT) -> None:  # type: ignore[no-untyped-def]
     crashes: list[str] = []
     answers: set[str] = set()
     times: list[float] = []
     for _ in range(runs):
         t0 = time.perf_counter()
-        done = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, env=None)
+        done = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, env=None)
         times.append(time.perf_counter() - t0)
         if done.returncode != 0:
             why = f"signal {-done.returncode}" if done.returncode < 0 else f"exit {done.returncode}"
@@ -70,6 +73,7 @@ def run_many(label: str, cmd: list[str], answer, runs: int) -> None:  # type: ig
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--runs", type=int, default=20)
+    ap.add_argument("--against", metavar="REV", help="also plan the entry-restricted spec on this commit")
     args = ap.parse_args()
     print(f"== plan and route, each run a fresh process, no cache ({cpu_note()}) ==")
     tmp = Path(tempfile.mkdtemp())
@@ -94,6 +98,16 @@ def main() -> None:
         run_many(f"route {name} {a} -> {b}", [sys.executable, "-m", "usvmission", "route", str(SHARED / name), "--from",
                                              f"{a[0]},{a[1]}", "--to", f"{b[0]},{b[1]}", "--json", "--no-cache"],
                  distance, args.runs)
+    if args.against and (SHARED / NRL[0]).exists():
+        tree = tmp / "baseline"
+        subprocess.run(["git", "worktree", "add", "-q", "--detach", str(tree), args.against], cwd=ROOT, check=True)
+        try:
+            out = tmp / "baseline-out"
+            run_many(f"plan nrl.toml at {args.against}", [sys.executable, "-m", "usvmission", "plan", str(nrl_spec(tmp)),
+                                                          "-o", str(out), "--no-cache"],
+                     lambda _: hashlib.sha256((out / "nrl.plan").read_bytes()).hexdigest(), args.runs, cwd=tree)
+        finally:
+            subprocess.run(["git", "worktree", "remove", "--force", str(tree)], cwd=ROOT, check=False)
     print("target (issue 30): 0 crashes, 1 answer each")
 
 

@@ -8,13 +8,11 @@ verdict.
   watches over TCP (speed-up 20);
 * outage: a 25 s outage of the radio (a UDP relay on SITL's SERIAL1 dropping everything) while ``monitor``
   watches through it, with the default ``--silent-s 15`` and with ``--silent-s 40``;
+* fence: a boat whose next waypoint lies 250 m outside its fence (Rover holds it at the edge), ``monitor``;
 * arming: ``start`` with FENCE_ENABLE 1 but no fence uploaded (the vehicle refuses to arm);
 * cold: ``start`` the moment a fresh SITL at real speed listens (its EKF and GPS take ~10 s).
 
-The fence stop (a boat held at its fence edge) is judged by the monitor's watch from the fence the vehicle holds;
-it is tested on scripted events (tests/vehicle/test_watch.py), not here.
-
-    python bench/bench_faults.py [kill reboot outage arming cold]
+    python bench/bench_faults.py [kill reboot outage fence arming cold]
 """
 
 from __future__ import annotations
@@ -153,6 +151,38 @@ def outage() -> None:
             relay.close()
 
 
+def fence() -> None:
+    import numpy as np
+
+    from usvmission.geo import metric_frame
+    from usvmission.mission.export import fence_items
+    from usvmission.mission.fence import Fences
+    from usvmission.mission.formats.qgc_plan import write_plan
+    from usvmission.mission.items import Mission, renumber, waypoint
+    from usvmission.mission.mavenums import MissionType
+
+    frame = metric_frame(HOME[1], HOME[0])
+    box = np.array([(-150.0, -150.0), (150.0, -150.0), (150.0, 150.0), (-150.0, 150.0)])
+    lon, lat = frame.to_lonlat(box[:, 0], box[:, 1])
+    pts = [waypoint(*HOME, 0.0, 5.0)]
+    for north in (80.0, 400.0):  # the second 250 m outside the fence
+        wlon, wlat = frame.to_lonlat(0.0, north)
+        pts.append(waypoint(float(wlat), float(wlon), 0.0, 5.0))
+    plan = Path(tempfile.mkdtemp()) / "fence.plan"
+    write_plan(Mission(*HOME, renumber(pts, MissionType.MISSION), fence_items(Fences((np.column_stack([lon, lat]),), ()))), plan)
+    plan.with_suffix(".param").write_text("FENCE_ENABLE,1\nFENCE_TYPE,4\nFENCE_ACTION,2\nWP_RADIUS,5\n")
+    sim = sitl(20)
+    track = plan.with_name("track.geojson")
+    try:
+        _flying(sim.url, plan)
+        t0 = time.monotonic()
+        mon = run("monitor", "--connect", sim.url, "--until-complete", "--track", str(track), "--stall-s", "30")
+        report("held at the fence edge (next waypoint 250 m outside)", mon.returncode, mon.stdout, mon.stderr,
+               time.monotonic() - t0, track)
+    finally:
+        sim.stop()
+
+
 def arming() -> None:
     sim = sitl(20)
     try:
@@ -179,7 +209,7 @@ def cold() -> None:
 
 if __name__ == "__main__":
     sys.path.insert(0, str(ROOT))
-    parts = sys.argv[1:] or ["kill", "reboot", "outage", "arming", "cold"]
+    parts = sys.argv[1:] or ["kill", "reboot", "outage", "fence", "arming", "cold"]
     print(f"== faults against ArduPilot Rover 4.6.2 SITL, {cpu_note()} ==")
     for part in parts:
-        {"kill": kill, "reboot": reboot, "outage": outage, "arming": arming, "cold": cold}[part]()
+        {"kill": kill, "reboot": reboot, "outage": outage, "fence": fence, "arming": arming, "cold": cold}[part]()

@@ -11,11 +11,15 @@ Before any of that, ``check_start`` reads the mission back and the boat's positi
 than the one given, or a boat farther from the first waypoint than WP_RADIUS plus a margin (unless a chart says
 the straight leg there is safe) is refused, because the vehicle would sail straight there.
 
-``monitor_mission`` follows MISSION_CURRENT, MISSION_ITEM_REACHED and the position, and counts the mission's own
-waypoints. A COMPLETE state counts only after the mission was seen running in this session (a stale COMPLETE is
-not the new mission's end). It has no wall-clock deadline when waiting for completion: a mission that stops
-coming nearer its next waypoint, a leg far slower than its length and speed allow, a grounding, a disarm, a mode
-change away from AUTO, a reboot or a silent vehicle end it with an error.
+``start_mission`` first waits until the vehicle says it could arm (SYS_STATUS's pre-arm bit, else a 3D fix), quotes
+its own "PreArm: ..." reason when it will not, and on any failure puts its mode back and disarms it if it armed it.
+
+``monitor_mission`` reads the link and feeds what the vehicle says to the watch's state machine
+(:mod:`usvmission.vehicle.watch`: the rules, each fault a named transition); a connection that breaks (a TCP
+vehicle rebooting) is opened again and the watch goes on. It has no wall-clock deadline when waiting for
+completion: a mission that stops coming nearer its next waypoint (or is held at its fence), a leg far slower than
+its length and speed allow, a grounding, a disarm, a mode change away from AUTO, a reboot it cannot recover from
+or a silent vehicle end it with an error. The track is handed out as it grows, so a caller can keep it.
 """
 
 from __future__ import annotations

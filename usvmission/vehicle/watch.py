@@ -174,7 +174,6 @@ class WatchState:
     texts: list[str] = field(default_factory=list)
     completed: bool = False
     last_t_s: float = 0.0
-    first_run_t_s: float = -1.0  # vehicle time of the first position once the mission ran
     mission_s: float = 0.0  # vehicle seconds of the mission itself, summed over reboots
     transitions: list[str] = field(default_factory=list)
 
@@ -281,11 +280,11 @@ class MissionWatch:
         self._close_stretch()
         self._to("rebooted")
         self.up_since = -1.0
-        self.last_t_reset()
+        self._new_clock()
         return [f"the vehicle rebooted ({how}) at item {item}, after reaching {len(self.state.reached)} of "
                 f"{self.waypoints} waypoints; watching what it does now"]
 
-    def last_t_reset(self) -> None:
+    def _new_clock(self) -> None:
         """A new vehicle clock starts (after a reboot)."""
         self.first_t = self.progress_t = self.leg_t = self.confirm_t = -1.0
         self.samples = 0
