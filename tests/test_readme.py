@@ -6,7 +6,6 @@ import re
 import shlex
 import subprocess
 import sys
-import time
 
 import pytest
 
@@ -29,26 +28,36 @@ def argv_of(line: str, port: int) -> tuple[list[str], bool]:
 
 
 @pytest.mark.sitl
-def test_readme_commands_run_as_printed() -> None:
+def test_readme_commands_run_as_printed(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    """
+    Each command as printed, from a folder laid out as the clone (its charts, missions and test data linked in),
+    so what they write lands in that folder's out/, never in the clone's (where `make demo` wrote its files).
+    """
+    for name in ("charts", "missions", "tests"):
+        (tmp_path / name).symlink_to(ROOT / name, target_is_directory=True)
     lines = command_lines()
     assert len(lines) >= 10
     port = free_udp_port()
     background: list[subprocess.Popen] = []  # type: ignore[type-arg]
+    before = {p: p.stat().st_mtime for p in (ROOT / "out").rglob("*")} if (ROOT / "out").exists() else {}
     try:
         for line in lines:
             argv, in_background = argv_of(line, port)
             if in_background:
-                background.append(subprocess.Popen(argv, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE))
-                time.sleep(2.0)
-                assert background[-1].poll() is None, background[-1].stderr.read().decode()  # type: ignore[union-attr]
+                proc = subprocess.Popen(argv, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                background.append(proc)
+                said = proc.stdout.readline()  # type: ignore[union-attr]
+                assert proc.poll() is None and said, proc.stderr.read()  # type: ignore[union-attr]
                 continue
-            done = subprocess.run(argv, cwd=ROOT, capture_output=True, text=True, timeout=400)
+            done = subprocess.run(argv, cwd=tmp_path, capture_output=True, text=True, timeout=400)
             assert done.returncode == 0, f"{line}\n{done.stderr[-2000:]}"
     finally:
         for proc in background:
             proc.terminate()
             proc.wait(timeout=10)
-    assert (ROOT / "out" / "paper" / "paper.plan").exists() and (ROOT / "out" / "current.plan").exists()
+    assert (tmp_path / "out" / "paper" / "paper.plan").exists() and (tmp_path / "out" / "current.plan").exists()
+    after = {p: p.stat().st_mtime for p in (ROOT / "out").rglob("*")} if (ROOT / "out").exists() else {}
+    assert after == before  # nothing in the clone's out/ written or touched
 
 
 def test_every_command_and_limit_is_in_the_readme() -> None:

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import functools
 import json
-import time
 from pathlib import Path
 
 import numpy as np
@@ -33,9 +32,7 @@ def _annapolis():  # type: ignore[no-untyped-def]
 
 def test_lines_cover_the_navigable_water_and_stay_in_it() -> None:
     _, model = _annapolis()
-    t0 = time.perf_counter()
-    survey = plan_survey(model, "annapolis", ANNAPOLIS, SurveyParams(20.0))
-    planned = time.perf_counter() - t0
+    survey = plan_survey(model, "annapolis", ANNAPOLIS, SurveyParams(20.0))  # its time: bench/bench_survey.py
     assert survey.coverage >= 0.99
     assert 0 < survey.navigable_m2 < survey.area_m2  # the shoal and the land inside are not navigable
     bound = 1.10 * survey.navigable_m2 / 20.0
@@ -45,7 +42,6 @@ def test_lines_cover_the_navigable_water_and_stay_in_it() -> None:
         assert exact.leg_ok(a, b)  # every line keeps the clearance by the chart's polygons
     for a, b in zip(survey.path_xy[:-1], survey.path_xy[1:]):
         assert exact.leg_ok(a, b) or model.env.navigable[model.grid.cell_of(*(a + b) / 2)]
-    assert planned < 10.0
 
 
 @pytest.mark.parametrize("heading", [0.0, 45.0, 90.0, 135.0])

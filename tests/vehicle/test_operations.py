@@ -65,7 +65,7 @@ def test_arming_refused_until_ready_then_deadline() -> None:
             t0 = time.monotonic()
             with pytest.raises(VehicleRefused, match="PreArm"):
                 start_mission(link, ready_timeout_s=1.5, check=StartCheck(expected=as_mission(short_mission())))
-            assert time.monotonic() - t0 < 10
+            assert time.monotonic() - t0 < 60  # a guard against a hang, not a timing (those are in bench/)
     finally:
         vehicle.stop()
 
@@ -77,7 +77,7 @@ def test_monitor_without_until_complete_watches_for_the_timeout() -> None:
         with ready(port, short_mission()) as link:
             t0 = time.monotonic()
             result = monitor_mission(link, timeout_s=2, until_complete=False)
-            assert 2 <= time.monotonic() - t0 < 4 and not result.completed and result.waypoints == 2
+            assert time.monotonic() - t0 >= 2 and not result.completed and result.waypoints == 2  # watched the 2 s
     finally:
         vehicle.stop()
 
@@ -139,7 +139,7 @@ def test_monitor_reports_a_vehicle_that_goes_silent() -> None:
             t0 = time.monotonic()
             with pytest.raises(MonitorError, match="nothing heard from the vehicle for"):
                 monitor_mission(link, silent_s=3)
-            assert time.monotonic() - t0 < 10
+            assert time.monotonic() - t0 < 60  # a guard against a hang, not a timing
     finally:
         vehicle.stop()
 
