@@ -149,3 +149,27 @@ def test_damaged_catalogue_is_one_line_error(tmp_path: Path, where: int, capsys)
     code = main(["chart", "info", str(tmp_path)])
     err = capsys.readouterr().err
     assert code == 1 and "CATALOG.031" in err and err.count("\n") == 1 and "Traceback" not in err
+
+
+def test_a_folder_with_an_exchange_set_and_loose_cells_loses_none(capsys) -> None:  # type: ignore[no-untyped-def]
+    """
+    Issue 31: ../shared/charts holds an S-64 exchange set (CATALOG.031) and loose NOAA cells beside it; only the
+    catalogued cells used to be read, so a route off Tacoma was "outside the chart area" with US5WA22M.000 right
+    there. Every cell is read; the one cell given twice (GB5X01SW, loose and in the set) once, with a note.
+    """
+    import json
+
+    from tests.conftest import SHARED_CHARTS
+    from usvmission.cli.main import main
+
+    shared_cell("US5WA22M.000")
+    cells, _ = find_cells([SHARED_CHARTS])
+    names = sorted(p.name for p in cells)
+    loose = sorted(p.name for p in SHARED_CHARTS.glob("*.000"))
+    assert set(loose) <= set(names)  # every loose cell
+    assert {"GB5X01NE.000", "GB4X0000.000"} <= set(names)  # and the exchange set's
+    assert main(["chart", "info", str(SHARED_CHARTS), "--json", "--no-cache"]) == 0
+    out, err = capsys.readouterr()
+    listed = [c["name"] for c in json.loads(out)["cells"]]
+    assert len(listed) == len(set(listed)) and set(loose) <= set(listed)
+    assert err.count("GB5X01SW.000 given twice") == 1

@@ -194,6 +194,7 @@ def find_cells(paths: Iterable[str | Path]) -> tuple[list[Path], list[str]]:
         A path is missing, a folder holds no chart, or an exchange set is damaged.
     """
     found: list[Path] = []
+    notes: list[str] = []
     for raw in paths:
         path = Path(raw)
         if not path.exists():
@@ -202,18 +203,29 @@ def find_cells(paths: Iterable[str | Path]) -> tuple[list[Path], list[str]]:
             found.extend(exchange_set_cells(path) if path.name.upper() == CATALOGUE_NAME else [path])
             continue
         catalogues = sorted(p for p in path.rglob("*") if p.name.upper() == CATALOGUE_NAME)
-        if catalogues:
-            for cat in catalogues:
-                found.extend(exchange_set_cells(cat))
+        listed: set[Path] = set()
+        for cat in catalogues:
+            cells = exchange_set_cells(cat)
+            found.extend(cells)
+            listed |= {c.resolve() for c in cells}
+        # every cell in the folder counts, catalogued or not: a loose cell beside an exchange set may be the most
+        # detailed one there (its shoals must not be dropped unseen); the same cell twice is settled by edition
+        cells = sorted(p for p in path.rglob("*") if p.suffix.lower() == ".000" and p.is_file()
+                       and p.resolve() not in listed)
+        for cell in cells:
+            inside = [c.parent for c in catalogues if c.parent in cell.parents]
+            if inside:
+                notes.append(f"{cell.name} is in the exchange set {inside[0]} but not listed in its {CATALOGUE_NAME}: "
+                             "read as a loose cell (no CRC to check it by)")
+        if catalogues or cells:
+            found.extend(cells)
             continue
-        cells = sorted(p for p in path.rglob("*") if p.suffix.lower() == ".000" and p.is_file())
         if not cells:
             cells = sorted(p for p in path.iterdir() if p.suffix.lower() in GENERATED_SUFFIXES and p.is_file())
         if not cells:
             raise ChartReadError(str(path), "folder holds no .000 cell, CATALOG.031 exchange set, .gpkg or .geojson chart")
         found.extend(cells)
     unique: dict[tuple[Path, ...], Path] = {}
-    notes = []
     for p in found:
         updates = [p.with_suffix(f".{k:03d}").resolve() for k in update_files(p)] if p.suffix.lower() == ".000" else []
         first = unique.setdefault((p.resolve(), *updates), p)
