@@ -164,7 +164,8 @@ class LinkTimeout(LinkError, TimeoutError):
     def __init__(self, stage: str, retries: int) -> None:
         self.stage = stage
         self.retries = retries
-        super().__init__(f"no answer from the vehicle at {stage} after {retries} retries")
+        tries = "with no retry" if retries == 0 else f"after {retries} {'retry' if retries == 1 else 'retries'}"
+        super().__init__(f"no answer from the vehicle at {stage} {tries}")
 
 
 class VehicleSilent(LinkTimeout):

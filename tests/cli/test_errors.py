@@ -69,6 +69,9 @@ def bad_plan(tmp: Path, edit: Callable[[dict], None]) -> str:  # type: ignore[ty
 
 
 OFFLINE = [  # (error class, argv builder, words the line must hold)
+    (errors.OutsideChartError, lambda t: ["route", str(DEMO_CHART), "--from", "21.95,112.1", "--to", "21.66,112.75"],
+     ["start (21.950000, 112.100000) is outside the chart area", "(the charts cover 21.5000 N to 22.0000 N, "
+      "112.5000 E to 113.0000 E)"]),
     (errors.FenceError, lambda t: ["plan", spec_with(t, "[tour]", "[mission]\nfence_storage_bytes = 60\n[tour]"),
                                    "-o", str(t / "out")],
      ["no fence within the vehicle's 59 usable bytes of fence storage keeps the charted land out", "fence = false"]),
@@ -297,3 +300,15 @@ def test_a_serial_radio_unplugged_mid_download_is_one_linklost_line(capsys, tmp_
     line = err.strip()
     assert "\n" not in line and line.startswith(f"error: LinkLost: the link to {path},57600 was lost"), line
     assert not (tmp_path / "got.plan").exists()
+
+
+def test_a_swapped_pair_that_still_parses_is_named_with_the_charts_extent(capsys) -> None:  # type: ignore[no-untyped-def]
+    """Issue 31: 60.93,-32.55 is a valid LAT,LON, but the S-64 cell lies at 32.5 S 60.9 E: the refusal gives the
+    charts' extent and the swapped pair."""
+    from tests.conftest import shared_cell
+
+    cell = shared_cell("GB5X01SW.000")
+    assert main(["route", str(cell), "--from", "60.92967,-32.54627", "--to", "-32.51746,60.91114"]) == 1
+    line = capsys.readouterr().err.strip().splitlines()[-1]
+    assert line.startswith("error: OutsideChartError: start (60.929670, -32.546270) is outside the chart area")
+    assert "32.5524 S to 32.5000 S" in line and "swapped? -32.5463,60.9297 (LAT,LON) lies inside them" in line

@@ -139,3 +139,21 @@ def test_upload_with_chart_warns_of_a_fence_that_lets_in_land(capsys, tmp_path: 
         assert "charted land" not in capsys.readouterr().err
     finally:
         vehicle.stop()
+
+
+def test_a_second_sim_on_a_port_in_use_is_refused(capsys) -> None:  # type: ignore[no-untyped-def]
+    """Issue 31: a second `sim` on a UDP port a first one holds (pymavlink binds with SO_REUSEADDR, so it used to
+    start silently and share the port): one line, exit 1."""
+    import socket
+
+    first = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    first.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)  # as pymavlink's udpin does
+    first.bind(("127.0.0.1", 0))
+    port = first.getsockname()[1]
+    try:
+        assert main(["sim", "--home", "21.83,112.663", "--connect", f"udpin:127.0.0.1:{port}"]) == 1
+    finally:
+        first.close()
+    line = capsys.readouterr().err.strip()
+    assert line == (f"error: InputError: --connect udpin:127.0.0.1:{port}: UDP port {port} is already in use (another "
+                    "sim or ground station listens there): stop it or choose another port")

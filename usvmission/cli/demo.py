@@ -65,7 +65,7 @@ def add_commands(sub: Any) -> None:
     """Register the demo subcommand."""
     demo = sub.add_parser("demo", help="plan a spec, write its files and fly it on the simulated boat")
     demo.add_argument("spec", help="mission spec (TOML), e.g. missions/paper.toml")
-    demo.add_argument("-o", "--output", metavar="DIR", help="output folder (default: out/NAME beside the working folder)")
+    demo.add_argument("-o", "--output", metavar="DIR", help="output folder (default: out/NAME inside the working folder)")
     demo.add_argument("--speedup", type=float, default=100.0, help="simulated seconds per wall second (default 100)")
     demo.add_argument("--lossy", action="store_true", help="fly through a lossy UDP relay (20 %% loss)")
     demo.add_argument("--timeout-s", type=float, default=None, help="wall seconds allowed for the flight (default 300)")

@@ -259,10 +259,33 @@ def _sim_config(args: argparse.Namespace) -> Any:
     return SimConfig(args.home[0], args.home[1], connect=args.connect, speedup=args.speedup, water=water, frame=frame)
 
 
+def _refuse_port_in_use(url: str) -> None:
+    """
+    A ``udpin:`` port another process already listens on: pymavlink binds with SO_REUSEADDR, so a second boat
+    would start silently on it and the vehicle commands would reach one boat or the other. A plain bind (no
+    SO_REUSEADDR) fails where any socket holds the port.
+    """
+    import socket
+
+    kind, _, rest = url.partition(":")
+    if kind != "udpin":
+        return
+    host, _, port = rest.rpartition(":")
+    probe = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    try:
+        probe.bind((host, int(port)))
+    except OSError:
+        raise InputError(f"--connect {url}: UDP port {port} is already in use (another sim or ground station "
+                         "listens there): stop it or choose another port") from None
+    finally:
+        probe.close()
+
+
 def cmd_sim(args: argparse.Namespace) -> int:
     """``usvmission sim --home LAT,LON --connect URL [--chart ...] [--speedup N]``."""
     from usvmission.sim.vehicle import SimVehicle
 
+    _refuse_port_in_use(args.connect)
     vehicle = SimVehicle(_sim_config(args))
     print(f"simulated boat on {args.connect} (home {args.home[0]}, {args.home[1]}, speed-up {args.speedup:g}); Ctrl-C stops",
           flush=True)

@@ -88,10 +88,26 @@ class Model:
             raise OutsideChartError(f"{name} has a non-finite coordinate ({lat}, {lon})")
         row, col = self.cell_of_lonlat(lon, lat)
         if not self.grid.contains(row, col):
-            raise OutsideChartError(f"{name} ({lat:.6f}, {lon:.6f}) is outside the chart area")
+            raise OutsideChartError(f"{name} ({lat:.6f}, {lon:.6f}) is outside the chart area{self._extent_hint(lat, lon)}")
         if not self.env.navigable[row, col]:
             raise BlockedPointError(name, lat, lon, self.why_blocked(lon, lat))
         return row, col
+
+    def _extent_hint(self, lat: float, lon: float) -> str:
+        """The charts' extent, and the swapped pair where that would lie inside it (a LAT,LON typed as LON,LAT)."""
+        try:
+            w, so, e, n = (float(v) for v in shapely.bounds(self.chart.coverage()))
+        except (AttributeError, ValueError):
+            return ""
+
+        def deg(v: float, pos: str, neg: str) -> str:
+            return f"{abs(v):.4f} {pos if v >= 0 else neg}"
+
+        out = (f" (the charts cover {deg(so, 'N', 'S')} to {deg(n, 'N', 'S')}, {deg(w, 'E', 'W')} to "
+               f"{deg(e, 'E', 'W')})")
+        if so <= lon <= n and w <= lat <= e:
+            out += f"; swapped? {lon:g},{lat:g} (LAT,LON) lies inside them"
+        return out
 
     def why_blocked(self, lon: float, lat: float) -> str:
         """
