@@ -113,3 +113,34 @@ def test_the_same_spec_planned_ten_times_gives_the_same_mission_files(tmp_path: 
     for files, shapes in runs[1:]:
         assert files == first[0]
         assert shapes == first[1]
+
+
+def test_a_route_can_be_checked_exported_and_flown(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    """
+    Issue 31: `route -o` writes the mission files as `plan` does (.plan with its fence, .waypoints, .param,
+    .gpx), and every command that reads a route reads our own GeoJSON too: `check` of it is clean, `export` of it
+    gives the same waypoints as the .plan, and a GeoJSON with no route in it is one line naming why.
+    """
+    from usvmission.mission.files import read_mission_file
+    from usvmission.mission.formats.qgc_plan import read_plan
+
+    stem = tmp_path / "r"
+    assert main(["route", str(DEMO_CHART), *PAPER_PAIR, "-o", str(stem)]) == 0
+    out = capsys.readouterr().out
+    assert "unnavigable cells beside the path (the paper's 'potential hazards'" in out
+    for ext in ("geojson", "png", "plan", "waypoints", "param", "gpx"):
+        assert (tmp_path / f"r.{ext}").exists(), ext
+    plan = read_plan(tmp_path / "r.plan")
+    assert plan.fence and plan.rally
+    assert "FENCE_ENABLE" in (tmp_path / "r.param").read_text()
+    from_geojson = read_mission_file(str(tmp_path / "r.geojson"))
+    assert [(round(w.lat_deg, 6), round(w.lon_deg, 6)) for w in from_geojson.waypoints()] == \
+           [(round(w.lat_deg, 6), round(w.lon_deg, 6)) for w in plan.waypoints()]
+    assert main(["check", str(tmp_path / "r.geojson"), str(DEMO_CHART)]) == 0
+    assert main(["export", str(tmp_path / "r.geojson"), "--format", "waypoints", "-o", str(tmp_path / "e.waypoints")]) == 0
+    capsys.readouterr()
+    empty = tmp_path / "empty.geojson"
+    empty.write_text('{"type": "FeatureCollection", "features": []}')
+    assert main(["check", str(empty), str(DEMO_CHART)]) == 1
+    line = capsys.readouterr().err.strip()
+    assert line.startswith("error: PlanFormatError:") and "mission or route GeoJSON" in line and "\n" not in line

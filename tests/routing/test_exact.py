@@ -177,7 +177,8 @@ def test_route_and_check_on_the_command_line_with_a_berth_clearance(capsys, tmp_
     cell = str(shared_cell("US5WA22M.000"))
     args = ["route", cell, "--from", f"{lat:.8f},{lon:.8f}", "--to", "47.28,-122.43", *opts]
     assert main([*args, "--json"]) == 1
-    assert "is not navigable" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "is not navigable" in err and "--berth-clearance-m M" in err  # the refusal names the way out
     assert main([*args, *berth, "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert 0 < data["berth_m"] <= 100

@@ -105,6 +105,7 @@ def _route(args: argparse.Namespace) -> tuple[Any, dict[str, Any], list[str]]:
             f"{args.method} A*: {m.distance_nmi:.2f} nmi, {m.waypoint_count} waypoints, {m.turning_times} turns",
         )
         written = [str(stem.with_suffix(".geojson")), str(stem.with_suffix(".png"))]
+        written += _route_mission_files(model, route, stem, args.to)
     data: dict[str, Any] = {
         **route.metrics.as_dict(),
         "cells": model.grid.size,
@@ -120,13 +121,45 @@ def _route(args: argparse.Namespace) -> tuple[Any, dict[str, Any], list[str]]:
     return chart, data, written
 
 
+def _route_mission_files(model: Any, route: Any, stem: Path, goal: tuple[float, float]) -> list[str]:
+    """
+    The route as a mission to fly (issue 31): NAME.plan (with a fence that keeps the land out, as ``plan`` makes
+    it, and a rally point at the goal), NAME.waypoints, NAME.param and NAME.gpx; without the fence, and said,
+    where no fence in the storage can keep the land out.
+    """
+    from dataclasses import replace
+
+    from usvmission.cli.progress import warn
+    from usvmission.errors import FenceError
+    from usvmission.mission.export import own_fence, rally_items
+    from usvmission.mission.files import write_mission_files
+    from usvmission.mission.items import MissionParams, vehicle_parameters
+    from usvmission.mission.routepoints import RoutePoint, mission_from_points
+
+    vessel = model.vessel
+    points = [RoutePoint(lat, lon, "" if k else "home", arrived_radius_m=vessel.arrived_radius_m)
+              for k, (lat, lon) in enumerate(route.waypoints_latlon)]
+    mission = mission_from_points(points, vessel.cruise_speed_mps)
+    try:
+        fence, _ = own_fence(model, mission, MissionParams())
+    except FenceError as exc:
+        warn(f"the mission files have no geofence: {exc}")
+        fence = ()
+    mission = replace(mission, fence=fence, rally=rally_items([goal]),
+                      vehicle_params=vehicle_parameters(vessel, fence=bool(fence)))
+    files = write_mission_files(mission, stem, ("plan", "waypoints", "gpx"), route.waypoints_latlon,
+                                vessel.hazard_clearance_m)
+    return [str(p) for p in files.values()]
+
+
 def _print_route(args: argparse.Namespace, data: dict[str, Any], written: list[str]) -> int:
     """Print a route's answer: its JSON, or a summary, its notes and its waypoints."""
     if args.json:
         print_json(data)
         return 0
     print(f"{data['distance_nmi']:.3f} nmi, {data['waypoint_count']} waypoints, "
-          f"{data['turning_times']} turns, {data['potential_hazards']} potential hazards")
+          f"{data['turning_times']} turns, {data['potential_hazards']} unnavigable cells beside the path (the paper's "
+          "'potential hazards'; none of them is crossed)")
     for warning in data["passage"]["warnings"]:
         print(f"warning: {warning}", file=sys.stderr)
     if data["corridor"]:
@@ -138,7 +171,7 @@ def _print_route(args: argparse.Namespace, data: dict[str, Any], written: list[s
     for lat, lon in data["waypoints"]:
         print(f"  {lat:.7f}, {lon:.7f}")
     if written:
-        print(f"wrote {' and '.join(written)}")
+        print(f"wrote {', '.join(written)}")
     return 0
 
 

@@ -136,7 +136,8 @@ def param_file_of(path: str | Path) -> Path:
 def read_mission_file(path: str) -> Any:
     """
     A mission from SPEC.toml (planned), NAME.plan or NAME.waypoints (with NAME.param beside it, if there is
-    one), or a chart plotter's route: NAME.gpx (its first route, else track) or NAME.rtz (RTZ 1.0-1.2).
+    one), a chart plotter's route: NAME.gpx (its first route, else track) or NAME.rtz (RTZ 1.0-1.2), or our own
+    NAME.geojson (from ``plan`` or ``route``).
 
     Raises
     ------
@@ -162,10 +163,14 @@ def read_mission_file(path: str) -> Any:
         if params.exists():
             mission = replace(mission, vehicle_params=read_params(params))
         return mission
-    if suffix in (".gpx", ".rtz"):
+    if suffix in (".gpx", ".rtz", ".geojson"):
         from usvmission.mission.routepoints import mission_from_points
 
-        if suffix == ".gpx":
+        if suffix == ".geojson":
+            from usvmission.mission.formats.geojson import read_geojson_route
+
+            points = read_geojson_route(path)
+        elif suffix == ".gpx":
             from usvmission.mission.formats.gpx import read_gpx
 
             points = read_gpx(path)
@@ -184,6 +189,6 @@ def read_mission_file(path: str) -> Any:
         from usvmission.spec import load_spec
 
         return build_mission(plan(load_spec(path)))[0]
-    raise UsvMissionError(f"{path}: expected a .toml spec, a .plan, .waypoints, .gpx or .rtz file")
+    raise UsvMissionError(f"{path}: expected a .toml spec, a .plan, .waypoints, .gpx, .rtz or our own .geojson file")
 
 

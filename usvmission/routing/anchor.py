@@ -136,6 +136,9 @@ def _why(model: Model, exact: ExactWater, lon: float, lat: float, p: FloatArray,
     if berth:
         reason += f" (and no straight leg of at most the berth distance reaches water with the full clearance while " \
                   f"keeping the {berth:g} m berth clearance)"
+    elif exact.point_clearance_m(p) > 0:  # in free water, only too near its edge: alongside a pier, say
+        reason += ("; a point alongside a pier or quay may leave or reach it by one straight leg with a smaller "
+                   "clearance: --berth-clearance-m M (the spec's [vessel] berth_clearance_m)")
     return reason
 
 

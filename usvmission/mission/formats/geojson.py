@@ -1,13 +1,22 @@
-"""A mission as GeoJSON: items, fences and rally points, for QGIS and web maps."""
+"""
+A mission as GeoJSON (items, fences and rally points, for QGIS and web maps), and routes read back from our own
+GeoJSON: a mission's (its ``mission_item`` points by ``seq``) or a route's (``usvmission route -o``: its
+``waypoint`` points by ``index``, else its ``route`` line).
+"""
 
 from __future__ import annotations
 
 import math
 from typing import Any
 
+import json
+from pathlib import Path
+
+from usvmission.errors import PlanFormatError
 from usvmission.mission.fence_area import fence_rings
 from usvmission.mission.items import Mission
 from usvmission.mission.mavenums import MavCmd
+from usvmission.mission.routepoints import RoutePoint
 
 
 def mission_features(mission: Mission) -> list[dict[str, Any]]:
@@ -41,3 +50,46 @@ def _flat(c: Any) -> list[float]:
     if isinstance(c, (int, float)):
         return [float(c)]
     return [v for x in c for v in _flat(x)]
+
+
+def read_geojson_route(path: str | Path) -> list[RoutePoint]:
+    """
+    The route in one of our GeoJSON files: a mission's items (home first, task names and holds kept), else a
+    route's waypoints, else its route line.
+
+    Raises
+    ------
+    PlanFormatError
+        Not JSON, not a FeatureCollection, or no route in it.
+    """
+    try:
+        doc = json.loads(Path(path).read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise PlanFormatError(str(path), "the file", type(exc).__name__, "a GeoJSON FeatureCollection") from None
+    feats = doc.get("features") if isinstance(doc, dict) else None
+    if not isinstance(feats, list):
+        raise PlanFormatError(str(path), "features", doc if not isinstance(doc, dict) else doc.get("features"),
+                              "a GeoJSON FeatureCollection")
+
+    def points(kind: str, key: str) -> list[tuple[float, dict[str, Any], list[float]]]:
+        out = []
+        for f in feats:
+            props, geom = f.get("properties") or {}, f.get("geometry") or {}
+            if props.get("kind") in (kind, "home") and geom.get("type") == "Point" and key in props:
+                out.append((float(props[key]), props, geom["coordinates"]))
+        return sorted(out, key=lambda t: t[0])
+
+    items = points("mission_item", "seq")
+    if len(items) >= 2:
+        return [RoutePoint(float(c[1]), float(c[0]), str(p.get("task", "home" if p.get("kind") == "home" else "")),
+                           float(p.get("hold_s", 0.0) or 0.0), float(p.get("arrived_radius_m", 0.0) or 0.0))
+                for _, p, c in items]
+    wps = points("waypoint", "index")
+    if len(wps) >= 2:
+        return [RoutePoint(float(c[1]), float(c[0])) for _, _, c in wps]
+    for f in feats:
+        props, geom = f.get("properties") or {}, f.get("geometry") or {}
+        if props.get("kind") == "route" and geom.get("type") == "LineString" and len(geom.get("coordinates", [])) >= 2:
+            return [RoutePoint(float(lat), float(lon)) for lon, lat, *_ in geom["coordinates"]]
+    raise PlanFormatError(str(path), "features", f"{len(feats)} features",
+                          "usvmission's mission or route GeoJSON (mission_item or waypoint points, or a route line)")
