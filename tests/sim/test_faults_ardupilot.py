@@ -84,9 +84,11 @@ def test_a_reboot_mid_mission_is_said_once_and_monitor_reconnects(tmp_path: Path
         return subprocess.run([sys.executable, "-m", "usvmission", *step], cwd=ROOT, capture_output=True,
                               text=True, timeout=240)
 
+    second = MavlinkLink(serial1)  # a second ground station on SERIAL1: it forces the reboot later
     try:
         # FENCE_ENABLE 1 from the .param without the fence itself: the vehicle refuses to arm, and says why
         assert run("upload", "--connect", sim.url, str(plan), "--no-fence", "--set-params").returncode == 0
+        second.connect(timeout_s=30)  # the simulation runs once SERIAL0 has had a client: SERIAL1 speaks from now
         refused = run("start", "--connect", sim.url, "--plan", str(plan), "--ready-timeout-s", "40")
         assert refused.returncode == 1
         line = refused.stderr.strip().splitlines()[-1]
@@ -102,13 +104,12 @@ def test_a_reboot_mid_mission_is_said_once_and_monitor_reconnects(tmp_path: Path
             assert done.returncode == 0, done.stderr
         mon = usvmission("monitor", "--connect", sim.url, "--until-complete", "--track", str(track))
         time.sleep(8.0)
-        with MavlinkLink(serial1) as link:  # a second ground station on SERIAL1 forces the reboot
-            link.connect(timeout_s=10)
-            result, _ = link.command(MavCmd.PREFLIGHT_REBOOT_SHUTDOWN, 1, 0, 0, 0, 0, FORCE_REBOOT)
-            assert result == MavResult.ACCEPTED
+        result, _ = second.command(MavCmd.PREFLIGHT_REBOOT_SHUTDOWN, 1, 0, 0, 0, 0, FORCE_REBOOT)
+        assert result == MavResult.ACCEPTED
         before = json.loads(track.read_text())["features"][0]["geometry"]["coordinates"]
         out, err = mon.communicate(timeout=120)
     finally:
+        second.close()
         sim.stop()
     assert mon.returncode == 1, (out, err)
     assert "Traceback" not in err and "EOF on TCP socket" not in out + err

@@ -6,11 +6,10 @@ GeoJSON: a mission's (its ``mission_item`` points by ``seq``) or a route's (``us
 
 from __future__ import annotations
 
-import math
-from typing import Any
-
 import json
+import math
 from pathlib import Path
+from typing import Any
 
 from usvmission.errors import PlanFormatError
 from usvmission.mission.fence_area import fence_rings
