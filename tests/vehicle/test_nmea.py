@@ -133,5 +133,9 @@ def test_bridge_nmea_follows_the_simulated_boat(tmp_path) -> None:  # type: igno
     assert any(float(s.spd_over_grnd) > 1.0 for _, s, _ in rmc)  # it is sailing
     kinds = {s.sentence_type for _, s, _ in got}
     assert {"RMC", "GGA", "VTG", "WPL", "RTE"} <= kinds
+    from usvmission.sim.vehicle import SIM_EPH_CM, SIM_SATELLITES
+
+    gga = [s for _, s, _ in got if s.sentence_type == "GGA"]  # the vehicle's own GPS_RAW_INT, not 0 and 99.9
+    assert int(gga[-1].num_sats) == SIM_SATELLITES and float(gga[-1].horizontal_dil) == SIM_EPH_CM / 100.0
     route = [w for _, s, _ in got if s.sentence_type == "RTE" for w in s.waypoint_list]
     assert route[:2] == ["WP1", "WP2"]

@@ -51,6 +51,7 @@ from usvmission.geo import LocalFrame, metric_frame
 from usvmission.mission.fencestore import FenceStorage
 from usvmission.mission.items import MissionItem, to_e7
 from usvmission.mission.mavenums import (
+    GPS_FIX_3D,
     MavAutopilot,
     MavCmd,
     MavFrame,
@@ -70,6 +71,9 @@ MAV_MODE_FLAG_SAFETY_ARMED = 128
 _ITEM_LIMIT = {MissionType.MISSION: 655, MissionType.RALLY: 100}
 MAV_STATE_CALIBRATING = 2
 MAV_STATE_ACTIVE = 4
+#: The simulated GPS: satellites in view and horizontal dilution (cm, GPS_RAW_INT's eph: HDOP 1.2).
+SIM_SATELLITES = 10
+SIM_EPH_CM = 120
 _KNOWN = {c.value for c in MavCmd}
 _GOOD_FRAMES = {0, 2, 3, 5, 6}
 
@@ -524,6 +528,12 @@ class SimVehicle:
             ve = self.state.speed_mps * math.cos(self.state.heading_rad)
             self._send("global_position_int_send", int(self.sim_time_s * 1000) & 0xFFFFFFFF, to_e7(lat), to_e7(lon),
                        0, 0, int(vn * 100), int(ve * 100), 0, int(hdg * 100))
+        if now - last.get("gps", -9) >= 1.0:  # as ArduPilot's extended status stream: a 3D fix, 10 satellites
+            last["gps"] = now
+            lon, lat = self.position_lonlat()
+            cog = (90.0 - math.degrees(self.state.heading_rad)) % 360.0
+            self._send("gps_raw_int_send", int(self.sim_time_s * 1e6), GPS_FIX_3D, to_e7(lat), to_e7(lon), 0,
+                       SIM_EPH_CM, 65535, int(self.state.speed_mps * 100), int(cog * 100), SIM_SATELLITES)
 
     def reboot(self, silent_s: float = 1.0) -> None:
         """
