@@ -15,7 +15,7 @@ def test_piped_commands_print_no_bars_or_notices(tmp_path) -> None:  # type: ign
                            "--to", "21.664787,112.753098", "-o", str(out)], cwd=ROOT, capture_output=True, text=True,
                           timeout=300)
     assert done.returncode == 0 and done.stderr == ""
-    assert f"wrote {out}.geojson and {out}.png" in done.stdout
+    assert f"wrote {out}.geojson, {out}.png, {out}.plan" in done.stdout
 
 
 def test_big_output_is_announced_with_the_alternative(capsys) -> None:  # type: ignore[no-untyped-def]

@@ -42,6 +42,21 @@ def big_plan(path: Path, n: int = 654) -> Path:
     return path
 
 
+def _open_when_listening(url: str, within_s: float = 30.0):  # type: ignore[no-untyped-def]
+    """A link to a SITL port that opens its listener only once the simulation runs: tried until it accepts."""
+    from usvmission.errors import LinkError
+    from usvmission.vehicle.link import MavlinkLink
+
+    end = time.monotonic() + within_s
+    while True:
+        try:
+            return MavlinkLink(url)
+        except LinkError:
+            if time.monotonic() > end:
+                raise
+            time.sleep(0.5)
+
+
 def test_the_vehicle_killed_mid_upload_ends_in_one_line(tmp_path: Path) -> None:
     """SIGKILL of the SITL during a 655-item upload over TCP (at real speed it takes ~28 s): one line naming what
     was sent and what the vehicle holds now, exit 1, no traceback (it was ConnectionResetError through
@@ -84,11 +99,12 @@ def test_a_reboot_mid_mission_is_said_once_and_monitor_reconnects(tmp_path: Path
         return subprocess.run([sys.executable, "-m", "usvmission", *step], cwd=ROOT, capture_output=True,
                               text=True, timeout=240)
 
-    second = MavlinkLink(serial1)  # a second ground station on SERIAL1: it forces the reboot later
+    second: MavlinkLink | None = None  # a second ground station on SERIAL1: it forces the reboot later
     try:
         # FENCE_ENABLE 1 from the .param without the fence itself: the vehicle refuses to arm, and says why
         assert run("upload", "--connect", sim.url, str(plan), "--no-fence", "--set-params").returncode == 0
-        second.connect(timeout_s=30)  # the simulation runs once SERIAL0 has had a client: SERIAL1 speaks from now
+        second = _open_when_listening(serial1)  # SERIAL1 listens once the simulation runs (SERIAL0 had a client)
+        second.connect(timeout_s=30)
         refused = run("start", "--connect", sim.url, "--plan", str(plan), "--ready-timeout-s", "40")
         assert refused.returncode == 1
         line = refused.stderr.strip().splitlines()[-1]
@@ -109,7 +125,8 @@ def test_a_reboot_mid_mission_is_said_once_and_monitor_reconnects(tmp_path: Path
         before = json.loads(track.read_text())["features"][0]["geometry"]["coordinates"]
         out, err = mon.communicate(timeout=120)
     finally:
-        second.close()
+        if second is not None:
+            second.close()
         sim.stop()
     assert mon.returncode == 1, (out, err)
     assert "Traceback" not in err and "EOF on TCP socket" not in out + err
