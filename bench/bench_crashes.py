@@ -9,7 +9,7 @@ route's distance), and prints the time per run, mean and worst.
     python bench/bench_crashes.py [--runs N] [--against REV]
 
 ``--against REV`` also plans the entry-restricted spec ``--runs`` times on commit REV (a git worktree of it, its
-own numba cache), in the same run: before the fix (``--against 2daa6c7``) it died with SIGSEGV in 3 of 30 runs.
+own numba cache), in the same run. Before the fix (2daa6c7, planned 30 times by hand) it died with SIGSEGV in 3.
 """
 
 from __future__ import annotations

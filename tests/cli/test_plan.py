@@ -144,3 +144,9 @@ def test_a_route_can_be_checked_exported_and_flown(capsys, tmp_path: Path) -> No
     assert main(["check", str(empty), str(DEMO_CHART)]) == 1
     line = capsys.readouterr().err.strip()
     assert line.startswith("error: PlanFormatError:") and "mission or route GeoJSON" in line and "\n" not in line
+    bad = tmp_path / "bad.geojson"  # a waypoint index that is not a number, a feature that is not an object
+    bad.write_text('{"type": "FeatureCollection", "features": [{"properties": {"kind": "waypoint", "index": "x"}, '
+                   '"geometry": {"type": "Point", "coordinates": [1, 2]}}, 5]}')
+    assert main(["upload", "--connect", "udpout:127.0.0.1:9", str(bad)]) == 1
+    line = capsys.readouterr().err.strip()
+    assert line.startswith("error: PlanFormatError:") and "malformed" in line and "\n" not in line

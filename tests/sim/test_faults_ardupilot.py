@@ -183,3 +183,38 @@ def test_a_boat_held_at_its_fence_edge_is_named_as_such(tmp_path: Path) -> None:
             assert info.value.fault == Fault.FENCE
     finally:
         sim.stop()
+
+
+def test_a_vehicle_killed_mid_monitor_ends_after_the_reconnect_window_with_its_track(tmp_path: Path) -> None:
+    """
+    The SITL killed (SIGKILL) while `monitor` watches over TCP: the link is lost, re-opened for --reconnect-s, and
+    when the vehicle does not come back, one line saying so, exit 1; the track holds the positions it had.
+    """
+    ardurover()
+    from usvmission.sim import ardupilot
+
+    sim = ardupilot.start(*HOME, speedup=20, instance=sitl_instance(), workdir=Path(tempfile.mkdtemp()))
+    plan = ROOT / "missions" / "paper" / "paper.plan"
+    track = tmp_path / "track.geojson"
+    try:
+        for step in (["upload", "--connect", sim.url, str(plan), "--set-params"],
+                     ["start", "--connect", sim.url, "--plan", str(plan)]):
+            done = subprocess.run([sys.executable, "-m", "usvmission", *step], cwd=ROOT, capture_output=True,
+                                  text=True, timeout=240)
+            assert done.returncode == 0, done.stderr
+        mon = usvmission("monitor", "--connect", sim.url, "--until-complete", "--track", str(track),
+                         "--reconnect-s", "5")
+        end = time.monotonic() + 60
+        while not track.exists() and time.monotonic() < end:  # the monitor is watching once it writes its track
+            time.sleep(0.2)
+        time.sleep(2.0)
+        sim.process.send_signal(signal.SIGKILL)
+        out, err = mon.communicate(timeout=120)
+    finally:
+        sim.stop()
+    assert mon.returncode == 1, (out, err)
+    lines = err.strip().splitlines()
+    assert "Traceback" not in err and lines[0].startswith("warning: the link was lost"), lines
+    assert lines[-1].startswith(f"error: MonitorError: the link to {sim.url} was lost: the vehicle did not come back "
+                                "within 5 s"), lines
+    assert len(json.loads(track.read_text())["features"][0]["geometry"]["coordinates"]) > 3

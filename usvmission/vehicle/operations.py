@@ -373,7 +373,7 @@ def vehicle_fence(link: MavlinkLink, params: TransferParams = TransferParams()) 
     """The fence the vehicle holds, as a test of where it lets the boat go (None without one or when unreadable)."""
     try:
         items = download(link.port(), MissionType.FENCE, params)
-    except (LinkTimeout, MissionRejected):
+    except (LinkTimeout, MissionRejected):  # unreadable: the watch goes on without naming fence stops
         return None
     return fence_test(items)
 
@@ -450,7 +450,7 @@ def monitor_mission(
     legs = legs_of(held, wp_speed)
     if not legs.targets:
         raise MonitorError("the vehicle holds no mission to monitor: upload one and start it (usvmission start)")
-    fence = vehicle_fence(link) if held.fence or mission is None else fence_test(held.fence)
+    fence = vehicle_fence(link)  # what stops the boat is the fence the vehicle holds, whatever the file says
     w = MissionWatch(legs, WatchParams(stall_s, leg_factor, silent_s), clock, fence, depth_at)
     out = MonitorResult(waypoints=w.waypoints)
     _drain(link)

@@ -70,6 +70,19 @@ def read_geojson_route(path: str | Path) -> list[RoutePoint]:
         raise PlanFormatError(str(path), "features", doc if not isinstance(doc, dict) else doc.get("features"),
                               "a GeoJSON FeatureCollection")
 
+    try:
+        route = _route_of(feats)
+    except (AttributeError, KeyError, IndexError, TypeError, ValueError):
+        raise PlanFormatError(str(path), "a feature", "malformed",
+                              "GeoJSON Features with properties and numeric coordinates") from None
+    if route:
+        return route
+    raise PlanFormatError(str(path), "features", f"{len(feats)} features",
+                          "usvmission's mission or route GeoJSON (mission_item or waypoint points, or a route line)")
+
+
+def _route_of(feats: list[Any]) -> list[RoutePoint]:
+    """The route in a list of features (module docstring's order), or [] when none is there."""
     def points(kind: str, key: str) -> list[tuple[float, dict[str, Any], list[float]]]:
         out = []
         for f in feats:
@@ -90,5 +103,4 @@ def read_geojson_route(path: str | Path) -> list[RoutePoint]:
         props, geom = f.get("properties") or {}, f.get("geometry") or {}
         if props.get("kind") == "route" and geom.get("type") == "LineString" and len(geom.get("coordinates", [])) >= 2:
             return [RoutePoint(float(lat), float(lon)) for lon, lat, *_ in geom["coordinates"]]
-    raise PlanFormatError(str(path), "features", f"{len(feats)} features",
-                          "usvmission's mission or route GeoJSON (mission_item or waypoint points, or a route line)")
+    return []
