@@ -9,6 +9,9 @@ Two-point planning benchmark (issue 3).
    astar_path and scipy csgraph.dijkstra on the same graph, measured in the same run; where the grid gets
    landmarks (2e6-2e7 cells), the same size again without them, and the ratio.
    Targets: <= 30 ms per query at 1e6 cells, <= 0.2 s at 1e7 (issue 22).
+4. ``first[=REV]``: the first query of a fresh process at 1e6 cells, here (with and without the kernel preload)
+   and at commit REV (default 9cc3450, before the search slowed: issue 31, part 6), interleaved in one run, and
+   the ratio of the search stages.
 """
 
 from __future__ import annotations
@@ -16,6 +19,7 @@ from __future__ import annotations
 import math
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import shapely
@@ -348,6 +352,84 @@ def speed(sizes: tuple[float, ...] = (1e6, 1e7, 1e8)) -> None:
     print("targets (issue 17): first search + smoothing <= 0.2 s at 1e7; 1e8 within 3 GB and 30 s; <= 16 B/cell")
 
 
+#: One fresh process of :func:`first_query`: the package at argv[1] first on the path, then the chart read, the
+#: model built (1e6 cells) and one query: its search and smoothing stages, and the wall time of the three.
+FIRST_CHILD = """
+import json, sys, time
+sys.path.insert(0, sys.argv[1])
+t0 = time.perf_counter()
+import shapely
+from usvmission.charts.reader import read_chart
+from usvmission.grid.model import build_model
+from usvmission.routing.route import plan_route
+from usvmission.units import HexSide
+from usvmission.vessel import VesselProfile
+if sys.argv[4] == "no-preload":
+    import usvmission.kernels
+    usvmission.kernels._started.update(usvmission.kernels.QUERY_KERNELS)
+chart = read_chart(sys.argv[2])
+model = build_model(chart, VesselProfile(draft_m=2.0, hazard_clearance_m=20.0), HexSide(float(sys.argv[3]), "m"),
+                    tuple(float(x) for x in shapely.bounds(chart.coverage())))
+a, b = json.loads(sys.argv[5])
+r = plan_route(model, tuple(a), tuple(b))
+print(json.dumps({"search": r.timings_s["search"], "smooth": r.timings_s["smooth"], "extended": r.search.extended,
+                  "wall": time.perf_counter() - t0, "cells": model.grid.size}))
+"""
+
+#: The commit the first query is compared with: before the fence-bytes work (issue 31, part 6).
+FIRST_BASELINE = "9cc3450"
+
+
+def first_query(against: str = FIRST_BASELINE, rounds: int = 3) -> None:
+    """
+    The first query of a fresh process at 1e6 cells (the US5WA22M pairs that go round land), here and at commit
+    ``against`` (a git worktree of it), interleaved in this run: per pair and round one process each, so the
+    machine's load falls on both alike. Also here without the kernel preload, to show what it buys.
+    """
+    import json
+    import subprocess
+    import tempfile
+
+    print(f"\n== first query of a fresh process, 1e6 cells on US5WA22M, here and at {against}, {cpu_note()} ==")
+    pairs = detour_pairs(5)
+    chart = read_chart(cell("US5WA22M.000"))
+    probe = build_model(chart, VesselProfile(**SPEED_VESSEL), HexSide(100, "m"),  # type: ignore[arg-type]
+                        tuple(float(x) for x in shapely.bounds(chart.coverage())))  # type: ignore[arg-type]
+    side = side_for_cells(probe.area, 1e6)
+    with tempfile.TemporaryDirectory() as tmp:
+        tree = Path(tmp) / "baseline"
+        subprocess.run(["git", "worktree", "add", "-q", "--detach", str(tree), against], cwd=ROOT, check=True)
+        try:
+            runs: dict[str, list[dict[str, float]]] = {"here": [], "here, no preload": [], against: []}
+            trees = {"here": (ROOT, "preload"), "here, no preload": (ROOT, "no-preload"), against: (tree, "preload")}
+
+            def child(root: Path, mode: str, a: object, b: object) -> dict[str, float]:
+                out = subprocess.run([sys.executable, "-c", FIRST_CHILD, str(root), str(cell("US5WA22M.000")),
+                                      str(side), mode, json.dumps([a, b])], capture_output=True, text=True, cwd=tmp,
+                                     check=True)
+                return json.loads(out.stdout.strip().splitlines()[-1])  # type: ignore[no-any-return]
+
+            for root, mode in trees.values():  # untimed: compiles the kernels into each tree's numba cache
+                child(root, mode, pairs[0][0], pairs[0][1])
+            for _ in range(rounds):
+                for a, b, _ in pairs:
+                    for name, (root, mode) in trees.items():
+                        runs[name].append(child(root, mode, a, b))
+        finally:
+            subprocess.run(["git", "worktree", "remove", "--force", str(tree)], cwd=ROOT, check=False)
+    print(f"{runs['here'][0]['cells']:,d} cells, {len(pairs)} pairs x {rounds} rounds, one fresh process each")
+    print(f"{'':>18} {'search ms mean (worst)':>24} {'smooth ms mean (worst)':>24} {'expanded':>9}"
+          f" {'read+build+query s':>19}")
+    for name, rs in runs.items():
+        se, sm, wall = (np.array([r[k] for r in rs]) for k in ("search", "smooth", "wall"))
+        print(f"{name:>18} {se.mean() * 1e3:>15.1f} ({se.max() * 1e3:5.1f}) {sm.mean() * 1e3:>15.1f} ({sm.max() * 1e3:5.1f})"
+              f" {int(np.mean([r['extended'] for r in rs])):>9,d} {wall.mean():>10.2f} ({wall.max():.2f})")
+    here, old, bare = (np.array([r["search"] for r in runs[k]]) for k in ("here", against, "here, no preload"))
+    print(f"ratio of the search stage, {against} / here: mean {old.mean() / here.mean():.2f}x, worst "
+          f"{old.max() / here.max():.2f}x; without the preload / with it: mean {bare.mean() / here.mean():.2f}x, "
+          f"worst {bare.max() / here.max():.2f}x (goal: 30 ms at 1e6 cells, issue 22)")
+
+
 def previous_smooth_paper(checker, pts, weights):  # type: ignore[no-untyped-def]
     """The paper's greedy as the previous release ran it: a Python loop, one segment test per step."""
     n = len(pts)
@@ -554,6 +636,9 @@ if __name__ == "__main__":
     for part in parts:
         if part.startswith("optimality="):
             optimality(float(part.split("=")[1]))
+            continue
+        if part.startswith("first"):
+            first_query(*part.split("=")[1:])
             continue
         if part.startswith("speed="):
             speed(tuple(float(v) for v in part.split("=")[1].split(",")))

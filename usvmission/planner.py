@@ -19,6 +19,7 @@ from usvmission.charts.reader import read_chart
 from usvmission.errors import SpecError
 from usvmission.geo import METRES_PER_NMI, geodesic_length_m
 from usvmission.grid.model import Model, ModelBuilder, build_for_points
+from usvmission.kernels import QUERY_KERNELS, TOUR_KERNELS, preload
 from usvmission.routing.anchor import checker_for
 from usvmission.routing.check import CheckReport, check_route
 from usvmission.routing.network import CostNetwork, Point, build_network
@@ -149,6 +150,7 @@ def plan(spec: MissionSpec, progress: Callable[[str, int, int], None] | None = N
     t0 = time.perf_counter()
     chart = chart or read_chart(spec.charts)
     t1 = time.perf_counter()
+    preload(QUERY_KERNELS + TOUR_KERNELS)  # from numba's cache, on a thread, while the models are built
     net_progress = (lambda k, n: progress("network", k, n)) if progress else None
     stage: dict[str, float] = {}
 

@@ -189,8 +189,10 @@ def builder_from_args(args: argparse.Namespace) -> Any:
     if cache is None:
         return None
     from usvmission.grid.model import build_model
+    from usvmission.kernels import preload
 
     def build(chart: Any, vessel: Any, side: Any, box: Any, square: int, policy: Any) -> Any:
+        preload()  # a model from the cache is not built: its queries' kernels load meanwhile all the same
         key = args._chart_keys.get(id(chart))
         if key is None:  # a chart the cache did not read: nothing to key it by
             return build_model(chart, vessel, side, box, square, policy)

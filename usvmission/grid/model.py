@@ -30,6 +30,7 @@ from usvmission.grid.costs import EnvironmentModel, Grid, build_environment
 from usvmission.grid.hexgrid import HexGrid
 from usvmission.grid.memory import check_memory
 from usvmission.grid.squaregrid import EQUAL_AREA_FACTOR, SquareGrid
+from usvmission.kernels import preload
 from usvmission.once import once
 from usvmission.units import HexSide
 from usvmission.vessel import VesselProfile
@@ -245,6 +246,7 @@ def build_model(
     OutsideChartError, GridError
     """
     t0 = time.perf_counter()
+    preload()  # the route query's kernels load from numba's cache on a thread while this model is built
     if bbox_lonlat is not None:
         w, s, e, n = bbox_lonlat
         if not all(math.isfinite(v) for v in bbox_lonlat) or not (w < e and s < n):
