@@ -200,6 +200,19 @@ class LinkLost(LinkError):
         return self if self.stage else LinkLost(self.url, self.reason, stage)
 
 
+class VehicleAmbiguous(LinkError):
+    """More than one vehicle answers on the link and none was named: which one a command reached is not known."""
+
+    def __init__(self, url: str, systems: list[int], reached: int, stage: str = "") -> None:
+        self.url = url
+        self.systems = systems
+        self.reached = reached
+        ids = ", ".join(str(s) for s in systems)
+        done = f" ({stage} went to system {reached})" if stage else ""
+        super().__init__(f"vehicles of system ids {ids} all answer on {url}{done}: name the one meant with "
+                         f"--sysid (its SYSID_THISMAV)")
+
+
 class MissionRejected(LinkError):
     """The vehicle NACKed a mission transfer."""
 

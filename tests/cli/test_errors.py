@@ -217,7 +217,7 @@ def test_every_error_class_is_exercised() -> None:
               and not any(issubclass(o, c) and o is not c for o in vars(errors).values() if isinstance(o, type))}
     covered = {k for k, _, _ in OFFLINE} | {errors.MissionRejected, errors.MissionVerifyError, errors.VehicleRefused,
                                             errors.MonitorError, errors.StartRefused, errors.VehicleSilent,
-                                            errors.MissionLimitError, errors.LinkLost}
+                                            errors.MissionLimitError, errors.LinkLost, errors.VehicleAmbiguous}
     assert leaves <= covered, sorted(c.__name__ for c in leaves - covered)
 
 

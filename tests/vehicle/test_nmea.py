@@ -139,3 +139,21 @@ def test_bridge_nmea_follows_the_simulated_boat(tmp_path) -> None:  # type: igno
     assert int(gga[-1].num_sats) == SIM_SATELLITES and float(gga[-1].horizontal_dil) == SIM_EPH_CM / 100.0
     route = [w for _, s, _ in got if s.sentence_type == "RTE" for w in s.waypoint_list]
     assert route[:2] == ["WP1", "WP2"]
+
+
+def test_the_bridge_names_the_route_as_the_gpx_export_does(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    """OpenCPN gets the WPL / RTE names the .gpx of the same mission has (task points by name, WP<k> else)."""
+    import gpxpy
+
+    from tests.conftest import ROOT
+    from usvmission.cli.bridge import nmea_route
+    from usvmission.cli.main import main
+
+    plan = ROOT / "missions" / "paper" / "paper.plan"
+    assert main(["export", str(plan), "--format", "gpx", "-o", str(tmp_path / "p.gpx")]) == 0
+    gpx_names = [p.name for p in gpxpy.parse((tmp_path / "p.gpx").read_text()).routes[0].points]
+    feed = NmeaFeed(nmea_route(str(plan)))
+    wpl = [pynmea2.parse(s.strip(), check=True) for s in feed.route_sentences() if s[3:6] == "WPL"]
+    rte = [w for s in feed.route_sentences() if s[3:6] == "RTE" for w in pynmea2.parse(s.strip()).waypoint_list]
+    assert [s.waypoint_id for s in wpl] == gpx_names == rte
+    assert gpx_names[:3] == ["home", "WP1", "WP2"]  # before, the bridge counted mission items: WP2 was the first

@@ -43,6 +43,15 @@ def _watch(args: argparse.Namespace) -> Any:
     return watch
 
 
+def nmea_route(plan_path: str) -> list[tuple[str, float, float]]:
+    """The route of a mission file for NMEA's WPL and RTE: ``(name, lat, lon)``, home first, named as the
+    GPX export names it."""
+    from usvmission.mission.files import read_mission_file
+    from usvmission.mission.routepoints import route_points
+
+    return [(p.name, p.lat_deg, p.lon_deg) for p in route_points(read_mission_file(plan_path))]
+
+
 def cmd_bridge(args: argparse.Namespace) -> int:
     """``usvmission bridge --connect URL --out URL [--out URL ...]``."""
     from usvmission.cli.progress import warn
@@ -55,14 +64,7 @@ def cmd_bridge(args: argparse.Namespace) -> int:
     if args.nmea_out:
         from usvmission.vehicle.nmea import NmeaFeed
 
-        waypoints: list[tuple[str, float, float]] = []
-        if args.plan:
-            from usvmission.mission.files import read_mission_file
-
-            mission = read_mission_file(args.plan)
-            names = {seq: name for name, seq in mission.task_items.items()}
-            waypoints = [(names.get(it.seq, f"WP{it.seq}"), it.lat_deg, it.lon_deg) for it in mission.waypoints()]
-        nmea = NmeaFeed(waypoints, rate_hz=args.nmea_rate_hz)
+        nmea = NmeaFeed(nmea_route(args.plan) if args.plan else [], rate_hz=args.nmea_rate_hz)
     router = Router(args.connect, args.out or [], None if args.no_local else args.local, watch=_watch(args), notify=warn,
                     nmea_out=args.nmea_out, nmea=nmea)
     local = "" if args.no_local else f"; usvmission commands: --connect {args.local.replace('udpin:', 'udpout:', 1)}"

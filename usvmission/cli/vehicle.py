@@ -25,7 +25,7 @@ def _link(args: argparse.Namespace) -> Any:
     key = parse_signing_key(args.signing_key) if getattr(args, "signing_key", None) else None
     link = MavlinkLink(args.connect, signing_key=key)
     try:
-        link.connect(timeout_s=getattr(args, "timeout_s", None) or 10.0)
+        link.connect(timeout_s=getattr(args, "timeout_s", None) or 10.0, system=getattr(args, "sysid", None))
     except UsvMissionError:
         link.close()
         raise
@@ -56,6 +56,7 @@ def do_upload(link: Any, mission: Any, fence: bool, rally: bool, transfer: Any, 
     from usvmission.vehicle.preflight import VehicleLimits
     from usvmission.vehicle.transfer import upload_and_verify
 
+    link.check_alone()  # nothing sent while it is unknown which vehicle this is
     update, close = bar_callback()
     t0 = time.perf_counter()
     try:
@@ -63,6 +64,7 @@ def do_upload(link: Any, mission: Any, fence: bool, rally: bool, transfer: Any, 
                                    readiness=link, limits=limits or VehicleLimits())
     finally:
         close()
+    link.check_alone("the upload")
     out: dict[str, Any] = {"uploaded": report.counts, "verified": report.verified, "time_s": time.perf_counter() - t0}
     if set_params:
         out["params"] = {}
@@ -163,6 +165,7 @@ def cmd_download(args: argparse.Namespace) -> int:
         port = link.port()
         params = _transfer(args)
         parts = [download(port, t, params) for t in (MissionType.MISSION, MissionType.FENCE, MissionType.RALLY)]
+        link.check_alone("the download")
     mission = mission_from_download(*parts)
     write_plan(mission, args.output)
     print(f"wrote {args.output}: {len(parts[0])} mission, {len(parts[1])} fence, {len(parts[2])} rally items")
@@ -256,7 +259,8 @@ def _sim_config(args: argparse.Namespace) -> Any:
         from usvmission.sim.grounding import grounding_area
 
         water, frame = grounding_area(args.chart, args.draft_m)
-    return SimConfig(args.home[0], args.home[1], connect=args.connect, speedup=args.speedup, water=water, frame=frame)
+    return SimConfig(args.home[0], args.home[1], connect=args.connect, speedup=args.speedup, water=water, frame=frame,
+                     sysid=args.sysid)
 
 
 def _refuse_port_in_use(url: str) -> None:
@@ -319,6 +323,9 @@ def add_commands(sub: Any) -> None:
     def link_args(p: argparse.ArgumentParser, timeout_help: str) -> None:
         p.add_argument("--connect", required=True, help="udpin:HOST:PORT, udpout:HOST:PORT, tcp:HOST:PORT or /dev/ttyUSB0,57600")
         p.add_argument("--signing-key", help="MAVLink 2 signing key: 64 hex digits or a file")
+        p.add_argument("--sysid", type=int, default=None, metavar="N",
+                       help="the vehicle's system id (SYSID_THISMAV) where several share the link (default: the only "
+                            "one; a command refuses to go on when it hears another)")
         p.add_argument("--timeout-s", type=float, default=None, help=timeout_help)
         p.add_argument("--message-timeout-s", type=float, default=0.0,
                        help="per-message timeout in seconds (default 0: adapted to the measured round trip, 0.1-2 s)")
@@ -380,6 +387,8 @@ def add_commands(sub: Any) -> None:
     sim.add_argument("--home", action=LatLon, required=True, metavar="LAT,LON", help="where the boat starts, decimal degrees")
     sim.add_argument("--connect", default="udpin:127.0.0.1:14550", help="where the boat listens (default udpin:127.0.0.1:14550, loopback only)")
     sim.add_argument("--chart", nargs="*", help="chart(s) for grounding detection")
+    sim.add_argument("--sysid", type=int, default=1, choices=range(1, 256), metavar="N",
+                     help="its MAVLink system id, SYSID_THISMAV (default 1; several boats sharing a link differ by it)")
     sim.add_argument("--draft-m", type=float, default=1.2, help="draft in metres for grounding on the chart (default 1.2)")
     sim.add_argument("--speedup", type=float, default=1.0, help="simulated seconds per wall second (default 1)")
     sim.set_defaults(handler=cmd_sim)

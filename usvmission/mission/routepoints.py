@@ -26,11 +26,16 @@ class RoutePoint:
 
 
 def route_points(mission: Mission) -> list[RoutePoint]:
-    """Home, then every NAV_WAYPOINT, with the task points' names and each point's hold and radius."""
+    """
+    Home, then every NAV_WAYPOINT, with each point's hold and radius, named as every export names them: task
+    points by their names, home "home", the others ``WP<k>`` by their place ``k`` in this list (GPX, RTZ and
+    the bridge's NMEA WPL / RTE alike).
+    """
     names = {seq: name for name, seq in mission.task_items.items()}
     out = [RoutePoint(mission.home_lat_deg, mission.home_lon_deg, "home")]
-    for it in mission.waypoints():
-        out.append(RoutePoint(it.lat_deg, it.lon_deg, names.get(it.seq, ""), float(it.param1), float(it.param2)))
+    for k, it in enumerate(mission.waypoints(), start=1):
+        out.append(RoutePoint(it.lat_deg, it.lon_deg, names.get(it.seq) or f"WP{k}", float(it.param1),
+                              float(it.param2)))
     return out
 
 

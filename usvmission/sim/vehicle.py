@@ -109,6 +109,7 @@ class SimConfig:
     fence_max_items: int = 84
     signing_key: bytes | None = None
     boat: BoatParams = field(default_factory=BoatParams)
+    sysid: int = 1  # SYSID_THISMAV: several boats on one link differ by it
     params: dict[str, float] = field(default_factory=lambda: {
         "WP_RADIUS": 2.0, "WP_SPEED": 2.0, "TURN_RADIUS": 0.9, "CRUISE_SPEED": 2.0, "FRAME_CLASS": 2.0,
         "MIS_DONE_BEHAVE": 0.0, "FENCE_ENABLE": 0.0, "FENCE_TYPE": 7.0, "FENCE_ACTION": 1.0, "OA_TYPE": 0.0,
@@ -123,12 +124,13 @@ class SimVehicle:
 
     def __init__(self, cfg: SimConfig) -> None:
         self.cfg = cfg
+        self.sysid = cfg.sysid
         self.conn = open_mavfile(cfg.connect, self.sysid, self.compid)
         if cfg.signing_key is not None:
             enable_signing(self.conn, cfg.signing_key)
         self.frame = metric_frame(cfg.home_lon_deg, cfg.home_lat_deg)
         self.state = BoatState()
-        self.params = dict(cfg.params)
+        self.params = {**cfg.params, "SYSID_THISMAV": float(cfg.sysid)}
         self.stored: dict[MissionType, list[MissionItem]] = {t: [] for t in (MissionType.MISSION, MissionType.FENCE, MissionType.RALLY)}
         self.stored[MissionType.MISSION] = [self._home_item()]
         self.upload: Upload | None = None

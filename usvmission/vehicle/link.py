@@ -22,7 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from usvmission.errors import LinkError, LinkLost, LinkTimeout
+from usvmission.errors import LinkError, LinkLost, LinkTimeout, VehicleAmbiguous
 from usvmission.mission.items import MissionItem, to_e7
 from usvmission.mission.mavenums import (
     NOT_READY_STATES,
@@ -230,6 +230,8 @@ class MavlinkLink:
             enable_signing(self.conn, signing_key)
         self.lock = threading.Lock()
         self.vehicle: Vehicle | None = None
+        self.systems: set[int] = set()  # the system ids of every autopilot heard on the link
+        self.named: int | None = None  # the system id connect() was told to reach
         self.state = VehicleState()
         self._stop = threading.Event()
         self._beat = threading.Thread(target=self._heartbeats, daemon=True)
@@ -267,21 +269,38 @@ class MavlinkLink:
         ------
         LinkTimeout
             No autopilot heartbeat within ``timeout_s``.
+        LinkError
+            ``system`` was given and only other systems answered.
         """
+        self.named = system
         end = time.monotonic() + timeout_s
         while time.monotonic() < end:
             msg = self._read(max(0.05, end - time.monotonic()), "HEARTBEAT")
-            if msg is None:
+            if msg is None or msg.autopilot == MavAutopilot.INVALID or msg.type == MavType.GCS:
                 continue
             sysid, compid = msg.get_srcSystem(), msg.get_srcComponent()
-            if msg.autopilot == MavAutopilot.INVALID or msg.type == MavType.GCS:
-                continue
             if (system is not None and sysid != system) or (component is not None and compid != component):
                 continue
             self.vehicle = Vehicle(sysid, compid, int(msg.type), int(msg.autopilot))
             self._note_heartbeat(msg)
             return self.vehicle
+        if system is not None and self.systems:
+            others = ", ".join(str(s) for s in sorted(self.systems))
+            raise LinkError(f"no vehicle of system id {system} answers on {self.url} within {timeout_s:g} s; "
+                            f"system(s) {others} do (--sysid)")
         raise LinkTimeout(f"autopilot HEARTBEAT on {self.url} (is the vehicle running?)", 0)
+
+    def check_alone(self, stage: str = "") -> None:
+        """
+        Refuse to go on when vehicles of other system ids were heard on this link and none was named
+        (``connect(system=...)``, the CLI's ``--sysid``): a command cannot know it reached the one meant.
+
+        Raises
+        ------
+        VehicleAmbiguous
+        """
+        if self.named is None and self.vehicle is not None and len(self.systems) > 1:
+            raise VehicleAmbiguous(self.url, sorted(self.systems), self.vehicle.system, stage)
 
     @property
     def target(self) -> Vehicle:
@@ -339,7 +358,11 @@ class MavlinkLink:
     def _read(self, timeout_s: float, kind: str | None = None) -> Any:
         """One message from the connection (pymavlink's ``recv_match``), a broken connection as LinkLost."""
         try:
-            return self.conn.recv_match(type=kind, blocking=True, timeout=timeout_s)
+            msg = self.conn.recv_match(type=kind, blocking=True, timeout=timeout_s)
+            if msg is not None and msg.get_type() == "HEARTBEAT" and msg.autopilot != MavAutopilot.INVALID \
+                    and msg.type != MavType.GCS:
+                self.systems.add(msg.get_srcSystem())  # every autopilot heard here, for check_alone
+            return msg
         except LinkLost:
             raise
         except OSError as exc:  # a reset socket, a serial device unplugged (SerialException is an OSError)
@@ -379,7 +402,10 @@ class MavlinkLink:
                     pass
             try:
                 self.state = VehicleState()
-                return self.connect(min(5.0, max(0.1, end - time.monotonic())), system, component)
+                named = self.named
+                vehicle = self.connect(min(5.0, max(0.1, end - time.monotonic())), system, component)
+                self.named = named  # the same vehicle again, not one the user named
+                return vehicle
             except LinkLost as exc:
                 last = exc.reason
                 time.sleep(0.5)

@@ -279,6 +279,7 @@ def start_mission(link: MavlinkLink, ready_timeout_s: float = 120.0, confirm_tim
     if check is not None:
         texts.append(check_start(link, check, position_timeout_s=ready_timeout_s))
     texts += wait_armable(link, ready_timeout_s, progress)
+    link.check_alone()  # never arm a vehicle that may not be the one meant
     found_mode = link.state.custom_mode
     found_armed = bool(link.state.base_mode & MAV_MODE_FLAG_SAFETY_ARMED)
     armed_here = False
@@ -458,6 +459,7 @@ def monitor_mission(
     end = t0 + timeout_s if not until_complete else math.inf
     heard = clock()
     warned: str | None = None
+    others_said = False
     types = {"MISSION_CURRENT", "MISSION_ITEM_REACHED", "GLOBAL_POSITION_INT", "HEARTBEAT", "STATUSTEXT"}
 
     def say(notes: list[str]) -> None:
@@ -487,6 +489,11 @@ def monitor_mission(
                     w.feed(Quiet(now - heard, link.last_text()))
                 continue
             heard = now
+            if link.named is None and len(link.systems) > 1 and not others_said:
+                others_said = True
+                ids = ", ".join(str(s) for s in sorted(link.systems))
+                say([f"vehicles of system ids {ids} answer on {link.url}: following system {link.target.system} "
+                     "(name the one meant with --sysid)"])
             event = event_of(msg, link.target.component)
             if event is None:
                 continue
