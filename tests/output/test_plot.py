@@ -48,8 +48,13 @@ def test_plan_pictures(figures, tmp_path: Path) -> None:  # type: ignore[no-unty
     route, aco = figures
     ax = route.axes[0]
     labels = [t.get_text() for t in ax.get_legend().get_texts()]
-    for needed in ("charted land", "unnavigable: land", "smoothed route (waypoints)", "inclusion fence", "mission items"):
+    for needed in ("land", "smoothed route (waypoints)", "inclusion fence", "mission items"):
         assert needed in labels
+    assert not any(t.startswith(("unnavigable", "navigable cell")) for t in labels)  # cells are the grid picture's
+    assert "exclusion fence" not in labels and not any("traffic lane" in t for t in labels)  # none in this picture
+    if result.tour.solver != "aco":  # the colony ran beside an exact tour: the picture says it is a comparison
+        assert "for comparison only" in aco.axes[0].get_title()
+        assert any("the tour flown" in t.get_text() for t in aco.axes[0].get_legend().get_texts())
     assert ax.get_xlabel() == "longitude" and "N" in texts(route)
     assert any(t.endswith(" km") or t.endswith(" m") for t in (c.get_text() for c in route.findobj(lambda o: hasattr(o, "get_text"))))
     names = texts(route)
@@ -194,12 +199,14 @@ def test_route_picture_west_and_north_ticks_legend_clear_of_the_route_labels_apa
     boxes = [t.get_window_extent(renderer) for t in ax.texts if getattr(t, "_usv_label", False)]
     assert len(boxes) >= 3 and not any(boxes[i].overlaps(boxes[j]) for i in range(len(boxes)) for j in range(i))
     assert not any(legend.overlaps(bx) for bx in boxes)
-    (cells,) = [c for c in ax.collections if len(c.get_facecolors()) == model.grid.size] or [None]
-    used = {tuple(np.round(c, 6)) for c in cells.get_facecolors()} if cells is not None else set()
+    from usvmission.output import palette
+
+    used = {tuple(np.round(c, 6)) for coll in ax.collections for c in coll.get_facecolors() if c[3] > 0}
     legend_colours = {tuple(np.round(h.get_facecolor(), 6)) for h in ax.get_legend().legend_handles
                       if hasattr(h, "get_facecolor")}
-    unnavigable_used = used & {tuple(np.round(c, 6)) for _, c, _ in plot.UNNAVIGABLE}
-    assert unnavigable_used and unnavigable_used <= legend_colours
+    shades = {tuple(np.round(c, 6)) for c in (palette.DRYING, palette.SHALLOW, palette.MEDIUM, palette.DEEP, palette.LAND)}
+    assert used & shades and (used & shades) <= legend_colours  # every depth shade drawn is explained
+    assert legend.y1 < ax.get_window_extent(renderer).y0  # under the map, not beside it
 
 
 def test_unnavigable_cells_are_told_apart_by_why(demo_model_m) -> None:  # type: ignore[no-untyped-def]
@@ -239,7 +246,71 @@ def test_check_picture_has_furniture_names_arrows_and_apart_alarm_numbers(figure
     assert {"start", "WP1", "WP4"} <= set(words) and "N" in words
     assert sum(1 for t in ax.texts if t.get_text() == "" and getattr(t, "arrow_patch", None) is not None) >= 4
     renderer = renderer_of(fig)
-    boxes = [t.get_window_extent(renderer) for t in ax.texts if t.get_text() and t.get_text() != "N"]
+    boxes = [t.get_window_extent(renderer) for t in ax.texts
+             if t.get_text() and t.get_text() != "N" and not getattr(t, "_usv_sounding", False)]
     assert not any(boxes[i].overlaps(boxes[j]) for i in range(len(boxes)) for j in range(i))
     assert any(t.get_text().endswith(" N") for t in ax.get_yticklabels())
     assert any(getattr(a, "txt_label", None) is not None for a in ax.artists)  # the scale bar
+
+
+def test_cells_beyond_the_model_box_are_not_called_off_the_chart(demo_chart) -> None:  # type: ignore[no-untyped-def]
+    """A box inside the chart: the grid's overhang is outside the model, not "no chart" (issue 31, part 3)."""
+    import numpy as np
+
+    from usvmission.grid.model import build_model
+    from usvmission.output.plot import UNNAVIGABLE, unnavigable_kind
+    from usvmission.units import parse_hex_side
+    from usvmission.vessel import VesselProfile
+
+    model = build_model(demo_chart, VesselProfile(), parse_hex_side("300 m"), (112.60, 21.60, 112.80, 21.80))
+    rows, cols = np.nonzero(~model.env.navigable)
+    kind = unnavigable_kind(model, *model.grid.centre(rows, cols))
+    names = [UNNAVIGABLE[k][0] for k in kind]
+    assert "box" in names and "outside" not in names
+
+
+def test_check_picture_shades_the_shallow_rims_the_alarms_sit_on(figures, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    """The demo chart's 0-1.7 m rims round the islands are drawn, and each safety-contour alarm lies in or on them."""
+    import numpy as np
+
+    from tests.conftest import DEMO_CHART
+    from usvmission.charts.reader import read_chart
+    from usvmission.output import palette
+    from usvmission.output.plot import check_picture
+    from usvmission.routing.check import check_route
+    from usvmission.vessel import VesselProfile
+
+    chart = read_chart(DEMO_CHART)
+    pts = [(21.83, 112.663), (21.71449, 112.573625), (21.60, 112.62)]
+    report = check_route(chart, VesselProfile(), pts)
+    check_picture(report, tmp_path / "c.png", "rims", chart, VesselProfile())
+    ax = figures[-1].axes[0]
+    shallow = [c for c in ax.collections if len(c.get_facecolors()) and
+               np.allclose(c.get_facecolors()[0], palette.SHALLOW)]
+    assert shallow
+    paths = shallow[0].get_paths()
+    contour = [f for f in report.alarms if f.object_class == "DEPARE"]
+    assert contour
+    for f in contour:
+        x, y = report.frame.to_xy(f.lon_deg, f.lat_deg)
+        grown = [p for p in paths if p.contains_point((float(x), float(y)), radius=-5.0)
+                 or p.contains_point((float(x), float(y)), radius=5.0)]
+        assert grown, f.line()
+    legend = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert any(t.startswith("least depth under 1.7 m") for t in legend)
+    assert any(t.startswith("limit of the water the vessel may use") for t in legend)
+
+
+def test_the_north_arrow_is_drawn_over_everything(figures, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    from usvmission.charts.reader import read_chart
+    from usvmission.grid.model import build_model
+    from usvmission.output.plot import grid_picture
+    from usvmission.units import parse_hex_side
+    from usvmission.vessel import VesselProfile
+
+    model = build_model(read_chart(ROOT / "charts" / "demo"), VesselProfile(), parse_hex_side("1000 m"))
+    grid_picture(model, tmp_path / "g.png")
+    ax = figures[-1].axes[0]
+    (north,) = [t for t in ax.texts if t.get_text() == "N"]
+    others = [a.get_zorder() for a in (*ax.collections, *ax.lines, *ax.images, *ax.texts) if a is not north]
+    assert north.get_zorder() > max(others)

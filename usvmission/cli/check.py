@@ -44,7 +44,7 @@ def cmd_check(args: argparse.Namespace) -> int:
 
         write_text(stem.with_suffix(".json"), json.dumps(data, indent=1))
         check_picture(report, stem.with_suffix(".png"), f"{Path(args.route).name}: {plural(len(report.alarms), 'alarm')}, "
-                      f"{plural(len(report.warnings), 'warning')}")
+                      f"{plural(len(report.warnings), 'warning')}", chart, vessel)
         data["files"] = [str(stem.with_suffix(".json")), str(stem.with_suffix(".png"))]
     if args.json:
         print_json(data)

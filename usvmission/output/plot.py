@@ -16,8 +16,12 @@ import numpy.typing as npt
 import shapely
 
 from usvmission.atomic import atomic_path
+from usvmission.output import chartbase, palette
+from usvmission.output.chartbase import draw_chart_base
+from usvmission.vessel import VesselProfile
 
 if TYPE_CHECKING:
+    from usvmission.charts.chart import Chart
     from usvmission.grid.model import Model
     from usvmission.routing.check import CheckReport
 
@@ -35,83 +39,44 @@ def _plt() -> Any:
     return plt
 
 
-def _polygons(geom: shapely.Geometry) -> npt.NDArray[np.object_]:
-    """Every polygon inside a geometry, however deeply nested in collections."""
-    parts = np.asarray([geom], dtype=object)
-    while True:
-        multi = shapely.get_type_id(parts) >= 4
-        if not multi.any():
-            break
-        parts = np.concatenate([parts[~multi], shapely.get_parts(parts[multi])])
-    out: npt.NDArray[np.object_] = parts[shapely.get_type_id(parts) == 3]
-    return out
-
-
-def _draw_geometry(ax: Any, geom: shapely.Geometry, **style: Any) -> None:
-    from matplotlib.collections import PolyCollection
-
-    rings = [shapely.get_coordinates(shapely.get_exterior_ring(p)) for p in _polygons(geom)]
-    if rings:
-        ax.add_collection(PolyCollection(rings, **style))
-
-
-_AREA_STYLE: dict[str, dict[str, Any]] = {
-    "closed": {"facecolors": (0.8, 0.1, 0.1, 0.12), "edgecolors": (0.75, 0.05, 0.05, 1), "linewidths": 0.9, "hatch": "xx"},
-    "avoid": {"facecolors": "none", "edgecolors": (0.95, 0.5, 0.0, 1), "linewidths": 0.9, "linestyles": "--"},
-    "caution": {"facecolors": (1.0, 0.85, 0.0, 0.18), "edgecolors": (0.8, 0.62, 0.0, 1), "linewidths": 1.2,
-                "linestyles": ":"},
-}
-
-
-def _chart_rules(ax: Any, model: Model) -> list[Any]:
-    """Areas with special conditions by action, traffic lanes with their direction, cells' governing regions."""
+def _cell_regions(ax: Any, model: Model) -> list[Any]:
+    """Where each chart cell governs the quilt (band, scale), where more than one governs the model's box."""
     from matplotlib.lines import Line2D
-    from matplotlib.patches import Patch
 
-    extra: list[Any] = []
-    for action, style in _AREA_STYLE.items():
-        found = [a.geometry for a in model.area.areas if a.action == action]
-        if found:
-            _draw_geometry(ax, shapely.union_all(found), **style)
-            extra.append(Patch(facecolor=style["facecolors"], edgecolor=style["edgecolors"], hatch=style.get("hatch"),
-                               label=f"{action} area ({'not navigable' if action == 'closed' else 'weights raised'})"))
-    for lane in model.area.lanes:
-        _draw_geometry(ax, lane.geometry, facecolors="none", edgecolors=(0.5, 0.1, 0.6, 1), linewidths=0.9)
-        cx, cy = shapely.get_coordinates(shapely.point_on_surface(lane.geometry))[0]
-        b = shapely.bounds(lane.geometry)
-        length = 0.15 * max(b[2] - b[0], b[3] - b[1])
-        dx, dy = np.sin(np.radians(lane.orient_deg)) * length, np.cos(np.radians(lane.orient_deg)) * length
-        ax.annotate("", xy=(cx + dx, cy + dy), xytext=(cx, cy), arrowprops={"arrowstyle": "-|>", "color": (0.5, 0.1, 0.6)})
-    if model.area.lanes:
-        extra.append(Line2D([], [], color=(0.5, 0.1, 0.6), marker=">", label="traffic lane (arrow: direction of traffic)"))
     chart = model.chart
-    if len(chart.regions) > 1:
-        palette = {1: (0.3, 0.3, 0.3), 2: (0.4, 0.2, 0.6), 3: (0.1, 0.4, 0.7), 4: (0.0, 0.55, 0.45), 5: (0.6, 0.35, 0.0),
-                   6: (0.7, 0.1, 0.4)}
-        window = shapely.box(*model.grid.bounds())
-        for info, region in zip(chart.cells, chart.regions):
-            plane = shapely.intersection(model.frame.geometry_to_xy(region), window)
-            if shapely.is_empty(plane):
-                continue
-            colour = palette.get(info.band, (0.2, 0.2, 0.2))
-            for poly in _polygons(plane):
-                ring = shapely.get_coordinates(shapely.get_exterior_ring(poly))
-                ax.plot(ring[:, 0], ring[:, 1], "-.", color=colour, linewidth=1.2)
-            px, py = shapely.get_coordinates(shapely.point_on_surface(plane))[0]
-            label = f"{info.name.removesuffix('.000')}: band {info.band or '?'}" + (f", 1:{info.scale:,}" if info.scale else "")
-            note = ax.annotate(label, (px, py), xytext=(4, 4), textcoords="offset points", fontsize=7, color=colour,
-                               bbox={"boxstyle": "round", "fc": (1, 1, 1, 0.7), "ec": colour, "lw": 0.5})
-            note._usv_label = True
-        extra.append(Line2D([], [], color=(0.2, 0.2, 0.2), linestyle="-.", label="where each cell governs (band, scale)"))
-    return extra
+    if len(chart.regions) <= 1:
+        return []
+    palette_by_band = {1: (0.3, 0.3, 0.3), 2: (0.4, 0.2, 0.6), 3: (0.1, 0.4, 0.7), 4: (0.0, 0.55, 0.45),
+                       5: (0.6, 0.35, 0.0), 6: (0.7, 0.1, 0.4)}
+    window = shapely.box(*model.grid.bounds())
+    drawn = 0
+    for info, region in zip(chart.cells, chart.regions):
+        plane = shapely.intersection(model.frame.geometry_to_xy(region), window)
+        if shapely.is_empty(plane):
+            continue
+        drawn += 1
+        colour = palette_by_band.get(info.band, (0.2, 0.2, 0.2))
+        for poly in chartbase.polygons(plane):
+            ring = shapely.get_coordinates(shapely.get_exterior_ring(poly))
+            ax.plot(ring[:, 0], ring[:, 1], "-.", color=colour, linewidth=1.2, zorder=3)
+        px, py = shapely.get_coordinates(shapely.point_on_surface(plane))[0]
+        label = f"{info.name.removesuffix('.000')}: band {info.band or '?'}" + (f", 1:{info.scale:,}" if info.scale else "")
+        note = ax.annotate(label, (px, py), xytext=(4, 4), textcoords="offset points", fontsize=7, color=colour,
+                           bbox={"boxstyle": "round", "fc": (1, 1, 1, 0.7), "ec": colour, "lw": 0.5}, zorder=6)
+        note._usv_label = True
+    if drawn <= 1:
+        return []
+    return [Line2D([], [], color=(0.2, 0.2, 0.2), linestyle="-.", label="where each cell governs (band, scale)")]
 
 
-#: Why a cell is unnavigable, with its colour and legend text (the cell's centre decides).
+#: Why a cell is unnavigable, with its colour and legend text (the cell's centre decides); grid pictures only.
 UNNAVIGABLE = (
-    ("outside", (0.0, 0.0, 0.0, 1.0), "unnavigable: outside chart coverage (no chart there)"),
-    ("land", (0.55, 0.47, 0.33, 1.0), "unnavigable: land"),
-    ("shallow", (0.22, 0.27, 0.42, 1.0), "unnavigable: shallower than draft + under-keel, or no depth charted"),
-    ("clearance", (0.6, 0.6, 0.64, 1.0), "unnavigable: within the hazard clearance, a closed area or a touched hazard"),
+    ("outside", palette.NO_CHART, "unnavigable cell: no chart covers it"),
+    ("land", palette.LAND, "unnavigable cell: land"),
+    ("shallow", palette.SHALLOW, "unnavigable cell: shallower than draft + under-keel, or no depth charted"),
+    ("clearance", palette.CELL_CLEARANCE, "unnavigable cell: within the hazard clearance, a closed area or a touched "
+                                          "hazard"),
+    ("box", palette.OUTSIDE_BOX, "outside the area modelled (the chart goes on)"),
 )
 
 
@@ -124,7 +89,10 @@ def unnavigable_kind(model: Model, x: npt.NDArray[np.float64], y: npt.NDArray[np
     deep = shapely.contains_xy(area.deep, x, y)
     kind[~deep] = 2
     kind[shapely.contains_xy(area.land, x, y)] = 1
-    kind[~shapely.contains_xy(area.coverage, x, y)] = 0
+    outside = ~shapely.contains_xy(area.coverage, x, y)
+    if outside.any():  # beyond the model's box, or beyond every chart: the chart's own coverage tells them apart
+        charted = shapely.contains_xy(model.frame.geometry_to_xy(model.chart.coverage()), x[outside], y[outside])
+        kind[np.flatnonzero(outside)] = np.where(charted, 4, 0)
     return kind
 
 
@@ -133,23 +101,24 @@ def _colours(weight: npt.NDArray[np.float64], navigable: npt.NDArray[np.bool_],
     """RGBA per cell: light blue shaded darker by eq. (2) weight; unnavigable cells by why (``UNNAVIGABLE``)."""
     shade = np.clip((weight - 1.0) / 9.0, 0, 1)
     out = np.empty((weight.size, 4))
-    out[:, 0] = 0.82 - 0.55 * shade
-    out[:, 1] = 0.9 - 0.55 * shade
-    out[:, 2] = 1.0 - 0.35 * shade
+    base = palette.CELL_NAVIGABLE
+    out[:, 0] = base[0] - 0.55 * shade
+    out[:, 1] = base[1] - 0.55 * shade
+    out[:, 2] = base[2] - 0.35 * shade
     out[:, 3] = 1.0
     if kind is None:
         out[~navigable] = UNNAVIGABLE[3][1]
         return out
-    palette = np.array([c for _, c, _ in UNNAVIGABLE])
-    out[~navigable] = palette[kind[~navigable]]
+    colours = np.array([c for _, c, _ in UNNAVIGABLE])
+    out[~navigable] = colours[kind[~navigable]]
     return out
 
 
-def _cells(ax: Any, model: Model) -> None:
+def _cells(ax: Any, model: Model) -> set[int]:
     """
     The cells: one hexagon each on small grids (like the paper's Fig. 4); above ``_MAX_POLYGONS`` a raster at
     screen resolution (each pixel coloured by the cell under its centre), so the cost follows the picture's
-    pixels, not the cell count.
+    pixels, not the cell count. The kinds of unnavigable cell drawn.
     """
     from matplotlib.collections import PolyCollection
 
@@ -166,7 +135,7 @@ def _cells(ax: Any, model: Model) -> None:
         verts = np.stack([cx[:, None] + off[None, :, 0], cy[:, None] + off[None, :, 1]], axis=-1)
         ax.add_collection(PolyCollection(list(verts), facecolors=colours, edgecolors=(0.6, 0.65, 0.7, 0.5),
                                          linewidths=0.15))
-        return
+        return {int(k) for k in np.unique(kind[~nav])}
     x0, y0, x1, y1 = grid.bounds()
     wide = (x1 - x0) >= (y1 - y0)
     nx = _RASTER_PX if wide else max(1, int(_RASTER_PX * (x1 - x0) / (y1 - y0)))
@@ -184,14 +153,28 @@ def _cells(ax: Any, model: Model) -> None:
     kind[~nav] = unnavigable_kind(model, px[~nav], py[~nav])
     image[inside] = _colours(table[env.cost_class[ri, ci]], nav, kind)
     ax.imshow(image.reshape(ny, nx, 4), extent=(x0, x1, y0, y1), origin="upper", interpolation="nearest", zorder=0)
+    return {int(k) for k in np.unique(kind[~nav])}
 
 
-def _chart_layers(ax: Any, model: Model) -> list[Any]:
-    """Cells (dark unnavigable, shaded by weight), the chart's land, obstacles, areas, lanes, cell regions."""
-    _cells(ax, model)
-    _draw_geometry(ax, model.area.land, facecolors=(0.85, 0.75, 0.55, 0.85), edgecolors=(0.4, 0.3, 0.2, 1), linewidths=0.5)
-    _draw_geometry(ax, model.area.hazards, facecolors=(0.8, 0.1, 0.1, 0.6), edgecolors=(0.8, 0.1, 0.1, 1), linewidths=0.6)
-    return _chart_rules(ax, model)
+def model_view(model: Model) -> tuple[float, float, float, float]:
+    """
+    What a picture of the model shows: the grid's box, less any strip beyond every chart that only the cells'
+    overhang reaches (half a cell at the chart's edge is not worth a "no chart" band).
+    """
+    x0, y0, x1, y1 = model.grid.bounds()
+    cx0, cy0, cx1, cy1 = (float(v) for v in shapely.bounds(model.frame.geometry_to_xy(model.chart.coverage())))
+    side = model.grid.side * 1.01
+    return (cx0 if 0 < cx0 - x0 <= side else x0, cy0 if 0 < cy0 - y0 <= side else y0,
+            cx1 if 0 < x1 - cx1 <= side else x1, cy1 if 0 < y1 - cy1 <= side else y1)
+
+
+def _model_base(ax: Any, model: Model, near_xy: Sequence[npt.NDArray[np.float64]] = ()) -> list[Any]:
+    """The ENC-like base under a model's box (:func:`~usvmission.output.chartbase.draw_chart_base`), and the
+    cells' regions; its legend entries."""
+    v = model.vessel
+    unit_m = 1.0 if model.frame.unit == "m" else 111_320.0
+    return draw_chart_base(ax, model.chart, model.frame, model_view(model), v.required_depth_m, model.area,
+                           near_xy, v.hazard_clearance_m, unit_m) + _cell_regions(ax, model)
 
 
 def _nice_length_m(span_m: float) -> float:
@@ -257,7 +240,8 @@ def _scale_and_north(ax: Any) -> None:
     text = f"{length / 1000:g} km" if length >= 1000 else f"{length:g} m"
     ax.add_artist(AnchoredSizeBar(ax.transData, length, text, "lower left", pad=0.6, frameon=True, size_vertical=0))
     ax.annotate("N", xy=(0.96, 0.97), xytext=(0.96, 0.88), xycoords="axes fraction", ha="center", va="center",
-                fontsize=11, weight="bold", arrowprops={"arrowstyle": "-|>", "color": "black"})
+                fontsize=11, weight="bold", arrowprops={"arrowstyle": "-|>", "color": "black"}, zorder=20,
+                bbox={"boxstyle": "round,pad=0.2", "fc": (1, 1, 1, 0.85), "ec": "none"})
 
 
 def _map_furniture(ax: Any, model: Model) -> None:
@@ -289,22 +273,23 @@ def place_labels(ax: Any, texts: Sequence[Any]) -> None:
         placed.append(text.get_window_extent(renderer).padded(2.0))
 
 
-def _legend(ax: Any, extra: Sequence[Any] = (), cells: bool = True) -> None:
-    """The legend beside the map (outside the axes: it never covers a route point), an entry for every colour."""
-    from matplotlib.patches import Patch
-
-    handles = [Patch(facecolor=(0.82, 0.9, 1.0), edgecolor=(0.6, 0.65, 0.7), label="navigable cell (darker: higher eq. 2 weight)"),
-               *[Patch(facecolor=colour, label=text) for _, colour, text in UNNAVIGABLE],
-               ] if cells else []
-    handles += [Patch(facecolor=(0.85, 0.75, 0.55), edgecolor=(0.4, 0.3, 0.2), label="charted land"),
-                Patch(facecolor=(0.8, 0.1, 0.1, 0.6), edgecolor=(0.8, 0.1, 0.1), label="obstacle (kept clear by the hazard clearance)"),
-                *extra]
-    ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0, fontsize=7,
-              framealpha=0.95)
+def _legend(ax: Any, handles: Sequence[Any]) -> None:
+    """The legend under the map, in two columns (it never covers a route point): only what the picture shows."""
+    seen: set[str] = set()
+    unique = [h for h in handles if not (h.get_label() in seen or seen.add(h.get_label()))]  # type: ignore[func-returns-value]
+    ax.legend(handles=unique, loc="upper center", bbox_to_anchor=(0.5, -0.1), borderaxespad=0.0, fontsize=7,
+              ncol=2, framealpha=0.95)
 
 
-def _finish(fig: Any, ax: Any, model: Model, path: str | Path, title: str, extra: Sequence[Any] = ()) -> None:
-    b = model.grid.bounds()
+def _save(fig: Any, path: str | Path) -> None:
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=150, bbox_inches="tight", format="png")
+    _plt().close(fig)
+
+
+def _finish(fig: Any, ax: Any, model: Model, path: str | Path, title: str, extra: Sequence[Any] = (),
+            cells: bool = False) -> None:
+    b = model.grid.bounds() if cells else model_view(model)
     ax.set_xlim(b[0], b[2])
     ax.set_ylim(b[1], b[3])
     ax.set_aspect("equal")
@@ -312,20 +297,29 @@ def _finish(fig: Any, ax: Any, model: Model, path: str | Path, title: str, extra
     _map_furniture(ax, model)
     _legend(ax, extra)
     place_labels(ax, [t for t in ax.texts if getattr(t, "_usv_label", False)])
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=150, bbox_inches="tight", format="png")
-    _plt().close(fig)
+    _save(fig, path)
 
 
 def grid_picture(model: Model, path: str | Path) -> None:
     """The labelled, weighted hex grid with the chart's land on top (paper Fig. 4)."""
+    from matplotlib.patches import Patch
+
     plt = _plt()
     fig, ax = plt.subplots(figsize=(9, 9))
     env = model.env
-    extra = _chart_layers(ax, model)
+    kinds = _cells(ax, model)
+    handles: list[Any] = [Patch(facecolor=palette.CELL_NAVIGABLE, edgecolor=(0.6, 0.65, 0.7),
+                                label="navigable cell (darker: higher eq. 2 weight)")]
+    handles += [Patch(facecolor=UNNAVIGABLE[k][1], edgecolor=(0.6, 0.65, 0.7), label=UNNAVIGABLE[k][2])
+                for k in sorted(kinds)]
+    if chartbase.fill(ax, model.area.land, 1.0, facecolors=[(*palette.LAND[:3], 0.85)], edgecolors=[palette.LAND_EDGE],
+                      linewidths=0.5):
+        handles.append(Patch(facecolor=palette.LAND, edgecolor=palette.LAND_EDGE, label="land (the chart's outline)"))
+    view = shapely.box(*model.grid.bounds())
+    handles += chartbase.area_layers(ax, model.area, view, model.vessel.hazard_clearance_m, limit=False)
+    handles += _cell_regions(ax, model)
     nav = int(env.navigable.sum())
-    _finish(fig, ax, model, path, f"{model.grid.size} cells, {nav} navigable; dark = unnavigable, shade = weight (eq. 2)",
-            extra)
+    _finish(fig, ax, model, path, f"{model.grid.size} cells, {nav} navigable; shade = weight (eq. 2)", handles, True)
 
 
 def route_picture(
@@ -343,38 +337,45 @@ def route_picture(
 
     plt = _plt()
     fig, ax = plt.subplots(figsize=(9, 9))
-    extra = _chart_layers(ax, model)
-    extra.append(Line2D([], [], color=(0.85, 0.1, 0.1), linewidth=1.6, marker=".", label="smoothed route (waypoints)"))
+    extra = _model_base(ax, model, paths_xy)
+    extra.append(Line2D([], [], color=palette.ROUTE, linewidth=1.6, marker=".", label="smoothed route (waypoints)"))
     if raw_xy:
-        extra.append(Line2D([], [], color=(0.1, 0.5, 0.1), linestyle=":", label="raw cell path (A*)"))
-    if fences:
-        extra += [Line2D([], [], color=(0.1, 0.6, 0.1), label="inclusion fence"),
-                  Line2D([], [], color=(0.9, 0.45, 0.0), linestyle="--", label="exclusion fence")]
+        extra.append(Line2D([], [], color=palette.RAW_PATH, linestyle=":", label="raw cell path (A*)"))
+    kinds = {inclusion for _, inclusion in fences}
+    if True in kinds:
+        extra.append(Line2D([], [], color=palette.FENCE_IN, label="inclusion fence"))
+    if False in kinds:
+        extra.append(Line2D([], [], color=palette.FENCE_OUT, linestyle="--", label="exclusion fence"))
     if items_xy is not None and len(items_xy):
-        extra.append(Line2D([], [], color=(0.1, 0.1, 0.6), marker="x", linestyle="", label="mission items"))
+        extra.append(Line2D([], [], color=palette.ITEMS, marker="x", linestyle="", label="mission items"))
     if labels:
         extra.append(Line2D([], [], color="black", marker="o", linestyle="", label="start, task points, goal"))
     for raw in raw_xy:
-        ax.plot(raw[:, 0], raw[:, 1], ":", color=(0.1, 0.5, 0.1), linewidth=1.0)
+        ax.plot(raw[:, 0], raw[:, 1], ":", color=palette.RAW_PATH, linewidth=1.0, zorder=4)
     for line in paths_xy:
-        ax.plot(line[:, 0], line[:, 1], "-", color=(0.85, 0.1, 0.1), linewidth=1.6)
-        ax.plot(line[:, 0], line[:, 1], ".", color=(0.5, 0.0, 0.0), markersize=3)
+        ax.plot(line[:, 0], line[:, 1], "-", color=palette.ROUTE, linewidth=1.6, zorder=5)
+        ax.plot(line[:, 0], line[:, 1], ".", color=palette.ROUTE_POINTS, markersize=3, zorder=5)
     for ring, inclusion in fences:
         closed = np.vstack([ring, ring[:1]])
         ax.plot(closed[:, 0], closed[:, 1], "-" if inclusion else "--",
-                color=(0.1, 0.6, 0.1) if inclusion else (0.9, 0.45, 0.0), linewidth=0.9)
+                color=palette.FENCE_IN if inclusion else palette.FENCE_OUT, linewidth=0.9, zorder=4)
     if items_xy is not None and len(items_xy):
-        ax.plot(items_xy[:, 0], items_xy[:, 1], "x", color=(0.1, 0.1, 0.6), markersize=3, label="mission items")
+        ax.plot(items_xy[:, 0], items_xy[:, 1], "x", color=palette.ITEMS, markersize=3, zorder=5)
     for text, x, y in labels:
-        ax.plot([x], [y], "o", color="black", markersize=5)
+        ax.plot([x], [y], "o", color="black", markersize=5, zorder=6)
         label = ax.annotate(text, (x, y), xytext=(4, 4), textcoords="offset points", fontsize=8, weight="bold",
-                            bbox={"boxstyle": "round,pad=0.15", "fc": (1, 1, 1, 0.75), "ec": "none"})
+                            bbox={"boxstyle": "round,pad=0.15", "fc": (1, 1, 1, 0.75), "ec": "none"}, zorder=7)
         label._usv_label = True
     _finish(fig, ax, model, path, title, extra)
 
 
-def check_picture(report: CheckReport, path: str | Path, title: str = "") -> None:
-    """The checked route over the chart (land, obstacles, areas, lanes), each alarm marked and numbered."""
+def check_picture(report: CheckReport, path: str | Path, title: str = "", chart: Chart | None = None,
+                  vessel: VesselProfile | None = None) -> None:
+    """
+    The checked route over the chart, each alarm marked and numbered: with ``chart`` and ``vessel`` on the
+    ENC-like base (depth shades, soundings near the route, the limit the check judged by), else on the check's
+    own navigable area.
+    """
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
@@ -382,69 +383,66 @@ def check_picture(report: CheckReport, path: str | Path, title: str = "") -> Non
     fig, ax = plt.subplots(figsize=(9, 9))
     area = report.area
     xy = report.route_xy
+    pad = max(float(np.ptp(xy[:, 0])), float(np.ptp(xy[:, 1])), 200.0) * 0.15
+    view = (float(xy[:, 0].min()) - pad, float(xy[:, 1].min()) - pad, float(xy[:, 0].max()) + pad,
+            float(xy[:, 1].max()) + pad)
     extra: list[Any] = []
-    if area is not None:
-        _draw_geometry(ax, area.coverage, facecolors=(0.08, 0.08, 0.1, 1), edgecolors="none")
-        _draw_geometry(ax, area.deep, facecolors=(0.82, 0.9, 1.0, 1), edgecolors=(0.5, 0.6, 0.8, 1), linewidths=0.3)
-        _draw_geometry(ax, area.land, facecolors=(0.85, 0.75, 0.55, 1), edgecolors=(0.4, 0.3, 0.2, 1), linewidths=0.5)
-        _draw_geometry(ax, area.hazards, facecolors=(0.8, 0.1, 0.1, 0.6), edgecolors=(0.8, 0.1, 0.1, 1), linewidths=0.6)
-        for action, style in _AREA_STYLE.items():
-            found = [a.geometry for a in area.areas if a.action == action]
-            if found:
-                _draw_geometry(ax, shapely.union_all(found), **style)
-                extra.append(Patch(facecolor=style["facecolors"], edgecolor=style["edgecolors"], label=f"{action} area"))
-        for lane in area.lanes:
-            _draw_geometry(ax, lane.geometry, facecolors="none", edgecolors=(0.5, 0.1, 0.6, 1), linewidths=0.9)
-        extra += [Patch(facecolor=(0.82, 0.9, 1.0), label="deep enough (the safety contour's safe side)"),
-                  Patch(facecolor=(0.08, 0.08, 0.1), label="shallower than draft + under-keel"),
-                  Patch(facecolor=(0.85, 0.75, 0.55), label="charted land"),
-                  Patch(facecolor=(0.8, 0.1, 0.1, 0.6), label="obstacle")]
-    ax.plot(xy[:, 0], xy[:, 1], "-", color=(0.1, 0.3, 0.9), linewidth=1.4, marker=".", markersize=4)
-    extra.append(Line2D([], [], color=(0.1, 0.3, 0.9), marker=".", label="route checked (arrows: direction of travel)"))
+    if chart is not None:
+        v = vessel or VesselProfile()
+        extra += draw_chart_base(ax, chart, report.frame, view, v.required_depth_m, area, [xy], v.hazard_clearance_m)
+    elif area is not None:
+        chartbase.fill(ax, area.coverage, 0.6, facecolors=[palette.SHALLOW], edgecolors="none")
+        chartbase.fill(ax, area.deep, 0.7, facecolors=[palette.DEEP], edgecolors="none")
+        chartbase.fill(ax, area.land, 1.0, facecolors=[palette.LAND], edgecolors=[palette.LAND_EDGE], linewidths=0.5)
+        extra += [Patch(facecolor=palette.DEEP, label="deep enough (the safety contour's safe side)"),
+                  Patch(facecolor=palette.SHALLOW, label="shallower than draft + under-keel"),
+                  Patch(facecolor=palette.LAND, edgecolor=palette.LAND_EDGE, label="land"),
+                  *chartbase.area_layers(ax, area, shapely.box(*view), None)]
+    ax.plot(xy[:, 0], xy[:, 1], "-", color=palette.ROUTE, linewidth=1.4, marker=".", markersize=4, zorder=5)
+    extra.append(Line2D([], [], color=palette.ROUTE, marker=".", label="route checked (arrows: direction of travel)"))
     labels: list[Any] = []
     for k in range(len(xy) - 1):  # direction of travel at each leg's middle
         (ax0, ay0), (bx, by) = xy[k], xy[k + 1]
         if np.hypot(bx - ax0, by - ay0) > 0:
             ax.annotate("", xy=(ax0 + 0.55 * (bx - ax0), ay0 + 0.55 * (by - ay0)),
                         xytext=(ax0 + 0.45 * (bx - ax0), ay0 + 0.45 * (by - ay0)),
-                        arrowprops={"arrowstyle": "-|>", "color": (0.1, 0.3, 0.9), "lw": 1.2})
+                        arrowprops={"arrowstyle": "-|>", "color": palette.ROUTE, "lw": 1.2}, zorder=5)
     names = report.point_names or [("start" if k == 0 else f"WP{k}") for k in range(len(xy))]
     for (x, y), name in zip(xy, names):
         note = ax.annotate(name, (float(x), float(y)), xytext=(4, 4), textcoords="offset points", fontsize=7,
-                           color=(0.05, 0.2, 0.6), bbox={"boxstyle": "round,pad=0.15", "fc": (1, 1, 1, 0.7), "ec": "none"})
+                           color=palette.ROUTE_POINTS, zorder=7,
+                           bbox={"boxstyle": "round,pad=0.15", "fc": (1, 1, 1, 0.7), "ec": "none"})
         labels.append(note)
     alarms = report.alarms
     for k, f in enumerate(alarms, 1):
         x, y = report.frame.to_xy(f.lon_deg, f.lat_deg)
-        ax.plot([x], [y], "o", markersize=9, markerfacecolor="none", markeredgecolor=(0.9, 0.0, 0.0), markeredgewidth=1.6)
+        ax.plot([x], [y], "o", markersize=10, markerfacecolor="none", markeredgecolor=palette.ALARM,
+                markeredgewidth=2.0, zorder=6)
         labels.append(ax.annotate(str(k), (float(x), float(y)), xytext=(5, 5), textcoords="offset points", fontsize=8,
-                                  weight="bold", color=(0.8, 0.0, 0.0),
-                                  bbox={"boxstyle": "round,pad=0.1", "fc": (1, 1, 1, 0.8), "ec": (0.8, 0.0, 0.0),
+                                  weight="bold", color=palette.ALARM, zorder=7,
+                                  bbox={"boxstyle": "round,pad=0.1", "fc": (1, 1, 1, 0.85), "ec": palette.ALARM,
                                         "lw": 0.5}))
     if alarms:
-        extra.append(Line2D([], [], color=(0.9, 0.0, 0.0), marker="o", markerfacecolor="none", linestyle="",
-                            label="alarm (numbered as in the report)"))
-    pad = max(float(np.ptp(xy[:, 0])), float(np.ptp(xy[:, 1])), 200.0) * 0.15
-    ax.set_xlim(float(xy[:, 0].min()) - pad, float(xy[:, 0].max()) + pad)
-    ax.set_ylim(float(xy[:, 1].min()) - pad, float(xy[:, 1].max()) + pad)
+        extra.append(Line2D([], [], color=palette.ALARM, marker="o", markerfacecolor="none", markeredgewidth=2.0,
+                            linestyle="", label="alarm (numbered as in the report)"))
+    ax.set_xlim(view[0], view[2])
+    ax.set_ylim(view[1], view[3])
     ax.set_aspect("equal")
     ax.set_title(title, fontsize=9)
     latlon_ticks(ax, report.frame)
     _scale_and_north(ax)
-    ax.legend(handles=extra, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0, fontsize=7,
-              framealpha=0.95)
+    _legend(ax, extra)
     place_labels(ax, labels)
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=150, bbox_inches="tight", format="png")
-    plt.close(fig)
+    _save(fig, path)
 
 
 def convergence_picture(path: str | Path, history: Sequence[float], title: str = "ACO convergence",
                         rho: Sequence[float] = (), unit: str = "nmi", iteration_best: Sequence[float] = (),
-                        iteration_mean: Sequence[float] = ()) -> None:
+                        iteration_mean: Sequence[float] = (), flown: tuple[str, float] | None = None) -> None:
     """
     Best tour length so far per iteration (paper Fig. 15), with the colony itself (each iteration's best ant and
     its mean ant, which show the colony converging even when the best is found early) and rho of eq. (25).
+    ``flown``: where another solver's tour is the one flown, its name and length, drawn as the line to compare with.
     """
     plt = _plt()
     fig, ax = plt.subplots(figsize=(6, 4))
@@ -454,6 +452,8 @@ def convergence_picture(path: str | Path, history: Sequence[float], title: str =
     if iteration_best:
         ax.plot(it, iteration_best, "-", color=(0.3, 0.55, 0.85), lw=1, label="iteration best ant")
     ax.plot(it, history, "-", color=(0.1, 0.3, 0.7), lw=2, label="best so far")
+    if flown is not None:
+        ax.axhline(flown[1], color=(0.2, 0.6, 0.2), lw=1.2, ls="-.", label=f"the tour flown ({flown[0]} solver)")
     ax.set_xlabel("iteration (colony cycle)")
     ax.set_ylabel(f"tour length ({unit})")
     if rho:
@@ -463,9 +463,9 @@ def convergence_picture(path: str | Path, history: Sequence[float], title: str =
         ax2.set_ylim(0, 0.55)
         lines = ax.get_lines() + ax2.get_lines()
         ax.legend(lines, [ln.get_label() for ln in lines], loc="upper right", fontsize=7)
-    elif iteration_mean or iteration_best:
+    elif iteration_mean or iteration_best or flown is not None:
         ax.legend(loc="upper right", fontsize=7)
-    ax.set_title(title, fontsize=9)
+    ax.set_title(title, fontsize=8, wrap=True)
     ax.grid(alpha=0.3)
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=150, bbox_inches="tight", format="png")
@@ -489,21 +489,21 @@ def survey_picture(model: Model, path: str | Path, polygon_xy: npt.NDArray[np.fl
 
     plt = _plt()
     fig, ax = plt.subplots(figsize=(9, 9))
-    extra = _chart_layers(ax, model)
+    extra = _model_base(ax, model, [path_xy])
     for k, (cause, geom) in enumerate(uncovered):
         if shapely.is_empty(geom):
             continue
         colour = _UNCOVERED_COLOURS[k % len(_UNCOVERED_COLOURS)]
-        _draw_geometry(ax, geom, facecolors=colour, edgecolors="none")
+        chartbase.fill(ax, geom, 2.0, facecolors=[colour], edgecolors="none")
         extra.append(Patch(facecolor=colour, label=f"not covered: {cause} ({float(shapely.area(geom)) / 1e4:.2f} ha)"))
     ring = np.vstack([polygon_xy, polygon_xy[:1]])
-    ax.plot(ring[:, 0], ring[:, 1], "-", color=(0.45, 0.0, 0.55), linewidth=1.2)
-    ax.plot(path_xy[:, 0], path_xy[:, 1], "--", color=(0.55, 0.55, 0.55), linewidth=0.7)
+    ax.plot(ring[:, 0], ring[:, 1], "-", color=palette.SURVEY_AREA, linewidth=1.2, zorder=4)
+    ax.plot(path_xy[:, 0], path_xy[:, 1], "--", color=palette.TRANSIT, linewidth=0.7, zorder=4)
     for line in lines_xy:
-        ax.plot(line[:, 0], line[:, 1], "-", color=(0.05, 0.25, 0.75), linewidth=1.1)
-    ax.plot([path_xy[0, 0]], [path_xy[0, 1]], "o", color="black", markersize=5)
-    extra += [Line2D([], [], color=(0.45, 0.0, 0.55), label="survey area"),
-              Line2D([], [], color=(0.05, 0.25, 0.75), label="survey lines (in navigable water)"),
-              Line2D([], [], color=(0.55, 0.55, 0.55), linestyle="--", label="transits and turns"),
+        ax.plot(line[:, 0], line[:, 1], "-", color=palette.SURVEY_LINE, linewidth=1.1, zorder=5)
+    ax.plot([path_xy[0, 0]], [path_xy[0, 1]], "o", color="black", markersize=5, zorder=6)
+    extra += [Line2D([], [], color=palette.SURVEY_AREA, label="survey area"),
+              Line2D([], [], color=palette.SURVEY_LINE, label="survey lines (in navigable water)"),
+              Line2D([], [], color=palette.TRANSIT, linestyle="--", label="transits and turns"),
               Line2D([], [], color="black", marker="o", linestyle="", label="start")]
     _finish(fig, ax, model, path, title, extra)

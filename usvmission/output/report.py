@@ -108,10 +108,14 @@ def write_plan_outputs(result: PlanResult, out_dir: str | Path, extra_features: 
                   f"{name}: {' > '.join(result.order_names)}  ({result.route.distance_nmi:.2f} nmi, {result.tour.solver})",
                   fences, items_xy)
     if result.aco and result.aco.history:
-        convergence_picture(files["aco_png"], result.aco.history,
-                            f"improved ACO (paper eq. 20-25), best {result.aco.length:.2f}", result.aco.rho,
+        flown = result.tour.solver != "aco"  # then the colony ran beside it, for comparison (the paper's Fig. 15)
+        title = (f"the paper's improved ACO (eq. 20-25), best {result.aco.length:.2f}: for comparison only, the tour "
+                 f"flown is the {result.tour.solver} solver's ({result.tour.length:.2f})" if flown else
+                 f"improved ACO (paper eq. 20-25), best {result.aco.length:.2f}: the tour flown")
+        convergence_picture(files["aco_png"], result.aco.history, title, result.aco.rho,
                             unit="nmi" if result.spec.cost == "distance" else "sailing cost, eq. 16",
-                            iteration_best=result.aco.iteration_best, iteration_mean=result.aco.iteration_mean)
+                            iteration_best=result.aco.iteration_best, iteration_mean=result.aco.iteration_mean,
+                            flown=(result.tour.solver, result.tour.length) if flown else None)
     else:
         files.pop("aco_png")
     return files
