@@ -23,7 +23,7 @@ EDGES = {
 }
 SUBPACKAGES = {"charts", "grid", "routing", "tour", "mission", "mission/formats", "vehicle", "sim", "output", "cli"}
 TOP_LEVEL = {"__init__.py", "__main__.py", "errors.py", "units.py", "geo.py", "vessel.py", "atomic.py", "spec.py", "planner.py",
-             "cache.py", "once.py"}
+             "cache.py", "once.py", "kernels.py"}
 
 
 def modules() -> dict[str, Path]:

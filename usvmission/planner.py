@@ -29,6 +29,7 @@ from usvmission.routing.route import (
     potential_hazards,
     route_turns,
 )
+from usvmission.routing.sailed import SailParams
 from usvmission.routing.survey import Survey, SurveyParams, plan_survey
 from usvmission.spec import MissionSpec
 from usvmission.tour.aco import AcoParams
@@ -189,7 +190,9 @@ def plan(spec: MissionSpec, progress: Callable[[str, int, int], None] | None = N
     t4 = time.perf_counter()
     route = join_legs(model, network, tour.order, {e: (sv, x) for e, x, sv in zip(entries, exits, surveys)})
     t5 = time.perf_counter()
-    report = check_route(chart, spec.vessel, route.waypoints_latlon, policy=spec.areas, area=model.area)
+    v = spec.vessel  # each turn judged as sailed, as `check` judges the written mission
+    report = check_route(chart, v, route.waypoints_latlon, policy=spec.areas, area=model.area,
+                         sailed=SailParams(v.cruise_speed_mps, v.min_turn_radius_m, v.arrived_radius_m))
     t6 = time.perf_counter()
     timings = {"chart": t1 - t0, "grid": t2 - t1, "network": t3 - t2, "tour": t4 - t3, "join": t5 - t4, "check": t6 - t5}
     return PlanResult(spec, model, network, tour, route, aco, timings, report, surveys)

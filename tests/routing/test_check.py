@@ -197,3 +197,32 @@ def test_route_wide_findings_name_no_leg_zero() -> None:
     one = Finding("alarm", "WRECKS", "within the 20 m clearance of a danger", 3, 38.93, -76.455, 12.0)
     assert "leg 0" not in whole.line() and whole.line().startswith("warning: M_QUAL: ")
     assert one.line().startswith("alarm: leg 3: WRECKS: ")
+
+
+def test_survey_line_end_turns_are_judged_as_sailed(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    """
+    The Tacoma survey of issue 32 (off Ruston, lines 40 m apart): its polyline keeps the clearance, but the U-turns
+    a boat with a 20 m turn radius makes at the line ends near the piers do not. `check` says so, naming the turn;
+    with --polyline-only it judges the legs alone, as before; open-water turns stay clean.
+    """
+    cell = shared_cell("US5WA22M.000")
+    area = tmp_path / "ruston.geojson"
+    ring = [[-122.4620, 47.2740], [-122.4520, 47.2740], [-122.4520, 47.2800], [-122.4620, 47.2800], [-122.4620, 47.2740]]
+    area.write_text(json.dumps({"type": "Polygon", "coordinates": [ring]}))
+    assert main(["survey", str(area), str(cell), "--line-spacing-m", "40", "--from", "47.28,-122.45",
+                 "-o", str(tmp_path / "s")]) == 0
+    plan = tmp_path / "s" / "ruston.plan"
+    capsys.readouterr()
+    assert main(["check", str(plan), str(cell), "--json"]) == 4
+    sailed = json.loads(capsys.readouterr().out)
+    turns = [a for a in sailed["alarms"] if a["attributes"].get("as_sailed")]
+    assert turns and all(a["rule"].startswith(f"the turn at WP{a['leg']} as sailed (turn radius 20 m") for a in turns)
+    assert main(["check", str(plan), str(cell), "--json", "--polyline-only"]) in (0, 4)
+    plain = json.loads(capsys.readouterr().out)
+    assert not any(a["attributes"].get("as_sailed") for a in plain["alarms"])
+    assert len(plain["alarms"]) < len(sailed["alarms"])
+    assert main(["check", str(plan), str(cell), "--json", "--min-turn-radius-m", "2"]) in (0, 4)
+    nimble = json.loads(capsys.readouterr().out)  # a boat that turns in 2 m keeps to the polyline's water
+    assert len([a for a in nimble["alarms"] if a["attributes"].get("as_sailed")]) < len(turns)
+    # the turns of the open-water part of the same survey are clean: every alarm lies near the shore (south)
+    assert all(a["lat"] < 47.2768 for a in turns)

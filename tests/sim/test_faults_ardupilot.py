@@ -120,6 +120,9 @@ def test_a_reboot_mid_mission_is_said_once_and_monitor_reconnects(tmp_path: Path
             assert done.returncode == 0, done.stderr
         mon = usvmission("monitor", "--connect", sim.url, "--until-complete", "--track", str(track))
         time.sleep(8.0)
+        second.close()  # an unread link the SITL may have dropped meanwhile (seen under load): a fresh one
+        second = _open_when_listening(serial1)
+        second.connect(timeout_s=30)
         result, _ = second.command(MavCmd.PREFLIGHT_REBOOT_SHUTDOWN, 1, 0, 0, 0, 0, FORCE_REBOOT)
         assert result == MavResult.ACCEPTED
         before = json.loads(track.read_text())["features"][0]["geometry"]["coordinates"]

@@ -35,7 +35,9 @@ def cmd_check(args: argparse.Namespace) -> int:
         raise UsvMissionError(f"{args.route}: the route has {len(points)} position(s); a route needs at least two")
     chart = chart_from_args(args, print_notes=False)  # the notes are the report's warnings, printed below
     vessel = vessel_from_args(args)
-    report = check_route(chart, vessel, points, legs, policy_from_args(args), notes=[*notes, *chart.notes])
+    sailed = None if args.polyline_only else sail_params(mission, vessel)
+    report = check_route(chart, vessel, points, legs, policy_from_args(args), notes=[*notes, *chart.notes],
+                         sailed=sailed)
     data: dict[str, Any] = {"route": str(args.route), **report.as_dict()}
     if args.output:
         stem = Path(args.output)
@@ -59,6 +61,16 @@ def cmd_check(args: argparse.Namespace) -> int:
     return ALARM_EXIT if report.alarms else 0
 
 
+def sail_params(mission: Any, vessel: Any) -> Any:
+    """How the vehicle will fly ``mission``: its cruise speed (else the vessel's), the largest arrived radius its
+    waypoints set (else the vessel's) and the vessel's turn radius."""
+    from usvmission.routing.sailed import SailParams
+
+    radii = [float(it.param2) for it in mission.waypoints() if it.param2 > 0]
+    return SailParams(mission.cruise_speed_mps or vessel.cruise_speed_mps, vessel.min_turn_radius_m,
+                      max(radii) if radii else vessel.arrived_radius_m)
+
+
 def add_commands(sub: Any) -> None:
     """Register ``check``."""
     p = sub.add_parser("check", help="check any route (.plan, .waypoints, .gpx, .rtz or a spec) against the chart: "
@@ -69,6 +81,9 @@ def add_commands(sub: Any) -> None:
     p.add_argument("-o", "--output", metavar="REPORT", help="write REPORT.json and REPORT.png (alarms numbered)")
     p.add_argument("--item-limit", type=int, default=655,
                    help="mission items the vehicle holds; more is a warning (default 655, ArduPilot Rover)")
+    p.add_argument("--polyline-only", action="store_true",
+                   help="judge the straight legs only, not also each turn as the boat sails it (at --min-turn-radius-m, "
+                        "from the arrived radius and from the waypoint)")
     add_chart_options(p)
     add_vessel_options(p)
     p.set_defaults(handler=cmd_check)

@@ -87,6 +87,11 @@ def add_vessel_options(p: argparse.ArgumentParser, spec: bool = False) -> None:
                         "their point, to leave or reach a berth alongside a pier (default: none, the full clearance)")
     p.add_argument("--berth-distance-m", type=float, default=None,
                    help=f"how far from its point a leg may keep only the berth clearance ({default(base.berth_distance_m)})")
+    p.add_argument("--min-turn-radius-m", type=float, default=None,
+                   help=f"the tightest turn the boat makes at cruise speed, in metres: turns are judged as sailed at "
+                        f"it ({default(base.min_turn_radius_m)})")
+    p.add_argument("--cruise-speed-mps", type=float, default=None,
+                   help=f"cruise speed through the water, m/s ({default(base.cruise_speed_mps)})")
     p.add_argument("--zoc", action="store_true", default=None,
                    help="add each zone of confidence's depth uncertainty (M_QUAL CATZOC) to the under-keel allowance")
     p.add_argument("--area", action="append", default=[], metavar="KIND=ACTION",
@@ -203,7 +208,7 @@ def builder_from_args(args: argparse.Namespace) -> Any:
 
 
 _VESSEL_OPTIONS = ("draft_m", "under_keel_m", "hazard_clearance_m", "air_draft_m", "buoy_clearance_m", "zoc",
-                   "berth_clearance_m", "berth_distance_m")
+                   "berth_clearance_m", "berth_distance_m", "min_turn_radius_m", "cruise_speed_mps")
 
 
 def vessel_from_args(args: argparse.Namespace, base: Any = None) -> Any:

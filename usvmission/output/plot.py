@@ -17,7 +17,16 @@ import shapely
 
 from usvmission.atomic import atomic_path
 from usvmission.output import chartbase, palette
-from usvmission.output.chartbase import draw_chart_base
+from usvmission.output.chartbase import (
+    Arrow,
+    Drawing,
+    Fill,
+    Key,
+    Label,
+    Lines,
+    area_drawing,
+    chart_base,
+)
 from usvmission.vessel import VesselProfile
 
 if TYPE_CHECKING:
@@ -37,6 +46,71 @@ def _plt() -> Any:
     import matplotlib.pyplot as plt
 
     return plt
+
+
+def _polygon_paths(geom: shapely.Geometry) -> list[Any]:
+    """A matplotlib Path per polygon of ``geom`` (any collection or array), its holes kept as holes."""
+    from matplotlib.path import Path
+
+    paths = []
+    for poly in shapely.orient_polygons(chartbase.polygons(geom)):  # holes wound against the shell: left unfilled
+        verts, codes = [], []
+        rings = (shapely.get_exterior_ring(poly),
+                 *shapely.get_interior_ring(poly, range(shapely.get_num_interior_rings(poly))))
+        for ring in rings:
+            c = shapely.get_coordinates(ring)
+            if len(c) < 3:
+                continue
+            verts.append(c)
+            codes.append(np.r_[Path.MOVETO, np.full(len(c) - 2, Path.LINETO), Path.CLOSEPOLY])
+        if verts:
+            paths.append(Path(np.concatenate(verts), np.concatenate(codes).astype(np.uint8)))
+    return paths
+
+
+def _fill(ax: Any, f: Fill) -> None:
+    from matplotlib.collections import PathCollection
+
+    paths = _polygon_paths(f.geometry)
+    if paths:
+        ax.add_collection(PathCollection(paths, facecolors=[f.face], edgecolors=[f.edge] if f.edge else "none",
+                                         linewidths=f.width, zorder=f.zorder, hatch=f.hatch, linestyles=f.style))
+
+
+def _key(k: Key) -> Any:
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    if k.kind == "line":
+        style: Any = k.style or "none"
+        return Line2D([], [], color=k.edge, linestyle=style, marker=k.marker or None,
+                      markersize=9 if k.marker.startswith("$") else 6, linewidth=k.width, label=k.label)
+    return Patch(facecolor=k.face, edgecolor=k.edge, hatch=k.hatch, label=k.label)
+
+
+def _render(ax: Any, drawing: Drawing) -> list[Any]:
+    """Draw a :class:`~usvmission.output.chartbase.Drawing`; its legend handles."""
+    for item in drawing.items:
+        if isinstance(item, Fill):
+            _fill(ax, item)
+        elif isinstance(item, Lines):
+            for c in item.coords:
+                ax.plot(c[:, 0], c[:, 1], item.style, color=item.colour, linewidth=item.width, zorder=item.zorder)
+        elif isinstance(item, Label):
+            note = ax.text(item.x, item.y, item.text, fontsize=5.5, ha="center", va="center", color=item.colour,
+                           weight="bold" if item.bold else "normal", zorder=item.zorder)
+            note._usv_sounding = item.tag == "sounding"
+        elif isinstance(item, Arrow):
+            ax.annotate("", xy=item.end, xytext=item.start, arrowprops={"arrowstyle": "-|>", "color": item.colour},
+                        zorder=item.zorder)
+    return [_key(k) for k in drawing.keys]
+
+
+def _plain(ax: Any, geom: shapely.Geometry, face: Any, zorder: float, edge: Any = None, width: float = 0.0) -> bool:
+    """Fill ``geom`` (holes kept); whether it had any polygon."""
+    f = Fill(geom, face, edge, width, zorder)
+    _fill(ax, f)
+    return bool(chartbase.polygons(geom).size)
 
 
 def _cell_regions(ax: Any, model: Model) -> list[Any]:
@@ -173,8 +247,9 @@ def _model_base(ax: Any, model: Model, near_xy: Sequence[npt.NDArray[np.float64]
     cells' regions; its legend entries."""
     v = model.vessel
     unit_m = 1.0 if model.frame.unit == "m" else 111_320.0
-    return draw_chart_base(ax, model.chart, model.frame, model_view(model), v.required_depth_m, model.area,
-                           near_xy, v.hazard_clearance_m, unit_m) + _cell_regions(ax, model)
+    drawing = chart_base(model.chart, model.frame, model_view(model), v.required_depth_m, model.area, near_xy,
+                         v.hazard_clearance_m, unit_m)
+    return _render(ax, drawing) + _cell_regions(ax, model)
 
 
 def _nice_length_m(span_m: float) -> float:
@@ -312,11 +387,10 @@ def grid_picture(model: Model, path: str | Path) -> None:
                                 label="navigable cell (darker: higher eq. 2 weight)")]
     handles += [Patch(facecolor=UNNAVIGABLE[k][1], edgecolor=(0.6, 0.65, 0.7), label=UNNAVIGABLE[k][2])
                 for k in sorted(kinds)]
-    if chartbase.fill(ax, model.area.land, 1.0, facecolors=[(*palette.LAND[:3], 0.85)], edgecolors=[palette.LAND_EDGE],
-                      linewidths=0.5):
+    if _plain(ax, model.area.land, (*palette.LAND[:3], 0.85), 1.0, palette.LAND_EDGE, 0.5):
         handles.append(Patch(facecolor=palette.LAND, edgecolor=palette.LAND_EDGE, label="land (the chart's outline)"))
     view = shapely.box(*model.grid.bounds())
-    handles += chartbase.area_layers(ax, model.area, view, model.vessel.hazard_clearance_m, limit=False)
+    handles += _render(ax, area_drawing(model.area, view, model.vessel.hazard_clearance_m, limit=False))
     handles += _cell_regions(ax, model)
     nav = int(env.navigable.sum())
     _finish(fig, ax, model, path, f"{model.grid.size} cells, {nav} navigable; shade = weight (eq. 2)", handles, True)
@@ -389,15 +463,20 @@ def check_picture(report: CheckReport, path: str | Path, title: str = "", chart:
     extra: list[Any] = []
     if chart is not None:
         v = vessel or VesselProfile()
-        extra += draw_chart_base(ax, chart, report.frame, view, v.required_depth_m, area, [xy], v.hazard_clearance_m)
+        extra += _render(ax, chart_base(chart, report.frame, view, v.required_depth_m, area, [xy], v.hazard_clearance_m))
     elif area is not None:
-        chartbase.fill(ax, area.coverage, 0.6, facecolors=[palette.SHALLOW], edgecolors="none")
-        chartbase.fill(ax, area.deep, 0.7, facecolors=[palette.DEEP], edgecolors="none")
-        chartbase.fill(ax, area.land, 1.0, facecolors=[palette.LAND], edgecolors=[palette.LAND_EDGE], linewidths=0.5)
+        _plain(ax, area.coverage, palette.SHALLOW, 0.6)
+        _plain(ax, area.deep, palette.DEEP, 0.7)
+        _plain(ax, area.land, palette.LAND, 1.0, palette.LAND_EDGE, 0.5)
         extra += [Patch(facecolor=palette.DEEP, label="deep enough (the safety contour's safe side)"),
                   Patch(facecolor=palette.SHALLOW, label="shallower than draft + under-keel"),
                   Patch(facecolor=palette.LAND, edgecolor=palette.LAND_EDGE, label="land"),
-                  *chartbase.area_layers(ax, area, shapely.box(*view), None)]
+                  *_render(ax, area_drawing(area, shapely.box(*view), None))]
+    for track in report.sailed_xy:  # the turns as the check judged them sailed
+        ax.plot(track[:, 0], track[:, 1], "-", color=palette.SAILED, linewidth=0.7, zorder=4.5)
+    if len(report.sailed_xy):
+        extra.append(Line2D([], [], color=palette.SAILED, linewidth=0.7, label="the path as sailed at the turn radius "
+                                                                              "(cutting and overshooting each turn)"))
     ax.plot(xy[:, 0], xy[:, 1], "-", color=palette.ROUTE, linewidth=1.4, marker=".", markersize=4, zorder=5)
     extra.append(Line2D([], [], color=palette.ROUTE, marker=".", label="route checked (arrows: direction of travel)"))
     labels: list[Any] = []
@@ -494,7 +573,7 @@ def survey_picture(model: Model, path: str | Path, polygon_xy: npt.NDArray[np.fl
         if shapely.is_empty(geom):
             continue
         colour = _UNCOVERED_COLOURS[k % len(_UNCOVERED_COLOURS)]
-        chartbase.fill(ax, geom, 2.0, facecolors=[colour], edgecolors="none")
+        _plain(ax, geom, colour, 2.0)
         extra.append(Patch(facecolor=colour, label=f"not covered: {cause} ({float(shapely.area(geom)) / 1e4:.2f} ha)"))
     ring = np.vstack([polygon_xy, polygon_xy[:1]])
     ax.plot(ring[:, 0], ring[:, 1], "-", color=palette.SURVEY_AREA, linewidth=1.2, zorder=4)

@@ -31,6 +31,7 @@ from usvmission.charts.navigable import NavigableArea, navigable_area
 from usvmission.charts.rules import ZOC_ACCURACY, ZOC_NAMES, AreaPolicy
 from usvmission.errors import OutsideChartError
 from usvmission.geo import LocalFrame, geodesic_length_m, metric_frame
+from usvmission.routing.sailed import SailParams, sailed_path
 from usvmission.vessel import VesselProfile
 
 #: A leg must come this much closer than a clearance to raise an alarm (floating-point rounding and the
@@ -84,6 +85,7 @@ class CheckReport:
     area: NavigableArea | None
     route_xy: np.ndarray
     point_names: tuple[str, ...] = ()
+    sailed_xy: tuple[np.ndarray, ...] = ()  # the tracks the turns were judged on (cutting, overshooting)
 
     @property
     def alarms(self) -> list[Finding]:
@@ -126,6 +128,7 @@ def check_route(
     notes: Sequence[str] = (),
     when: dt.date | None = None,
     area: NavigableArea | None = None,
+    sailed: SailParams | None = None,
 ) -> CheckReport:
     """
     Check a polyline (lat, lon) against the chart for a vessel.
@@ -139,6 +142,9 @@ def check_route(
     area
         The navigable area of this chart, vessel and policy already built in a metric frame round the
         route (the planner's, so a plan is not judged twice over); built here when not given.
+    sailed
+        How the vehicle flies its waypoints: the turns as it sails them are judged too (alarms the polyline
+        has not, named "the turn at WPk as sailed ..."); None judges the polyline only.
     """
     pts = [(float(a), float(b)) for a, b in route_latlon]
     legs = list(leg_ids) if leg_ids is not None else list(range(1, len(pts)))
@@ -163,73 +169,137 @@ def check_route(
         for k in range(len(pts) - 1):
             findings.append(Finding("alarm", "M_COVR", "outside chart coverage", legs[k], *pts[k], 0.0))
         return CheckReport(tuple(findings), len(pts) - 1, length, frame, None, xy, names)
-    shallow = shapely.difference(shapely.difference(area.coverage, area.deep), area.land)
-    for g in (area.land, shallow, area.coverage):
-        shapely.prepare(g)
-    tree = shapely.STRtree([f.geometry for f in area.features]) if area.features else None
-    per_m: dict[str, float] = {}
-    for seg, leg_id, berth in _segments(xy, legs, vessel):
-        leg = shapely.LineString(seg)
-        first = len(findings)
-        outside = shapely.difference(leg, area.coverage)
-        if shapely.length(outside) > MIN_STRETCH_M:
-            lat, lon = _at(frame, *shapely.get_coordinates(outside)[0])
-            findings.append(Finding("alarm", "M_COVR", "outside chart coverage", leg_id, lat, lon, 0.0,
-                                    attributes={"outside_m": round(float(shapely.length(outside)), 1)}))
-        for geom, cls, what in ((area.land, "LNDARE", "land"), (shallow, "DEPARE",
-                                f"the safety contour (charted depth < {vessel.required_depth_m:g} m)")):
-            if shapely.is_empty(geom) or not shapely.dwithin(leg, geom, c - TOLERANCE_M):
-                continue
-            lat, lon, d = _closest(frame, leg, geom)
-            rule = f"crosses {what}" if d == 0 else f"within the {c:g} m clearance of {what}"
-            findings.append(Finding("alarm", cls, rule, leg_id, lat, lon, d))
-        if tree is not None:
-            for idx in tree.query(leg, predicate="dwithin", distance=c):
-                f = area.features[int(idx)]
-                limit = max(vessel.buoy_clearance_m if f.rule == "floating mark" else c, 1.0)
-                d = float(shapely.distance(leg, f.geometry))
-                if d >= limit - TOLERANCE_M:
-                    continue
-                lat, lon, d = _closest(frame, leg, f.geometry)
-                rule = f"crosses a {f.rule}" if d == 0 else f"within the {limit:g} m clearance of a {f.rule}"
-                findings.append(Finding("alarm", f.object_class, rule, leg_id, lat, lon, d, f.name, dict(f.attributes)))
-        for a in area.areas:
-            if not shapely.intersects(leg, a.geometry):
-                if a.action == "closed" and shapely.dwithin(leg, a.geometry, c - TOLERANCE_M):
-                    lat, lon, d = _closest(frame, leg, a.geometry)
-                    findings.append(Finding("alarm", a.object_class, f"within the {c:g} m clearance of a closed area "
-                                            f"({a.kind.replace('_', ' ')})", leg_id, lat, lon, d, a.name,
-                                            {"RESTRN": a.restrn, "CATREA": a.catrea}))
-                continue
-            inside = float(shapely.length(shapely.intersection(leg, a.geometry)))
-            lat, lon, _ = _closest(frame, leg, a.geometry)
-            attrs: dict[str, object] = {"RESTRN": a.restrn, "CATREA": a.catrea, "inside_m": round(inside, 1),
-                                        "action": a.action}
-            if a.action == "closed":
-                findings.append(Finding("alarm", a.object_class, f"enters a closed area ({a.kind.replace('_', ' ')})",
-                                        leg_id, lat, lon, 0.0, a.name, attrs))
-            elif inside > 0:
-                findings.append(Finding("warning", a.object_class, f"passes an area with special conditions "
-                                        f"({a.kind.replace('_', ' ')}, {a.action})", leg_id, lat, lon, 0.0, a.name, attrs))
-        for lane in area.lanes:
-            against, part = lane.against_m(seg)
-            if against > MIN_STRETCH_M:
-                lat, lon = _at(frame, *shapely.get_coordinates(part)[0])
-                findings.append(Finding("alarm", "TSSLPT", "runs against the traffic lane", leg_id, lat, lon, 0.0,
-                                        lane.name, {"ORIENT": lane.orient_deg, "against_m": round(against, 1)}))
-        if berth:  # near a berth the smaller berth clearance is what must be kept: closer than the full one warns
-            findings[first:] = [_as_berth(f, vessel) for f in findings[first:]]
-        for category, geom in area.zones:
-            if shapely.intersects(leg, geom):
-                name = ZOC_NAMES.get(category, str(category))
-                per_m[name] = per_m.get(name, 0.0) + float(shapely.length(shapely.intersection(leg, geom)))
+    judge = _Judge(area, vessel, frame)
+    findings += judge.segments(_segments(xy, legs, vessel))
+    per_m = judge.per_m
+    tracks: tuple[np.ndarray, ...] = ()
+    if sailed is not None and len(xy) > 2:
+        tracks = tuple(sailed_path(xy, replace(sailed, arrived_radius_m=r))[0]
+                       for r in (sailed.arrived_radius_m, SAILED_OFF_M))
+        findings += _as_sailed(judge, xy, legs, vessel, sailed, findings, tracks)
     for category, name in ZOC_NAMES.items():
         metres, accuracy = per_m.get(name, 0.0), ZOC_ACCURACY[category][2]
         if metres > 0 and accuracy > c:
             findings.append(Finding("warning", "M_QUAL", f"{metres:.0f} m in zone of confidence {name} (positions "
                                     f"+-{accuracy:g} m, coarser than the {c:g} m clearance)", 0, lats[0], lons[0], 0.0,
                                     attributes={"CATZOC": category, "metres": round(metres, 1)}))
-    return CheckReport(tuple(_merge(findings)), len(pts) - 1, length, frame, area, xy, names)
+    return CheckReport(tuple(_merge(findings)), len(pts) - 1, length, frame, area, xy, names, tracks)
+
+
+
+class _Judge:
+    """The per-segment rules of :func:`check_route` over one navigable area, for the polyline and the sailed path."""
+
+    def __init__(self, area: NavigableArea, vessel: VesselProfile, frame: LocalFrame) -> None:
+        self.area, self.vessel, self.frame = area, vessel, frame
+        self.shallow = shapely.difference(shapely.difference(area.coverage, area.deep), area.land)
+        for g in (area.land, self.shallow, area.coverage):
+            shapely.prepare(g)
+        self.tree = shapely.STRtree([f.geometry for f in area.features]) if area.features else None
+        self.per_m: dict[str, float] = {}
+
+    def segments(self, segs: Sequence[tuple[np.ndarray, int, bool]], zones: bool = True) -> list[Finding]:
+        """
+        The findings of each ``(segment, leg id, near a berth)`` (a segment: two points, or a sailed turn's
+        polyline); with ``zones``, the metres in each ZOC counted and the traffic lanes' directions judged.
+        """
+        area, vessel, frame, shallow, tree, per_m = self.area, self.vessel, self.frame, self.shallow, self.tree, self.per_m
+        c = vessel.hazard_clearance_m
+        findings: list[Finding] = []
+        for seg, leg_id, berth in segs:
+            leg = shapely.LineString(seg)
+            first = len(findings)
+            outside = shapely.difference(leg, area.coverage)
+            if shapely.length(outside) > MIN_STRETCH_M:
+                lat, lon = _at(frame, *shapely.get_coordinates(outside)[0])
+                findings.append(Finding("alarm", "M_COVR", "outside chart coverage", leg_id, lat, lon, 0.0,
+                                        attributes={"outside_m": round(float(shapely.length(outside)), 1)}))
+            for geom, cls, what in ((area.land, "LNDARE", "land"), (shallow, "DEPARE",
+                                    f"the safety contour (charted depth < {vessel.required_depth_m:g} m)")):
+                if shapely.is_empty(geom) or not shapely.dwithin(leg, geom, c - TOLERANCE_M):
+                    continue
+                lat, lon, d = _closest(frame, leg, geom)
+                rule = f"crosses {what}" if d == 0 else f"within the {c:g} m clearance of {what}"
+                findings.append(Finding("alarm", cls, rule, leg_id, lat, lon, d))
+            if tree is not None:
+                for idx in tree.query(leg, predicate="dwithin", distance=c):
+                    f = area.features[int(idx)]
+                    limit = max(vessel.buoy_clearance_m if f.rule == "floating mark" else c, 1.0)
+                    d = float(shapely.distance(leg, f.geometry))
+                    if d >= limit - TOLERANCE_M:
+                        continue
+                    lat, lon, d = _closest(frame, leg, f.geometry)
+                    rule = f"crosses a {f.rule}" if d == 0 else f"within the {limit:g} m clearance of a {f.rule}"
+                    findings.append(Finding("alarm", f.object_class, rule, leg_id, lat, lon, d, f.name, dict(f.attributes)))
+            for a in area.areas:
+                if not shapely.intersects(leg, a.geometry):
+                    if a.action == "closed" and shapely.dwithin(leg, a.geometry, c - TOLERANCE_M):
+                        lat, lon, d = _closest(frame, leg, a.geometry)
+                        findings.append(Finding("alarm", a.object_class, f"within the {c:g} m clearance of a closed area "
+                                                f"({a.kind.replace('_', ' ')})", leg_id, lat, lon, d, a.name,
+                                                {"RESTRN": a.restrn, "CATREA": a.catrea}))
+                    continue
+                inside = float(shapely.length(shapely.intersection(leg, a.geometry)))
+                lat, lon, _ = _closest(frame, leg, a.geometry)
+                attrs: dict[str, object] = {"RESTRN": a.restrn, "CATREA": a.catrea, "inside_m": round(inside, 1),
+                                            "action": a.action}
+                if a.action == "closed":
+                    findings.append(Finding("alarm", a.object_class, f"enters a closed area ({a.kind.replace('_', ' ')})",
+                                            leg_id, lat, lon, 0.0, a.name, attrs))
+                elif inside > 0:
+                    findings.append(Finding("warning", a.object_class, f"passes an area with special conditions "
+                                            f"({a.kind.replace('_', ' ')}, {a.action})", leg_id, lat, lon, 0.0, a.name, attrs))
+            for lane in (area.lanes if zones else ()):
+                against, part = lane.against_m(seg)
+                if against > MIN_STRETCH_M:
+                    lat, lon = _at(frame, *shapely.get_coordinates(part)[0])
+                    findings.append(Finding("alarm", "TSSLPT", "runs against the traffic lane", leg_id, lat, lon, 0.0,
+                                            lane.name, {"ORIENT": lane.orient_deg, "against_m": round(against, 1)}))
+            if berth:  # near a berth the smaller berth clearance is what must be kept: closer than the full one warns
+                findings[first:] = [_as_berth(f, vessel) for f in findings[first:]]
+            for category, geom in (area.zones if zones else ()):
+                if shapely.intersects(leg, geom):
+                    name = ZOC_NAMES.get(category, str(category))
+                    per_m[name] = per_m.get(name, 0.0) + float(shapely.length(shapely.intersection(leg, geom)))
+        return findings
+
+
+#: A sailed track this far from the polyline is judged on its own (a turn that cuts or overshoots the corner).
+SAILED_OFF_M = 0.5
+
+
+def _as_sailed(judge: _Judge, xy: np.ndarray, legs: list[int], vessel: VesselProfile, sailed: SailParams,
+               already: Sequence[Finding], tracks: Sequence[np.ndarray]) -> list[Finding]:
+    """
+    The alarms of the path as sailed that the polyline does not have: at each waypoint the turn as the vehicle
+    flies it (:func:`~usvmission.routing.sailed.sailed_path`), once turning from the arrived radius (cutting the
+    corner) and once from the waypoint itself (overshooting it), at the vessel's turn radius.
+    """
+    poly = shapely.linestrings(xy)
+    ends = shapely.points(xy[[0, -1]])
+    seen = {(f.leg, f.object_class, f.rule) for f in already}
+    out: list[Finding] = []
+    for switch_m in (sailed.arrived_radius_m, SAILED_OFF_M):
+        track, track_legs = sailed_path(xy, replace(sailed, arrived_radius_m=switch_m))  # as in ``tracks``
+        off = shapely.distance(poly, shapely.points(track)) > SAILED_OFF_M
+        if vessel.berth_clearance_m is not None:  # at the berths the polyline's own berth rule governs
+            off &= shapely.distance(ends[0], shapely.points(track)) > vessel.berth_distance_m
+            off &= shapely.distance(ends[1], shapely.points(track)) > vessel.berth_distance_m
+        edges = np.flatnonzero(np.diff(np.r_[0, off.astype(np.int8), 0]))
+        for i0, i1 in zip(edges[::2], edges[1::2]):
+            a, b = max(0, int(i0) - 1), min(len(track), int(i1) + 1)
+            if b - a < 2:
+                continue
+            corner = int(track_legs[a])
+            how = (f"the turn at WP{legs[corner - 1]} as sailed (turn radius {sailed.turn_radius_m:g} m, "
+                   f"{'from the arrived radius ' + format(switch_m, 'g') + ' m' if switch_m > SAILED_OFF_M else 'from the waypoint'})")
+            for f in judge.segments([(track[a:b], legs[corner - 1], False)], zones=False):
+                key = (f.leg, f.object_class, f.rule)
+                if f.level != "alarm" or key in seen:
+                    continue
+                seen.add(key)
+                out.append(replace(f, rule=f"{how} {f.rule}", attributes={**f.attributes, "as_sailed": True}))
+    return out
 
 
 def _segments(xy: np.ndarray, legs: list[int], vessel: VesselProfile) -> list[tuple[np.ndarray, int, bool]]:
