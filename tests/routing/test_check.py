@@ -213,16 +213,21 @@ def test_survey_line_end_turns_are_judged_as_sailed(tmp_path: Path, capsys) -> N
                  "-o", str(tmp_path / "s")]) == 0
     plan = tmp_path / "s" / "ruston.plan"
     capsys.readouterr()
+    def turns_of(report: dict) -> list[dict]:  # type: ignore[type-arg]
+        return [f for f in report["alarms"] + report["warnings"] if f["attributes"].get("as_sailed")]
+
     assert main(["check", str(plan), str(cell), "--json"]) == 4
     sailed = json.loads(capsys.readouterr().out)
-    turns = [a for a in sailed["alarms"] if a["attributes"].get("as_sailed")]
+    turns = turns_of(sailed)
     assert turns and all(a["rule"].startswith(f"the turn at WP{a['leg']} as sailed (turn radius 20 m") for a in turns)
+    crossing = [a for a in sailed["alarms"] if a["attributes"].get("as_sailed")]
+    assert crossing and all(a["distance_m"] == 0 for a in crossing)  # a turn that crosses a danger is an alarm
+    assert all(f["distance_m"] > 0 for f in sailed["warnings"] if f["attributes"].get("as_sailed"))  # the margin warns
     assert main(["check", str(plan), str(cell), "--json", "--polyline-only"]) in (0, 4)
     plain = json.loads(capsys.readouterr().out)
-    assert not any(a["attributes"].get("as_sailed") for a in plain["alarms"])
-    assert len(plain["alarms"]) < len(sailed["alarms"])
+    assert not turns_of(plain) and len(plain["alarms"]) < len(sailed["alarms"])
     assert main(["check", str(plan), str(cell), "--json", "--min-turn-radius-m", "2"]) in (0, 4)
     nimble = json.loads(capsys.readouterr().out)  # a boat that turns in 2 m keeps to the polyline's water
-    assert len([a for a in nimble["alarms"] if a["attributes"].get("as_sailed")]) < len(turns)
-    # the turns of the open-water part of the same survey are clean: every alarm lies near the shore (south)
+    assert len(turns_of(nimble)) < len(turns)
+    # the turns of the open-water part of the same survey are clean: every finding lies near the shore (south)
     assert all(a["lat"] < 47.2768 for a in turns)

@@ -185,7 +185,9 @@ def test_route_and_check_on_the_command_line_with_a_berth_clearance(capsys, tmp_
     path = qgc_waypoints(tmp_path / "berth.waypoints", [tuple(p) for p in data["waypoints"]])  # type: ignore[misc]
     assert main(["check", str(path), cell, *opts, "--json"]) == 4
     capsys.readouterr()
-    assert main(["check", str(path), cell, *opts, *berth, "--json"]) == 0
-    report = json.loads(capsys.readouterr().out)
+    code = main(["check", str(path), cell, *opts, *berth, "--json"])
+    out = capsys.readouterr().out
+    assert code == 0, out
+    report = json.loads(out)
     assert report["alarms"] == [] and any("berth" in f["rule"] for f in report["warnings"])
 

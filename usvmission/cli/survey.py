@@ -117,6 +117,15 @@ def cmd_survey(args: argparse.Namespace) -> int:
               f"cover {survey.fixed_seafloor_coverage:.1%}")
     if survey.skipped:
         print(f"warning: {survey.skipped} line(s) could not be reached from the start and are left out", file=sys.stderr)
+    if survey.trimmed_turns or survey.unfit_turns:  # once, not once a turn
+        v = model.vessel
+        fitted = (f"{survey.trimmed_turns} line end(s) pulled back so the turn, sailed at the {v.min_turn_radius_m:g} m "
+                  "turn radius, stays in the water") if survey.trimmed_turns else ""
+        left = (f"{survey.unfit_turns} turn(s) still leave it as sailed (`usvmission check` names them; a wider "
+                "--line-spacing-m or a smaller --min-turn-radius-m, if the boat turns tighter, helps)") \
+            if survey.unfit_turns else ""
+        print(f"{'warning' if survey.unfit_turns else 'note'}: {'; '.join(t for t in (fitted, left) if t)}",
+              file=sys.stderr)
     if len(chunks) > 1:
         print(f"note: {len(points)} waypoints exceed the {args.item_limit}-item limit: {len(chunks)} missions, each "
               "starting where the last ended", file=sys.stderr)

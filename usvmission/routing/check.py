@@ -271,9 +271,11 @@ SAILED_OFF_M = 0.5
 def _as_sailed(judge: _Judge, xy: np.ndarray, legs: list[int], vessel: VesselProfile, sailed: SailParams,
                already: Sequence[Finding], tracks: Sequence[np.ndarray]) -> list[Finding]:
     """
-    The alarms of the path as sailed that the polyline does not have: at each waypoint the turn as the vehicle
+    The findings of the path as sailed that the polyline does not have: at each waypoint the turn as the vehicle
     flies it (:func:`~usvmission.routing.sailed.sailed_path`), once turning from the arrived radius (cutting the
-    corner) and once from the waypoint itself (overshooting it), at the vessel's turn radius.
+    corner) and once from the waypoint itself (overshooting it), at the vessel's turn radius. A turn that crosses
+    a danger (land, the safety contour, a structure, a buoy's circle, a closed area) is an alarm; one that only
+    comes within the clearance kept from it is a warning, with how close it comes.
     """
     poly = shapely.linestrings(xy)
     ends = shapely.points(xy[[0, -1]])
@@ -298,7 +300,8 @@ def _as_sailed(judge: _Judge, xy: np.ndarray, legs: list[int], vessel: VesselPro
                 if f.level != "alarm" or key in seen:
                     continue
                 seen.add(key)
-                out.append(replace(f, rule=f"{how} {f.rule}", attributes={**f.attributes, "as_sailed": True}))
+                level: Level = "alarm" if f.distance_m <= TOLERANCE_M else "warning"  # crossing it, or only the margin
+                out.append(replace(f, level=level, rule=f"{how} {f.rule}", attributes={**f.attributes, "as_sailed": True}))
     return out
 
 

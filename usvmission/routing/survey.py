@@ -19,17 +19,19 @@ Coverage is the share of the navigable water inside the polygon lying within hal
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import numpy.typing as npt
 import shapely
 import shapely.affinity
+import shapely.ops
 
 from usvmission.errors import NoPathError, PlanningError
 from usvmission.grid.model import Model
 from usvmission.routing.anchor import anchor_point
 from usvmission.routing.route import route_between
+from usvmission.routing.sailed import SailParams, sailed_path
 from usvmission.routing.swath import (
     MIN_LINE_M,
     DepthField,
@@ -120,6 +122,9 @@ class Survey:
     pattern: str = "parallel"
     #: What inside the area is not covered, by cause (:data:`UNCOVERED_CAUSES`), in the model's plane.
     uncovered_parts: tuple[tuple[str, shapely.Geometry], ...] = ()
+    #: Joins whose line ends were pulled back so the turn, as sailed, stays in the water; joins where no trim did.
+    trimmed_turns: int = 0
+    unfit_turns: int = 0
 
     def as_dict(self) -> dict[str, object]:
         """The report's entry."""
@@ -129,6 +134,7 @@ class Survey:
                 "coverage": round(self.coverage, 4), "area_m2": round(self.area_m2, 1),
                 "navigable_m2": round(self.navigable_m2, 1), "uncovered_m2": round(self.uncovered_m2, 1),
                 "duration_s": round(self.duration_s, 1), "unreachable_lines": self.skipped,
+                "turns_trimmed": self.trimmed_turns, "turns_leaving_the_water": self.unfit_turns,
                 "uncovered_by_cause_m2": {cause: round(float(shapely.area(g)), 1) for cause, g in self.uncovered_parts},
                 **({} if self.seafloor_coverage is None else {
                     "spacing": "depth-adaptive", "seafloor_coverage": round(self.seafloor_coverage, 4),
@@ -353,6 +359,12 @@ def plan_survey(model: Model, name: str, polygon_latlon: list[tuple[float, float
     line_m = transit_m = 0.0
     skipped = 0
     turns = 0
+    trimmed = unfit = 0
+    v = model.vessel
+    sail = SailParams(v.cruise_speed_mps, v.min_turn_radius_m, v.arrived_radius_m)
+    water = model.area.water
+    shapely.prepare(water)
+    fitting = not contour and adaptive is None  # straight parallel lines; the others' turns are judged by `check`
     marks: list[tuple[int, int]] = []
     while todo:
         candidates = [order[len(order) - len(todo)]] if order is not None else todo
@@ -360,6 +372,19 @@ def plan_survey(model: Model, name: str, polygon_latlon: list[tuple[float, float
         _, k, e = min(ends)
         todo.remove(k)
         piece = pieces[k] if e == 0 else pieces[k][::-1]
+        if lines and fitting:  # the turn from the last line into this one, as the boat sails it, stays in the water
+            fit = _fit_turn(model, lines[-1], piece, sail, water)
+            if fit is None:
+                unfit += 1
+            elif fit[0] > 0 or fit[1] > 0:
+                trimmed += 1
+                line_m -= fit[0]
+                old = lines[-1]
+                lines[-1] = _trim(old, fit[0], end=True)
+                path[len(path) - (len(old) - 1):] = list(lines[-1][1:])  # the line's points after its start
+                marks[-1] = (marks[-1][0], len(path) - 1)
+                here = path[-1]
+                piece = _trim(piece, fit[1], end=False)
         a, b = piece[0], piece[-1]
         lead = _lead_in(model, a, piece[1], params.lead_in_m)
         leg = _transit(model, here, lead if lead is not None else a)
@@ -368,6 +393,11 @@ def plan_survey(model: Model, name: str, polygon_latlon: list[tuple[float, float
             continue
         if lead is not None:  # run in along the line's own direction before it starts
             leg = np.vstack([leg, a[None, :]])
+        if fitting and lines and len(leg) > 2:  # a routed join: its turns as sailed, counted where they leave
+            corner = np.vstack([lines[-1][-2:], leg[1:-1], piece[:2]])
+            if not all(_in_water(water, sailed_path(corner, replace(sail, arrived_radius_m=r))[0])
+                       for r in (sail.arrived_radius_m, 0.5)):
+                unfit += 1
         transit_m += float(np.hypot(*np.diff(leg, axis=0).T).sum()) if len(leg) > 1 else 0.0
         path.extend(leg[1:])
         path.extend(piece[1:])
@@ -398,7 +428,55 @@ def plan_survey(model: Model, name: str, polygon_latlon: list[tuple[float, float
     return Survey(name, heading, tuple(lines), np.array(path), line_m, transit_m, coverage, area_m2,
                   navigable_m2, navigable_m2 - inside, duration, skipped, tuple(marks), seafloor,
                   spacing if adaptive is not None else None, fixed_seafloor, CONTOUR if contour else "parallel",
-                  uncovered_parts(model, polygon, seen))
+                  uncovered_parts(model, polygon, seen), trimmed, unfit)
+
+
+#: Line ends are pulled back from a turn that leaves the water in these steps, times the turn radius.
+TRIM_STEPS = (0.25, 0.5, 0.75, 1.0, 1.5, 2.0, 3.0)
+
+
+def _fit_turn(model: Model, last: FloatArray, piece: FloatArray, sail: SailParams,
+              water: shapely.Geometry) -> tuple[float, float] | None:
+    """
+    How far to pull back the end of line ``last`` and the start of ``piece`` (metres each) so that the turn
+    from one to the other, sailed at the vessel's turn radius (turning from the arrived radius and from the line
+    end, :func:`~usvmission.routing.sailed.sailed_path`), stays in the navigable water; None where no trim of up
+    to three turn radii makes it fit (the join is left as it is).
+    """
+    exact = model.exact
+    if exact is not None and not exact.leg_ok(last[-1], piece[0]):
+        return (0.0, 0.0)  # the join is routed round something: its turns are the route's, judged by `check`
+    len_last = float(np.hypot(*np.diff(last, axis=0).T).sum())
+    len_next = float(np.hypot(*np.diff(piece, axis=0).T).sum())
+    tried: set[tuple[float, float]] = set()
+    for t in (0.0, *(f * sail.turn_radius_m for f in TRIM_STEPS)):
+        for u, w in ((t, 0.0), (0.0, t), (t, t)):  # the line's end, the next one's start, or both, least first
+            cut = (min(u, max(len_last - 1.0, 0.0)), min(w, max(len_next - 1.0, 0.0)))
+            if cut in tried:
+                continue
+            tried.add(cut)
+            corner = np.vstack([_trim(last, cut[0], end=True)[-2:], _trim(piece, cut[1], end=False)[:2]])
+            if all(_in_water(water, sailed_path(corner, replace(sail, arrived_radius_m=r))[0])
+                   for r in (sail.arrived_radius_m, 0.5)):
+                return cut
+    return None
+
+
+def _in_water(water: shapely.Geometry, track: FloatArray, tolerance_m: float = 0.5) -> bool:
+    """Whether every point of ``track`` lies in ``water`` (on its edge, within ``tolerance_m``, counts: the lines
+    are clipped to it)."""
+    out = ~shapely.contains_xy(water, *track.T)
+    return not out.any() or bool(shapely.dwithin(water, shapely.points(track[out]), tolerance_m).all())
+
+
+def _trim(line: FloatArray, cut_m: float, end: bool) -> FloatArray:
+    """``line`` shortened by ``cut_m`` metres at its end (or its start)."""
+    if cut_m <= 0:
+        return line
+    ls = shapely.LineString(line if end else line[::-1])
+    keep = shapely.get_coordinates(shapely.ops.substring(ls, 0.0, max(float(ls.length) - cut_m, 0.0)))
+    out: FloatArray = keep if end else keep[::-1]
+    return out
 
 
 def _lead_in(model: Model, a: FloatArray, b: FloatArray, lead_m: float) -> FloatArray | None:
