@@ -159,7 +159,7 @@ def plan(spec: MissionSpec, progress: Callable[[str, int, int], None] | None = N
 
     def attempt(model: Model) -> CostNetwork:
         stage["network"] = time.perf_counter()
-        surveys = tuple(plan_survey(model, sv.name, list(sv.polygon_latlon),
+        surveys = tuple(plan_survey(model, sv.name, sv.area_latlon,
                                     SurveyParams(sv.line_spacing_m, sv.heading_deg, sv.swath_angle_deg, sv.overlap,
                                                  sv.lead_in_m))
                         for sv in spec.surveys)

@@ -67,7 +67,8 @@ class SurveySpec:
     """A ``[[survey]]`` table: an area and how to lay its lines (see :class:`~usvmission.routing.survey.SurveyParams`)."""
 
     name: str
-    polygon_latlon: tuple[tuple[float, float], ...]
+    #: The area's polygons, each its rings (outer first, then holes) of (lat, lon) points, closed.
+    area_latlon: tuple[tuple[tuple[tuple[float, float], ...], ...], ...]
     line_spacing_m: float = 0.0
     heading_deg: float | str | None = None
     swath_angle_deg: float | None = None
@@ -75,6 +76,11 @@ class SurveySpec:
     lead_in_m: float = 0.0
     line_start: LineAction | None = None
     line_end: LineAction | None = None
+
+    @property
+    def polygon_latlon(self) -> tuple[tuple[float, float], ...]:
+        """Every corner of the area's outer rings (what the model's box must hold)."""
+        return tuple(p for rings in self.area_latlon for p in rings[0])
 
 
 @dataclass(frozen=True)
@@ -171,7 +177,7 @@ class _Reader:
             from usvmission.mission.formats.area import read_area
 
             try:
-                ring = read_area(self.src.parent / str(table["area"]), name)
+                parts = read_area(self.src.parent / str(table["area"]), name)
             except InputError as exc:
                 raise self.fail(where, str(exc)) from None
         else:
@@ -180,6 +186,9 @@ class _Reader:
                 raise self.fail(where, "`polygon` must be a list of [lat, lon] pairs")
             ring = [(self.number({"lat": p[0]}, f"survey {name!r}", "lat"), self.number({"lon": p[1]}, f"survey {name!r}", "lon"))
                     for p in raw]
+            from usvmission.mission.formats.area import closed
+
+            parts = [[closed(ring)]] if ring else [[ring]]  # corners as QGroundControl lists them are closed too
         heading = table.get("heading_deg", "auto")
         if isinstance(heading, str) and heading not in ("auto", "contour"):
             raise self.fail(where, f"`heading_deg` must be degrees true, \"auto\" or \"contour\", got {heading!r}")
@@ -196,7 +205,8 @@ class _Reader:
             actions = [parse_line_action(table[key]) if key in table else None for key in ("line_start", "line_end")]
         except ValueError as exc:
             raise self.fail(where, str(exc)) from None
-        return SurveySpec(name, tuple(ring), spacing, heading if heading == "contour" else (None if heading == "auto" else float(heading)),
+        area = tuple(tuple(tuple(r) for r in rings) for rings in parts)
+        return SurveySpec(name, area, spacing, heading if heading == "contour" else (None if heading == "auto" else float(heading)),
                           swath, overlap, lead, *actions)
 
 

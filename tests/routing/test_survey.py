@@ -66,9 +66,9 @@ def test_the_auto_heading_needs_no_more_lines_than_the_sides_of_a_long_box() -> 
 
 
 @pytest.mark.parametrize(("polygon", "why"), [
-    ([(38.93, -76.455), (38.93, -76.435), (38.945, -76.435)], "not closed"),
     ([(38.93, -76.455), (38.93, -76.435), (38.93, -76.455)], "at least 3 distinct points"),
-    ([(38.93, -76.455), (38.945, -76.435), (38.93, -76.435), (38.945, -76.455), (38.93, -76.455)], "not a simple area"),
+    ([(38.93, -76.455), (38.945, -76.435), (38.93, -76.435), (38.945, -76.455), (38.93, -76.455)],
+     r"not a simple area \(self-intersection at 38\.9\d+, -76\.4\d+\)"),
     ([(38.9405, -76.4530), (38.9405, -76.4520), (38.9412, -76.4520), (38.9412, -76.4530), (38.9405, -76.4530)],
      "no water inside the polygon is navigable"),
     ([(10.0, 10.0), (10.0, 10.1), (10.1, 10.1), (10.1, 10.0), (10.0, 10.0)], "outside the charts"),
@@ -77,6 +77,56 @@ def test_bad_areas_are_refused_naming_the_survey_and_the_cause(polygon: list[tup
     _, model = _annapolis()
     with pytest.raises(SurveyError, match=f"survey 'bad'.*{why}"):
         plan_survey(model, "bad", polygon, SurveyParams(20.0))
+
+
+def test_corners_as_qgroundcontrol_lists_them_are_closed() -> None:
+    """Issue 32: a polygon whose last point does not repeat the first is the same area, not an error."""
+    _, model = _annapolis()
+    open_ring = plan_survey(model, "open", ANNAPOLIS[:-1], SurveyParams(40.0))
+    closed_ring = plan_survey(model, "closed", ANNAPOLIS, SurveyParams(40.0))
+    assert open_ring.area_m2 == pytest.approx(closed_ring.area_m2) and len(open_ring.lines) == len(closed_ring.lines)
+
+
+def test_holes_and_every_part_of_an_area_file_are_honoured(tmp_path: Path) -> None:
+    """A GeoJSON hole is not surveyed and a MultiPolygon's second part is; a KML inner ring too; GPX routes apart."""
+    from usvmission.mission.formats.area import read_area
+
+    _, model = _annapolis()
+    lat0, lat1 = min(p[0] for p in ANNAPOLIS), max(p[0] for p in ANNAPOLIS)
+    lon0, lon1 = min(p[1] for p in ANNAPOLIS), max(p[1] for p in ANNAPOLIS)
+    mid_lat, mid_lon = (lat0 + lat1) / 2, (lon0 + lon1) / 2
+    dl, dn = (lat1 - lat0) / 6, (lon1 - lon0) / 6
+    hole = [(mid_lat - dl, mid_lon - dn), (mid_lat - dl, mid_lon + dn), (mid_lat + dl, mid_lon + dn),
+            (mid_lat + dl, mid_lon - dn), (mid_lat - dl, mid_lon - dn)]
+    outer = [[lon, lat] for lat, lon in ANNAPOLIS]
+    whole = plan_survey(model, "whole", ANNAPOLIS, SurveyParams(40.0))
+    path = tmp_path / "holed.geojson"
+    path.write_text(json.dumps({"type": "Polygon", "coordinates": [outer, [[lon, lat] for lat, lon in hole]]}))
+    holed = plan_survey(model, "holed", read_area(path, "holed"), SurveyParams(40.0))
+    hole_xy = shapely.Polygon(np.column_stack(model.frame.to_xy([p[1] for p in hole], [p[0] for p in hole])))
+    assert holed.area_m2 < whole.area_m2 - 0.9 * shapely.area(hole_xy)
+    assert not any(shapely.intersects(shapely.buffer(hole_xy, -1.0), shapely.LineString(ln)) for ln in holed.lines)
+    kml = tmp_path / "holed.kml"
+    coords = lambda ring: " ".join(f"{lon},{lat},0" for lat, lon in ring)  # noqa: E731
+    kml.write_text(f'<kml xmlns="http://www.opengis.net/kml/2.2"><Placemark><Polygon><outerBoundaryIs><LinearRing>'
+                   f'<coordinates>{coords(ANNAPOLIS)}</coordinates></LinearRing></outerBoundaryIs><innerBoundaryIs>'
+                   f'<LinearRing><coordinates>{coords(hole)}</coordinates></LinearRing></innerBoundaryIs></Polygon>'
+                   '</Placemark></kml>')
+    assert plan_survey(model, "kml", read_area(kml, "kml"), SurveyParams(40.0)).area_m2 == pytest.approx(holed.area_m2)
+    half = [(lat0, lon0), (lat0, mid_lon), (lat1, mid_lon), (lat1, lon0), (lat0, lon0)]
+    other = [(lat0, mid_lon + dn), (lat0, lon1), (lat1, lon1), (lat1, mid_lon + dn), (lat0, mid_lon + dn)]
+    multi = tmp_path / "two.geojson"
+    multi.write_text(json.dumps({"type": "MultiPolygon", "coordinates": [[[[b, a] for a, b in half]],
+                                                                          [[[b, a] for a, b in other]]]}))
+    two = plan_survey(model, "two", read_area(multi, "two"), SurveyParams(40.0))
+    first = plan_survey(model, "first", half, SurveyParams(40.0))
+    assert two.area_m2 > 1.5 * first.area_m2 and len(two.lines) > len(first.lines)
+    gpx = tmp_path / "two.gpx"
+    rte = lambda ring: "<rte>" + "".join(f'<rtept lat="{a}" lon="{b}"/>' for a, b in ring[:-1]) + "</rte>"  # noqa: E731
+    gpx.write_text(f'<gpx xmlns="http://www.topografix.com/GPX/1/1" version="1.1">{rte(half)}{rte(other)}</gpx>')
+    parts = read_area(gpx, "two")
+    assert len(parts) == 2 and all(rings[0][0] == rings[0][-1] for rings in parts)  # each route its own, closed
+    assert plan_survey(model, "gpx", parts, SurveyParams(40.0)).area_m2 == pytest.approx(two.area_m2, rel=1e-6)
 
 
 def _geojson(path: Path, ring: list[tuple[float, float]]) -> Path:
@@ -337,3 +387,19 @@ def test_what_is_not_covered_is_told_by_cause_and_adds_up_to_the_area() -> None:
     assert shapely.area(shapely.difference(parts["land"], land)) < 1.0  # the land part is charted land
     report = survey.as_dict()["uncovered_by_cause_m2"]
     assert report["land"] == pytest.approx(shapely.area(parts["land"]), abs=0.1)
+
+
+def test_an_area_half_outside_the_charts_is_said_and_both_coverages_are_reported(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    """Issue 32: 47 % outside the charts reported "coverage 100.0 %" and nothing else."""
+    from tests.conftest import DEMO_CHART
+
+    ring = [[112.97, 21.60], [113.03, 21.60], [113.03, 21.62], [112.97, 21.62], [112.97, 21.60]]
+    area = tmp_path / "edge.geojson"
+    area.write_text(json.dumps({"type": "Polygon", "coordinates": [ring]}))
+    assert main(["survey", str(area), str(DEMO_CHART), "--line-spacing-m", "100", "-o", str(tmp_path / "o")]) == 0
+    out = capsys.readouterr()
+    assert "warning: 50% of the area" in out.err and "lies outside the charts read" in out.err
+    report = json.loads((tmp_path / "o" / "edge.json").read_text())
+    entry = report["survey"][0]
+    assert entry["coverage"] > entry["coverage_to_contour"] > 0.9  # to the safety contour, the clearance band is not
+    assert "to the safety contour" in out.out and report["check"]["safe"] in (True, False)

@@ -40,8 +40,24 @@ class DangerWatch:
         self._drval = (depare.attributes.get("DRVAL1"), depare.attributes.get("DRVAL2"))
 
     def charted_depth(self, lat: float, lon: float) -> str:
-        """The charted depth at a position, in words ("charted depth 0-2 m", "on charted land", ...)."""
-        x, y = self.frame.to_xy(lon, lat)
+        """
+        What is charted at a position, in words ("charted depth 0-2 m", "on charted land", ...); where a buoy is
+        within the buoy clearance (and 2 m more, for the position's error), that the vehicle struck it first.
+        """
+        fx, fy = self.frame.to_xy(lon, lat)
+        x, y = float(fx), float(fy)
+        point = shapely.Point(x, y)
+        reach = self.vessel.buoy_clearance_m + 2.0
+        buoys = [self.features[int(k)] for k in self.tree.query(point, predicate="dwithin", distance=reach)
+                 if self.features[int(k)].rule == "floating mark"]
+        if buoys:
+            f = min(buoys, key=lambda f: float(shapely.distance(f.geometry, point)))
+            d = float(shapely.distance(shapely.centroid(f.geometry), point))
+            name = f" {f.name!r}" if f.name else ""
+            return f"struck the buoy{name} ({f.object_class}, {d:.0f} m from it); {self._depth_words(x, y, lat, lon)}"
+        return self._depth_words(x, y, lat, lon)
+
+    def _depth_words(self, x: float, y: float, lat: float, lon: float) -> str:
         if shapely.contains_xy(self.land, x, y):
             return "on charted land"
         hits = self._depth_tree.query(shapely.Point(lon, lat), predicate="intersects")

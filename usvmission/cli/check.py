@@ -61,6 +61,13 @@ def cmd_check(args: argparse.Namespace) -> int:
     return ALARM_EXIT if report.alarms else 0
 
 
+def sail_params_of(vessel: Any) -> Any:
+    """How the vessel flies its waypoints: its cruise speed, turn radius and arrived radius."""
+    from usvmission.routing.sailed import SailParams
+
+    return SailParams(vessel.cruise_speed_mps, vessel.min_turn_radius_m, vessel.arrived_radius_m)
+
+
 def sail_params(mission: Any, vessel: Any) -> Any:
     """How the vehicle will fly ``mission``: its cruise speed (else the vessel's), the largest arrived radius its
     waypoints set (else the vessel's) and the vessel's turn radius."""

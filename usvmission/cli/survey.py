@@ -30,7 +30,6 @@ AREA_MARGIN_M = 600.0
 
 def cmd_survey(args: argparse.Namespace) -> int:
     """``usvmission survey AREA CHART... --line-spacing-m S [-o OUT]``."""
-    import numpy as np
     import shapely
 
     from usvmission.atomic import file_set, write_text
@@ -42,6 +41,7 @@ def cmd_survey(args: argparse.Namespace) -> int:
         CONTOUR,
         SurveyError,
         SurveyParams,
+        area_polygon,
         plan_survey,
     )
     from usvmission.units import parse_hex_side
@@ -60,11 +60,11 @@ def cmd_survey(args: argparse.Namespace) -> int:
     heading: float | str | None = (None if args.heading_deg == "auto" else
                                    CONTOUR if args.heading_deg == CONTOUR else _heading(args.heading_deg, name))
     params = replace(params, heading_deg=heading)
-    polygon = read_area(Path(args.area_file), name)
+    parts = read_area(Path(args.area_file), name)
     t0 = time.perf_counter()
     chart = chart_from_args(args)
     vessel = vessel_from_args(args)
-    pts = polygon + ([args.from_] if args.from_ else [])
+    pts = [p for rings in parts for p in rings[0]] + ([args.from_] if args.from_ else [])
     box = points_box(pts, AREA_MARGIN_M + vessel.hazard_clearance_m)
     cw, cs, ce, cn = (float(v) for v in shapely.bounds(chart.coverage()))
     box = (max(box[0], cw), max(box[1], cs), min(box[2], ce), min(box[3], cn))
@@ -73,10 +73,16 @@ def cmd_survey(args: argparse.Namespace) -> int:
     build = builder_from_args(args) or build_model
     model = build(chart, vessel, parse_hex_side(args.hex_side), box, 0, policy_from_args(args))
     try:
-        survey = plan_survey(model, name, polygon, params, args.from_)
+        survey = plan_survey(model, name, parts, params, args.from_)
     except SurveyError as exc:
         raise InputError(str(exc)) from None
     planned_s = time.perf_counter() - t0
+    from usvmission.cli.check import sail_params_of
+    from usvmission.routing.check import check_route
+
+    path_lon, path_lat = model.frame.to_lonlat(survey.path_xy[:, 0], survey.path_xy[:, 1])
+    own_check = check_route(chart, vessel, list(zip(path_lat.tolist(), path_lon.tolist())),
+                            policy=policy_from_args(args), sailed=sail_params_of(vessel))
     lon, lat = model.frame.to_lonlat(survey.path_xy[:, 0], survey.path_xy[:, 1])
     points = [RoutePoint(float(a), float(b), arrived_radius_m=vessel.arrived_radius_m) for a, b in zip(lat, lon)]
     starts = {s for s, _ in survey.line_points}
@@ -84,7 +90,7 @@ def cmd_survey(args: argparse.Namespace) -> int:
     chunks = _missions(points, starts, ends, args.line_start, args.line_end, args.item_limit, vessel.cruise_speed_mps)
     chunks, fence_notes = _with_fences(model, chunks, vessel, not args.no_fence)
     report: dict[str, Any] = {"survey": [survey.as_dict()], "planned_s": round(planned_s, 2), "missions": len(chunks),
-                              "fences": fence_notes}
+                              "fences": fence_notes, "check": own_check.as_dict()}
     out = Path(args.output) if args.output else Path("out") / name
     with file_set(out) as stage:
         files = {}
@@ -94,8 +100,7 @@ def cmd_survey(args: argparse.Namespace) -> int:
             files.update({f"{fmt}{'' if len(chunks) == 1 else k}": p for fmt, p in
                           write_mission_files(mission, stem, ("plan", "waypoints", "gpx", "rtz"),
                                               xtd_m=vessel.hazard_clearance_m).items()})
-        x, y = model.frame.to_xy(np.array([p[1] for p in polygon]), np.array([p[0] for p in polygon]))
-        survey_picture(model, stage / f"{name}.png", np.column_stack([x, y]), survey.lines, survey.path_xy,
+        survey_picture(model, stage / f"{name}.png", area_polygon(model, name, parts), survey.lines, survey.path_xy,
                        survey.uncovered_parts,
                        f"{name}: {len(survey.lines)} lines, {survey.coverage:.1%} of the navigable water covered")
         files["png"] = stage / f"{name}.png"
@@ -108,9 +113,25 @@ def cmd_survey(args: argparse.Namespace) -> int:
     along = "along the depth contours" if survey.pattern == CONTOUR else f"heading {survey.heading_deg:.0f} deg"
     print(f"survey {name}: {len(survey.lines)} lines at {spacing}, {along}; "
           f"{survey.line_length_m / 1000:.2f} km of line, {survey.transit_m / 1000:.2f} km of transit")
+    to_contour = (f"; {survey.coverage_to_contour:.1%} of it to the safety contour (the band within the "
+                  f"{vessel.hazard_clearance_m:g} m clearance is not surveyed)") if survey.coverage_to_contour else ""
     print(f"coverage {survey.coverage:.1%} of the navigable water in the area ({survey.navigable_m2 / 1e6:.3f} of "
-          f"{survey.area_m2 / 1e6:.3f} km2 navigable); about {survey.duration_s / 3600:.2f} h at "
+          f"{survey.area_m2 / 1e6:.3f} km2 navigable){to_contour}; about {survey.duration_s / 3600:.2f} h at "
           f"{vessel.cruise_speed_mps:g} m/s")
+    outside = sum(float(shapely.area(g)) for cause, g in survey.uncovered_parts if cause == "outside the charts")
+    if outside > 0.005 * survey.area_m2:
+        print(f"warning: {outside / survey.area_m2:.0%} of the area ({outside / 1e6:.3f} km2) lies outside the charts "
+              "read: it is not surveyed", file=sys.stderr)
+    for f in own_check.warnings:  # the areas with special conditions and coarse zones of confidence it crosses
+        if f.object_class == "M_QUAL":
+            print(f"warning: the survey runs {f.rule}", file=sys.stderr)
+        elif f.object_class and not f.attributes.get("as_sailed"):
+            name_ = f" {f.name!r}" if f.name else ""
+            print(f"warning: the survey {f.rule.replace('passes', 'crosses', 1)}{name_} ({f.object_class})",
+                  file=sys.stderr)
+    if own_check.alarms:
+        print(f"warning: `usvmission check` of this survey finds {len(own_check.alarms)} alarm(s): run it for the "
+              "list", file=sys.stderr)
     if survey.seafloor_coverage is not None:
         print(f"seafloor coverage {survey.seafloor_coverage:.1%} (swath {args.swath_angle_deg:g} deg at the charted depth, "
               f"DEPARE DRVAL1); fixed {survey.fixed_spacing_m:.1f} m spacing (the swath at the median depth) would "

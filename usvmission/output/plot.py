@@ -556,7 +556,7 @@ _UNCOVERED_COLOURS = ((0.35, 0.35, 0.35, 0.35), (0.55, 0.35, 0.1, 0.5), (1.0, 0.
                       (0.85, 0.1, 0.1, 0.5), (1.0, 0.85, 0.0, 0.5), (0.9, 0.2, 0.8, 0.55))
 
 
-def survey_picture(model: Model, path: str | Path, polygon_xy: npt.NDArray[np.float64],
+def survey_picture(model: Model, path: str | Path, polygon_xy: npt.NDArray[np.float64] | shapely.Geometry,
                    lines_xy: Sequence[npt.NDArray[np.float64]], path_xy: npt.NDArray[np.float64],
                    uncovered: Sequence[tuple[str, Any]] = (), title: str = "") -> None:
     """
@@ -575,8 +575,10 @@ def survey_picture(model: Model, path: str | Path, polygon_xy: npt.NDArray[np.fl
         colour = _UNCOVERED_COLOURS[k % len(_UNCOVERED_COLOURS)]
         _plain(ax, geom, colour, 2.0)
         extra.append(Patch(facecolor=colour, label=f"not covered: {cause} ({float(shapely.area(geom)) / 1e4:.2f} ha)"))
-    ring = np.vstack([polygon_xy, polygon_xy[:1]])
-    ax.plot(ring[:, 0], ring[:, 1], "-", color=palette.SURVEY_AREA, linewidth=1.2, zorder=4)
+    outline = shapely.Polygon(polygon_xy) if isinstance(polygon_xy, np.ndarray) else polygon_xy
+    for ring in shapely.get_rings(chartbase.polygons(outline)):  # every part's outline and its holes'
+        c = shapely.get_coordinates(ring)
+        ax.plot(c[:, 0], c[:, 1], "-", color=palette.SURVEY_AREA, linewidth=1.2, zorder=4)
     ax.plot(path_xy[:, 0], path_xy[:, 1], "--", color=palette.TRANSIT, linewidth=0.7, zorder=4)
     for line in lines_xy:
         ax.plot(line[:, 0], line[:, 1], "-", color=palette.SURVEY_LINE, linewidth=1.1, zorder=5)

@@ -19,7 +19,9 @@ Coverage is the share of the navigable water inside the polygon lying within hal
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -125,6 +127,9 @@ class Survey:
     #: Joins whose line ends were pulled back so the turn, as sailed, stays in the water; joins where no trim did.
     trimmed_turns: int = 0
     unfit_turns: int = 0
+    #: The share of the deep water free of dangers, up to the safety contour (no clearance kept), that is covered:
+    #: the band within the clearance of the boundary is never surveyed.
+    coverage_to_contour: float | None = None
 
     def as_dict(self) -> dict[str, object]:
         """The report's entry."""
@@ -135,6 +140,8 @@ class Survey:
                 "navigable_m2": round(self.navigable_m2, 1), "uncovered_m2": round(self.uncovered_m2, 1),
                 "duration_s": round(self.duration_s, 1), "unreachable_lines": self.skipped,
                 "turns_trimmed": self.trimmed_turns, "turns_leaving_the_water": self.unfit_turns,
+                **({} if self.coverage_to_contour is None else
+                   {"coverage_to_contour": round(self.coverage_to_contour, 4)}),
                 "uncovered_by_cause_m2": {cause: round(float(shapely.area(g)), 1) for cause, g in self.uncovered_parts},
                 **({} if self.seafloor_coverage is None else {
                     "spacing": "depth-adaptive", "seafloor_coverage": round(self.seafloor_coverage, 4),
@@ -287,29 +294,22 @@ CONTOUR_TOLERANCE_M = 0.5
 MAX_CONTOUR_REACH_M = 50_000.0
 
 
-def plan_survey(model: Model, name: str, polygon_latlon: list[tuple[float, float]], params: SurveyParams,
+def plan_survey(model: Model, name: str, polygon_latlon: AreaLatLon, params: SurveyParams,
                 start_latlon: tuple[float, float] | None = None) -> Survey:
     """
     Lay and order the lines of one survey area on a model.
 
+    ``polygon_latlon`` is one ring of (lat, lon) corners (closed if it is not), or polygons as an area file
+    holds them (:func:`~usvmission.mission.formats.area.read_area`: each an outer ring and its holes): every
+    part is surveyed and no hole is.
+
     Raises
     ------
     SurveyError
-        The polygon is not closed, has fewer than 3 points, crosses itself, lies outside the chart, or holds
-        no navigable water for this vessel.
+        A polygon has fewer than 3 points or crosses itself (saying where), the area lies outside the chart, or
+        holds no navigable water for this vessel.
     """
-    if len(polygon_latlon) < 4 or polygon_latlon[0] != polygon_latlon[-1]:
-        if len(polygon_latlon) < 3 or len({tuple(p) for p in polygon_latlon}) < 3:
-            raise SurveyError(f"survey {name!r}: a polygon needs at least 3 distinct points, got {len(polygon_latlon)}")
-        if polygon_latlon[0] != polygon_latlon[-1]:
-            raise SurveyError(f"survey {name!r}: the polygon is not closed (its last point must repeat its first)")
-    lat = np.array([p[0] for p in polygon_latlon])
-    lon = np.array([p[1] for p in polygon_latlon])
-    x, y = model.frame.to_xy(lon, lat)
-    polygon = shapely.Polygon(np.column_stack([x, y]))
-    if not shapely.is_valid(polygon):
-        why = shapely.is_valid_reason(polygon)
-        raise SurveyError(f"survey {name!r}: the polygon is not a simple area ({why})")
+    polygon = area_polygon(model, name, polygon_latlon)
     if not shapely.intersects(polygon, model.area.coverage):
         raise SurveyError(f"survey {name!r}: the polygon lies outside the charts' coverage")
     region = shapely.intersection(polygon, model.area.water)
@@ -428,7 +428,68 @@ def plan_survey(model: Model, name: str, polygon_latlon: list[tuple[float, float
     return Survey(name, heading, tuple(lines), np.array(path), line_m, transit_m, coverage, area_m2,
                   navigable_m2, navigable_m2 - inside, duration, skipped, tuple(marks), seafloor,
                   spacing if adaptive is not None else None, fixed_seafloor, CONTOUR if contour else "parallel",
-                  uncovered_parts(model, polygon, seen), trimmed, unfit)
+                  uncovered_parts(model, polygon, seen), trimmed, unfit, _to_contour(model, polygon, seen))
+
+
+def _to_contour(model: Model, polygon: shapely.Geometry, seen: shapely.Geometry) -> float | None:
+    """Of the area's deep water free of dangers (before the clearance), the share ``seen`` covers."""
+    free = shapely.intersection(polygon, model.area.free)
+    total = float(shapely.area(free))
+    return float(shapely.area(shapely.intersection(seen, free))) / total if total > 0 else None
+
+
+#: A survey area: one ring of (lat, lon) corners, or polygons, each an outer ring and its holes.
+AreaLatLon = Sequence[tuple[float, float]] | Sequence[Sequence[Sequence[tuple[float, float]]]]
+
+
+def area_parts(area: AreaLatLon) -> list[list[list[tuple[float, float]]]]:
+    """The polygons of an area (each its rings, the outer first), every ring closed."""
+    nested: Any = area
+    parts: Any = [[list(nested)]] if nested and isinstance(nested[0][0], (int, float)) else \
+        [[list(r) for r in rings] for rings in nested]  # one ring of corners, or polygons of rings
+    out = []
+    for rings in parts:
+        closed_rings = [[(float(a), float(b)) for a, b in r] for r in rings]
+        out.append([r if not r or r[0] == r[-1] else [*r, r[0]] for r in closed_rings])
+    return out
+
+
+def area_polygon(model: Model, name: str, area: AreaLatLon) -> shapely.Geometry:
+    """
+    The area in the model's plane: the union of its polygons less their holes.
+
+    Raises
+    ------
+    SurveyError
+        A ring has fewer than 3 distinct points, or a polygon is not a simple area (where, in lat/lon).
+    """
+    polys = []
+    for k, rings in enumerate(area_parts(area)):
+        part = f" (part {k + 1})" if k else ""
+        xy_rings = []
+        for ring in rings:
+            if len({tuple(p) for p in ring}) < 3:
+                raise SurveyError(f"survey {name!r}{part}: a polygon needs at least 3 distinct points, got "
+                                  f"{len({tuple(p) for p in ring})}")
+            x, y = model.frame.to_xy(np.array([p[1] for p in ring]), np.array([p[0] for p in ring]))
+            xy_rings.append(np.column_stack([x, y]))
+        poly = shapely.Polygon(xy_rings[0], xy_rings[1:])
+        if not shapely.is_valid(poly):
+            raise SurveyError(f"survey {name!r}{part}: the polygon is not a simple area "
+                              f"({_reason_latlon(model, shapely.is_valid_reason(poly))})")
+        polys.append(poly)
+    return polys[0] if len(polys) == 1 else shapely.union_all(polys)
+
+
+def _reason_latlon(model: Model, why: str) -> str:
+    """GEOS's reason with its position in lat/lon rather than the model's metres ("Self-intersection at ...")."""
+    import re
+
+    m = re.match(r"(.*?)\[(-?[\d.eE+-]+) (-?[\d.eE+-]+)\]", why)
+    if not m:
+        return why
+    lon, lat = model.frame.to_lonlat(float(m.group(2)), float(m.group(3)))
+    return f"{m.group(1).lower()} at {float(lat):.6f}, {float(lon):.6f}"
 
 
 #: Line ends are pulled back from a turn that leaves the water in these steps, times the turn radius.

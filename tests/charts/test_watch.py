@@ -1,0 +1,23 @@
+"""The chart watch's words for where a vehicle is: charted depth, land, and a buoy it struck."""
+
+from __future__ import annotations
+
+import shapely
+
+from tests.conftest import shared_cell
+from usvmission.charts.reader import read_chart
+from usvmission.charts.watch import DangerWatch
+from usvmission.vessel import VesselProfile
+
+
+def test_a_grounding_beside_a_charted_buoy_names_the_buoy() -> None:
+    """Issue 32: a boat that hit a lighted buoy was told only "charted depth 9.1-18.2 m"."""
+    watch = DangerWatch(read_chart(shared_cell("US5WA22M.000")), VesselProfile(draft_m=2.0, hazard_clearance_m=20.0))
+    buoys = [f for f in watch.features if f.rule == "floating mark" and f.name]
+    assert buoys
+    x, y = shapely.get_coordinates(shapely.centroid(buoys[0].geometry))[0]
+    lon, lat = watch.frame.to_lonlat(x + 2.0, y)
+    said = watch.charted_depth(float(lat), float(lon))
+    assert said.startswith(f"struck the buoy {buoys[0].name!r} ({buoys[0].object_class}, 2 m from it); charted depth")
+    lon, lat = watch.frame.to_lonlat(x + 60.0, y)
+    assert "buoy" not in watch.charted_depth(float(lat), float(lon))
