@@ -14,12 +14,14 @@ from __future__ import annotations
 import tempfile
 import time
 from collections.abc import Iterator
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
 import shapely
 
 from tests.conftest import DEMO_CHART, ROOT, ardurover, sitl_instance
+from usvmission.vessel import VesselProfile
 
 pytestmark = [pytest.mark.sitl, pytest.mark.ardupilot]
 
@@ -243,6 +245,29 @@ def test_a_survey_flies_with_every_position_in_navigable_water(sitl, tmp_path: P
     outside = [(la, lo, watch(la, lo)) for _, la, lo in mon.track if watch(la, lo)]
     assert not outside, outside[:3]
     _assert_in_charted_water(mon.track)
+    _assert_near_the_judged_paths(mission, mon.track)
+
+
+def _assert_near_the_judged_paths(mission, track) -> None:  # type: ignore[no-untyped-def]
+    """Every position the SITL reported lies within the arrived radius of a path `check` judged: the polyline or a
+    turn as sailed at the vessel's turn radius (issue 32); the distances are printed for the README."""
+    import numpy as np
+
+    from usvmission.cli.check import sail_params
+    from usvmission.geo import metric_frame
+    from usvmission.mission.geometry import sailed_points
+    from usvmission.routing.check import SAILED_OFF_M
+    from usvmission.routing.sailed import sailed_path
+
+    pts, _, _ = sailed_points(mission)
+    frame = metric_frame(pts[0][1], pts[0][0])
+    xy = np.column_stack(frame.to_xy([p[1] for p in pts], [p[0] for p in pts]))
+    sail = sail_params(mission, VesselProfile())
+    judged = [xy] + [sailed_path(xy, replace(sail, arrived_radius_m=r))[0] for r in (sail.arrived_radius_m, SAILED_OFF_M)]
+    flown = np.array([frame.to_xy(o, a) for _, a, o in track], dtype=float).reshape(-1, 2)
+    d = np.min([shapely.distance(shapely.linestrings(p), shapely.points(flown)) for p in judged], axis=0)
+    print(f"\nsurvey flown on the SITL against the paths check judged: mean {d.mean():.1f} m, worst {d.max():.1f} m")
+    assert d.max() <= sail.arrived_radius_m
 
 
 def _assert_in_charted_water(track) -> None:  # type: ignore[no-untyped-def]
