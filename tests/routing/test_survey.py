@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import functools
 import json
+import math
 from pathlib import Path
 
 import numpy as np
@@ -403,3 +404,25 @@ def test_an_area_half_outside_the_charts_is_said_and_both_coverages_are_reported
     entry = report["survey"][0]
     assert entry["coverage"] > entry["coverage_to_contour"] > 0.9  # to the safety contour, the clearance band is not
     assert "to the safety contour" in out.out and report["check"]["safe"] in (True, False)
+
+
+def test_a_run_out_follows_each_line_and_each_line_reports_its_depths(demo_model_m) -> None:  # type: ignore[no-untyped-def]
+    """Issue 32, part 5: `run_out_m` past each line end along it (the sensor marks stay on the line), and per line its
+    length, charted depth range and, with a swath angle, the swath at those depths."""
+    ring = [(21.8265, 112.6635), (21.8265, 112.6670), (21.8295, 112.6670), (21.8295, 112.6635), (21.8265, 112.6635)]
+    plain = plan_survey(demo_model_m, "plain", ring, SurveyParams(60.0))
+    ran = plan_survey(demo_model_m, "ran", ring, SurveyParams(60.0, run_out_m=30.0))
+    assert len(ran.lines) == len(plain.lines) and len(ran.path_xy) >= len(plain.path_xy) + len(ran.lines) - 1
+    for (start, end), line in zip(ran.line_points, ran.lines):
+        assert np.allclose(ran.path_xy[end], line[-1]) and np.allclose(ran.path_xy[start], line[0])
+        if end + 1 < len(ran.path_xy):  # the run-out: 30 m on along the line's own direction
+            ahead = ran.path_xy[end + 1] - line[-1]
+            along = (line[-1] - line[-2]) / np.hypot(*(line[-1] - line[-2]))
+            assert np.hypot(*ahead) == pytest.approx(30.0, abs=1e-6) and float(ahead @ along) == pytest.approx(30.0)
+    entries = ran.as_dict()["per_line"]
+    assert len(entries) == len(ran.lines) and all(e["depth_m"] is not None for e in entries)  # type: ignore[index, union-attr]
+    swath = plan_survey(demo_model_m, "swath", ring, SurveyParams(swath_angle_deg=120.0)).as_dict()["per_line"]
+    lo, hi = swath[0]["depth_m"]  # type: ignore[index]
+    assert swath[0]["swath_m"][0] == pytest.approx(2 * lo * math.tan(math.radians(60)), abs=0.1)  # type: ignore[index]
+    with pytest.raises(ValueError, match="run_out_m"):
+        SurveyParams(60.0, run_out_m=-1.0)

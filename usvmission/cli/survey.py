@@ -54,7 +54,8 @@ def cmd_survey(args: argparse.Namespace) -> int:
     if args.line_spacing_m is not None and not (math.isfinite(args.line_spacing_m) and args.line_spacing_m > 0):
         raise InputError(f"survey {name!r}: --line-spacing-m must be > 0, got {args.line_spacing_m:g}")
     try:
-        params = SurveyParams(args.line_spacing_m or 0.0, None, args.swath_angle_deg, args.overlap, args.lead_in_m)
+        params = SurveyParams(args.line_spacing_m or 0.0, None, args.swath_angle_deg, args.overlap, args.lead_in_m,
+                              args.run_out_m)
     except ValueError as exc:
         raise InputError(f"survey {name!r}: {exc}") from None
     heading: float | str | None = (None if args.heading_deg == "auto" else
@@ -113,8 +114,10 @@ def cmd_survey(args: argparse.Namespace) -> int:
     along = "along the depth contours" if survey.pattern == CONTOUR else f"heading {survey.heading_deg:.0f} deg"
     print(f"survey {name}: {len(survey.lines)} lines at {spacing}, {along}; "
           f"{survey.line_length_m / 1000:.2f} km of line, {survey.transit_m / 1000:.2f} km of transit")
-    to_contour = (f"; {survey.coverage_to_contour:.1%} of it to the safety contour (the band within the "
-                  f"{vessel.hazard_clearance_m:g} m clearance is not surveyed)") if survey.coverage_to_contour else ""
+    band = (f" (the band within the {vessel.hazard_clearance_m:g} m clearance is not surveyed)"
+            if (survey.coverage_to_contour or 1.0) < 0.9995 else "")
+    to_contour = f"; {survey.coverage_to_contour:.1%} of it to the safety contour{band}" \
+        if survey.coverage_to_contour else ""
     print(f"coverage {survey.coverage:.1%} of the navigable water in the area ({survey.navigable_m2 / 1e6:.3f} of "
           f"{survey.area_m2 / 1e6:.3f} km2 navigable){to_contour}; about {survey.duration_s / 3600:.2f} h at "
           f"{vessel.cruise_speed_mps:g} m/s")
@@ -236,6 +239,9 @@ def add_commands(sub: Any) -> None:
     p.add_argument("--lead-in-m", type=float, default=0.0,
                    help="a straight run-in of this many metres before each line, along it, where the water allows "
                         "(default 0)")
+    p.add_argument("--run-out-m", type=float, default=0.0,
+                   help="a straight run-out of this many metres past each line's end, along it, where the water allows; "
+                        "the sensor is off on it and the turn comes after it (default 0)")
     p.add_argument("--overlap", type=float, default=0.1,
                    help="share of a swath overlapping its neighbour's, with --swath-angle-deg (default 0.1)")
     p.add_argument("--heading-deg", default="auto",

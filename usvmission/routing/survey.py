@@ -76,6 +76,9 @@ class SurveyParams:
     lead_in_m
         A straight run-in of this length before each line, along it, where the water allows (the sensor and the
         heading settle before the line starts).
+    run_out_m
+        A straight run-out of this length past each line's end, along it, where the water allows (the boat
+        turns after the sensor is off, not on the line).
     """
 
     line_spacing_m: float = 0.0
@@ -83,10 +86,13 @@ class SurveyParams:
     swath_angle_deg: float | None = None
     overlap: float = 0.1
     lead_in_m: float = 0.0
+    run_out_m: float = 0.0
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.lead_in_m) and self.lead_in_m >= 0):
             raise ValueError(f"lead_in_m must be >= 0, got {self.lead_in_m}")
+        if not (math.isfinite(self.run_out_m) and self.run_out_m >= 0):
+            raise ValueError(f"run_out_m must be >= 0, got {self.run_out_m}")
         if self.swath_angle_deg is None and not (math.isfinite(self.line_spacing_m) and self.line_spacing_m > 0):
             raise ValueError(f"line_spacing_m must be > 0, got {self.line_spacing_m}")
         if self.swath_angle_deg is not None and not (0 < self.swath_angle_deg < 180):
@@ -130,6 +136,9 @@ class Survey:
     #: The share of the deep water free of dangers, up to the safety contour (no clearance kept), that is covered:
     #: the band within the clearance of the boundary is never surveyed.
     coverage_to_contour: float | None = None
+    #: Per line: its length and the least and greatest charted depth (DRVAL1) of the depth areas it crosses.
+    line_depths_m: tuple[tuple[float, float, float], ...] = ()
+    swath_angle_deg: float | None = None
 
     def as_dict(self) -> dict[str, object]:
         """The report's entry."""
@@ -142,6 +151,7 @@ class Survey:
                 "turns_trimmed": self.trimmed_turns, "turns_leaving_the_water": self.unfit_turns,
                 **({} if self.coverage_to_contour is None else
                    {"coverage_to_contour": round(self.coverage_to_contour, 4)}),
+                "per_line": [_line_entry(length, lo, hi, self.swath_angle_deg) for length, lo, hi in self.line_depths_m],
                 "uncovered_by_cause_m2": {cause: round(float(shapely.area(g)), 1) for cause, g in self.uncovered_parts},
                 **({} if self.seafloor_coverage is None else {
                     "spacing": "depth-adaptive", "seafloor_coverage": round(self.seafloor_coverage, 4),
@@ -360,6 +370,7 @@ def plan_survey(model: Model, name: str, polygon_latlon: AreaLatLon, params: Sur
     skipped = 0
     turns = 0
     trimmed = unfit = 0
+    ran_out = False
     v = model.vessel
     sail = SailParams(v.cruise_speed_mps, v.min_turn_radius_m, v.arrived_radius_m)
     water = model.area.water
@@ -372,7 +383,16 @@ def plan_survey(model: Model, name: str, polygon_latlon: AreaLatLon, params: Sur
         _, k, e = min(ends)
         todo.remove(k)
         piece = pieces[k] if e == 0 else pieces[k][::-1]
-        if lines and fitting:  # the turn from the last line into this one, as the boat sails it, stays in the water
+        if lines and fitting and ran_out:  # after a run-out the boat turns at its end: shorten that, not the line
+            fit = _fit_turn(model, np.array(path[-2:]), piece, sail, water)
+            if fit is None:
+                unfit += 1
+            elif fit[0] > 0 or fit[1] > 0:
+                trimmed += 1
+                path[-1] = _trim(np.array(path[-2:]), fit[0], end=True)[-1]
+                here = path[-1]
+                piece = _trim(piece, fit[1], end=False)
+        elif lines and fitting:  # the turn from the last line into this one, as the boat sails it, stays in the water
             fit = _fit_turn(model, lines[-1], piece, sail, water)
             if fit is None:
                 unfit += 1
@@ -406,6 +426,12 @@ def plan_survey(model: Model, name: str, polygon_latlon: AreaLatLon, params: Sur
         line_m += float(np.hypot(*np.diff(piece, axis=0).T).sum())
         turns += 1
         here = b
+        out_point = _lead_in(model, b, piece[-2], params.run_out_m)  # the run-in's rule, past the line's end
+        ran_out = out_point is not None
+        if out_point is not None:
+            path.append(out_point)
+            transit_m += params.run_out_m
+            here = out_point
     if not lines:
         raise SurveyError(f"survey {name!r}: no line of the area can be reached from the start")
     covered = shapely.union_all(shapely.buffer(np.array([shapely.LineString(ln) for ln in lines], dtype=object),
@@ -428,7 +454,33 @@ def plan_survey(model: Model, name: str, polygon_latlon: AreaLatLon, params: Sur
     return Survey(name, heading, tuple(lines), np.array(path), line_m, transit_m, coverage, area_m2,
                   navigable_m2, navigable_m2 - inside, duration, skipped, tuple(marks), seafloor,
                   spacing if adaptive is not None else None, fixed_seafloor, CONTOUR if contour else "parallel",
-                  uncovered_parts(model, polygon, seen), trimmed, unfit, _to_contour(model, polygon, seen))
+                  uncovered_parts(model, polygon, seen), trimmed, unfit, _to_contour(model, polygon, seen),
+                  tuple(line_depths(model, ln) for ln in lines), params.swath_angle_deg)
+
+
+def line_depths(model: Model, line: FloatArray) -> tuple[float, float, float]:
+    """A line's length and the least and greatest charted depth (DRVAL1) of the depth areas it crosses (NaN none)."""
+    length = float(np.hypot(*np.diff(line, axis=0).T).sum())
+    ll = model.frame.geometry_to_lonlat(shapely.LineString(line))
+    found = []
+    for name in ("DEPARE", "DRGARE"):
+        layer = model.chart.layer(name)
+        if len(layer):
+            hit = shapely.intersects(layer.geometries, ll)
+            found.append(layer.attribute("DRVAL1")[hit])
+    depths = np.concatenate(found) if found else np.empty(0)
+    depths = depths[np.isfinite(depths)]
+    return (length, float(depths.min()), float(depths.max())) if depths.size else (length, math.nan, math.nan)
+
+
+def _line_entry(length_m: float, least_m: float, most_m: float, swath_angle_deg: float | None) -> dict[str, object]:
+    """A line's report entry: its length, charted depth range and, with a swath angle, the swath at that depth."""
+    entry: dict[str, object] = {"length_m": round(length_m, 1),
+                                "depth_m": None if math.isnan(least_m) else [round(least_m, 1), round(most_m, 1)]}
+    if swath_angle_deg is not None and not math.isnan(least_m):
+        entry["swath_m"] = [round(swath_m(max(least_m, 0.0), swath_angle_deg), 1),
+                            round(swath_m(max(most_m, 0.0), swath_angle_deg), 1)]
+    return entry
 
 
 def _to_contour(model: Model, polygon: shapely.Geometry, seen: shapely.Geometry) -> float | None:
