@@ -161,7 +161,7 @@ def plan(spec: MissionSpec, progress: Callable[[str, int, int], None] | None = N
         stage["network"] = time.perf_counter()
         surveys = tuple(plan_survey(model, sv.name, sv.area_latlon,
                                     SurveyParams(sv.line_spacing_m, sv.heading_deg, sv.swath_angle_deg, sv.overlap,
-                                                 sv.lead_in_m, sv.run_out_m))
+                                                 sv.lead_in_m, sv.run_out_m, sv.cross_spacing_m))
                         for sv in spec.surveys)
         laid["surveys"] = surveys
         # each survey is entered where its first line starts and left where its last one ends

@@ -55,7 +55,7 @@ from usvmission.vessel import VesselProfile
 
 _TOP_KEYS = ("name", "charts", "vessel", "grid", "start", "goal", "task", "survey", "tour", "mission", "areas")
 _SURVEY_KEYS = ("name", "polygon", "area", "line_spacing_m", "swath_angle_deg", "overlap", "heading_deg", "lead_in_m",
-                "run_out_m", "line_start", "line_end")
+                "run_out_m", "cross_spacing_m", "line_start", "line_end")
 _POINT_KEYS = ("name", "lat", "lon", "dwell_s")
 _START_KEYS = (*_POINT_KEYS, "from_vehicle")
 _GRID_KEYS = ("hex_side", "bbox")
@@ -77,6 +77,7 @@ class SurveySpec:
     line_start: LineAction | None = None
     line_end: LineAction | None = None
     run_out_m: float = 0.0
+    cross_spacing_m: float = 0.0
 
     @property
     def polygon_latlon(self) -> tuple[tuple[float, float], ...]:
@@ -200,16 +201,18 @@ class _Reader:
         overlap = self.number(table, f"survey {name!r}", "overlap", 0.1)
         lead = self.number(table, f"survey {name!r}", "lead_in_m", 0.0)
         run_out = self.number(table, f"survey {name!r}", "run_out_m", 0.0)
+        cross = self.number(table, f"survey {name!r}", "cross_spacing_m", 0.0)
         from usvmission.routing.survey import SurveyParams
 
         try:
-            SurveyParams(spacing, None, swath, overlap, lead, run_out)
+            SurveyParams(spacing, None, swath, overlap, lead, run_out, cross)
             actions = [parse_line_action(table[key]) if key in table else None for key in ("line_start", "line_end")]
         except ValueError as exc:
             raise self.fail(where, str(exc)) from None
         area = tuple(tuple(tuple(r) for r in rings) for rings in parts)
         return SurveySpec(name, area, spacing, heading if heading == "contour" else (None if heading == "auto" else float(heading)),
-                          swath, overlap, lead, line_start=actions[0], line_end=actions[1], run_out_m=run_out)
+                          swath, overlap, lead, line_start=actions[0], line_end=actions[1], run_out_m=run_out,
+                          cross_spacing_m=cross)
 
 
 def load_spec(path: str | Path) -> MissionSpec:

@@ -426,3 +426,18 @@ def test_a_run_out_follows_each_line_and_each_line_reports_its_depths(demo_model
     assert swath[0]["swath_m"][0] == pytest.approx(2 * lo * math.tan(math.radians(60)), abs=0.1)  # type: ignore[index]
     with pytest.raises(ValueError, match="run_out_m"):
         SurveyParams(60.0, run_out_m=-1.0)
+
+
+def test_cross_lines_are_square_sailed_after_the_main_lines_and_reported_apart(demo_model_m) -> None:  # type: ignore[no-untyped-def]
+    ring = [(21.8265, 112.6635), (21.8265, 112.6670), (21.8295, 112.6670), (21.8295, 112.6635), (21.8265, 112.6635)]
+    plain = plan_survey(demo_model_m, "plain", ring, SurveyParams(60.0, 90.0))
+    tied = plan_survey(demo_model_m, "tied", ring, SurveyParams(60.0, 90.0, cross_spacing_m=150.0))
+    assert len(tied.lines) == len(plain.lines) and tied.coverage == pytest.approx(plain.coverage)
+    assert tied.cross_lines and tied.as_dict()["cross_lines"] == len(tied.cross_lines)
+    for ln in tied.cross_lines:  # square to the main lines (east-west): north-south
+        d = ln[-1] - ln[0]
+        assert abs(d[0]) < 1e-6 * abs(d[1])
+    assert tied.cross_line_m == pytest.approx(sum(float(np.hypot(*np.diff(c, axis=0).T).sum()) for c in tied.cross_lines))
+    last_main = max(e for s, e in tied.line_points[:len(tied.lines)])
+    assert all(s > last_main for s, _ in tied.line_points[len(tied.lines):])  # after every main line
+    assert tied.duration_s > plain.duration_s

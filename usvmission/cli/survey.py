@@ -55,7 +55,7 @@ def cmd_survey(args: argparse.Namespace) -> int:
         raise InputError(f"survey {name!r}: --line-spacing-m must be > 0, got {args.line_spacing_m:g}")
     try:
         params = SurveyParams(args.line_spacing_m or 0.0, None, args.swath_angle_deg, args.overlap, args.lead_in_m,
-                              args.run_out_m)
+                              args.run_out_m, args.cross_spacing_m)
     except ValueError as exc:
         raise InputError(f"survey {name!r}: {exc}") from None
     heading: float | str | None = (None if args.heading_deg == "auto" else
@@ -101,7 +101,8 @@ def cmd_survey(args: argparse.Namespace) -> int:
             files.update({f"{fmt}{'' if len(chunks) == 1 else k}": p for fmt, p in
                           write_mission_files(mission, stem, ("plan", "waypoints", "gpx", "rtz"),
                                               xtd_m=vessel.hazard_clearance_m).items()})
-        survey_picture(model, stage / f"{name}.png", area_polygon(model, name, parts), survey.lines, survey.path_xy,
+        survey_picture(model, stage / f"{name}.png", area_polygon(model, name, parts), (*survey.lines, *survey.cross_lines),
+                       survey.path_xy,
                        survey.uncovered_parts,
                        f"{name}: {len(survey.lines)} lines, {survey.coverage:.1%} of the navigable water covered")
         files["png"] = stage / f"{name}.png"
@@ -112,8 +113,10 @@ def cmd_survey(args: argparse.Namespace) -> int:
         return 0
     spacing = "depth-adaptive spacing" if survey.seafloor_coverage is not None else f"{args.line_spacing_m:g} m"
     along = "along the depth contours" if survey.pattern == CONTOUR else f"heading {survey.heading_deg:.0f} deg"
+    cross = (f", then {len(survey.cross_lines)} cross lines ({survey.cross_line_m / 1000:.2f} km) at "
+             f"{args.cross_spacing_m:g} m") if survey.cross_lines else ""
     print(f"survey {name}: {len(survey.lines)} lines at {spacing}, {along}; "
-          f"{survey.line_length_m / 1000:.2f} km of line, {survey.transit_m / 1000:.2f} km of transit")
+          f"{survey.line_length_m / 1000:.2f} km of line, {survey.transit_m / 1000:.2f} km of transit{cross}")
     band = (f" (the band within the {vessel.hazard_clearance_m:g} m clearance is not surveyed)"
             if (survey.coverage_to_contour or 1.0) < 0.9995 else "")
     to_contour = f"; {survey.coverage_to_contour:.1%} of it to the safety contour{band}" \
@@ -242,6 +245,9 @@ def add_commands(sub: Any) -> None:
     p.add_argument("--run-out-m", type=float, default=0.0,
                    help="a straight run-out of this many metres past each line's end, along it, where the water allows; "
                         "the sensor is off on it and the turn comes after it (default 0)")
+    p.add_argument("--cross-spacing-m", type=float, default=0.0,
+                   help="cross lines (tie lines for the sonar's quality control) at this spacing, square to the main "
+                        "lines, sailed after them and reported apart (default 0: none)")
     p.add_argument("--overlap", type=float, default=0.1,
                    help="share of a swath overlapping its neighbour's, with --swath-angle-deg (default 0.1)")
     p.add_argument("--heading-deg", default="auto",

@@ -79,6 +79,9 @@ class SurveyParams:
     run_out_m
         A straight run-out of this length past each line's end, along it, where the water allows (the boat
         turns after the sensor is off, not on the line).
+    cross_spacing_m
+        Cross lines (tie lines for the sonar's quality control) at this spacing, square to the main lines and
+        sailed after them, reported apart (0: none; not with contour lines).
     """
 
     line_spacing_m: float = 0.0
@@ -87,8 +90,11 @@ class SurveyParams:
     overlap: float = 0.1
     lead_in_m: float = 0.0
     run_out_m: float = 0.0
+    cross_spacing_m: float = 0.0
 
     def __post_init__(self) -> None:
+        if not (math.isfinite(self.cross_spacing_m) and self.cross_spacing_m >= 0):
+            raise ValueError(f"cross_spacing_m must be >= 0, got {self.cross_spacing_m}")
         if not (math.isfinite(self.lead_in_m) and self.lead_in_m >= 0):
             raise ValueError(f"lead_in_m must be >= 0, got {self.lead_in_m}")
         if not (math.isfinite(self.run_out_m) and self.run_out_m >= 0):
@@ -139,6 +145,9 @@ class Survey:
     #: Per line: its length and the least and greatest charted depth (DRVAL1) of the depth areas it crosses.
     line_depths_m: tuple[tuple[float, float, float], ...] = ()
     swath_angle_deg: float | None = None
+    #: Cross lines (tie lines), sailed after the main lines; ``line_points`` marks them too, after the main ones.
+    cross_lines: tuple[FloatArray, ...] = ()
+    cross_line_m: float = 0.0
 
     def as_dict(self) -> dict[str, object]:
         """The report's entry."""
@@ -152,6 +161,8 @@ class Survey:
                 **({} if self.coverage_to_contour is None else
                    {"coverage_to_contour": round(self.coverage_to_contour, 4)}),
                 "per_line": [_line_entry(length, lo, hi, self.swath_angle_deg) for length, lo, hi in self.line_depths_m],
+                **({"cross_lines": len(self.cross_lines), "cross_line_m": round(self.cross_line_m, 1)}
+                   if self.cross_lines else {}),
                 "uncovered_by_cause_m2": {cause: round(float(shapely.area(g)), 1) for cause, g in self.uncovered_parts},
                 **({} if self.seafloor_coverage is None else {
                     "spacing": "depth-adaptive", "seafloor_coverage": round(self.seafloor_coverage, 4),
@@ -363,6 +374,10 @@ def plan_survey(model: Model, name: str, polygon_latlon: AreaLatLon, params: Sur
         here = anchor_point(model, "start", *start_latlon).xy  # a start off the water is refused, saying why
     else:
         here = pieces[0][0]
+    n_main = len(pieces)
+    if params.cross_spacing_m > 0 and not contour:  # tie lines square to the main ones, sailed after them
+        pieces = [*pieces, *lay_lines(region, params.cross_spacing_m, (heading + 90.0) % 180.0)]
+    cross_flags: list[bool] = []
     todo = list(range(len(pieces)))
     path: list[FloatArray] = [here]
     lines: list[FloatArray] = []
@@ -378,7 +393,11 @@ def plan_survey(model: Model, name: str, polygon_latlon: AreaLatLon, params: Sur
     fitting = not contour and adaptive is None  # straight parallel lines; the others' turns are judged by `check`
     marks: list[tuple[int, int]] = []
     while todo:
-        candidates = [order[len(order) - len(todo)]] if order is not None else todo
+        main_left = [k for k in todo if k < n_main]
+        if main_left:
+            candidates = [order[len(order) - len(main_left)]] if order is not None else main_left
+        else:
+            candidates = todo
         ends = [(float(np.hypot(*(pieces[k][e] - here))), k, e) for k in candidates for e in (0, -1)]
         _, k, e = min(ends)
         todo.remove(k)
@@ -398,7 +417,6 @@ def plan_survey(model: Model, name: str, polygon_latlon: AreaLatLon, params: Sur
                 unfit += 1
             elif fit[0] > 0 or fit[1] > 0:
                 trimmed += 1
-                line_m -= fit[0]
                 old = lines[-1]
                 lines[-1] = _trim(old, fit[0], end=True)
                 path[len(path) - (len(old) - 1):] = list(lines[-1][1:])  # the line's points after its start
@@ -423,7 +441,7 @@ def plan_survey(model: Model, name: str, polygon_latlon: AreaLatLon, params: Sur
         path.extend(piece[1:])
         marks.append((len(path) - len(piece), len(path) - 1))
         lines.append(np.array(piece))
-        line_m += float(np.hypot(*np.diff(piece, axis=0).T).sum())
+        cross_flags.append(k >= n_main)
         turns += 1
         here = b
         out_point = _lead_in(model, b, piece[-2], params.run_out_m)  # the run-in's rule, past the line's end
@@ -434,12 +452,17 @@ def plan_survey(model: Model, name: str, polygon_latlon: AreaLatLon, params: Sur
             here = out_point
     if not lines:
         raise SurveyError(f"survey {name!r}: no line of the area can be reached from the start")
+    lengths = [float(np.hypot(*np.diff(ln, axis=0).T).sum()) for ln in lines]
+    line_m = sum(x for x, c in zip(lengths, cross_flags) if not c)
+    cross_m = sum(x for x, c in zip(lengths, cross_flags) if c)
+    cross_lines = tuple(ln for ln, c in zip(lines, cross_flags) if c)
+    lines = [ln for ln, c in zip(lines, cross_flags) if not c]  # the main lines: what the coverage is of
     covered = shapely.union_all(shapely.buffer(np.array([shapely.LineString(ln) for ln in lines], dtype=object),
                                                spacing / 2, quad_segs=8))
     inside = float(shapely.area(shapely.intersection(covered, region)))
     v = model.vessel
     turn_s = math.pi * max(v.min_turn_radius_m, spacing / 2) / v.cruise_speed_mps
-    duration = (line_m + transit_m) / v.cruise_speed_mps + max(turns - 1, 0) * turn_s
+    duration = (line_m + cross_m + transit_m) / v.cruise_speed_mps + max(turns - 1, 0) * turn_s
     seafloor = fixed_seafloor = None
     coverage = inside / navigable_m2
     seen = shapely.intersection(covered, region)
@@ -455,7 +478,7 @@ def plan_survey(model: Model, name: str, polygon_latlon: AreaLatLon, params: Sur
                   navigable_m2, navigable_m2 - inside, duration, skipped, tuple(marks), seafloor,
                   spacing if adaptive is not None else None, fixed_seafloor, CONTOUR if contour else "parallel",
                   uncovered_parts(model, polygon, seen), trimmed, unfit, _to_contour(model, polygon, seen),
-                  tuple(line_depths(model, ln) for ln in lines), params.swath_angle_deg)
+                  tuple(line_depths(model, ln) for ln in lines), params.swath_angle_deg, cross_lines, cross_m)
 
 
 def line_depths(model: Model, line: FloatArray) -> tuple[float, float, float]:
