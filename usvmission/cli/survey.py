@@ -83,7 +83,7 @@ def cmd_survey(args: argparse.Namespace) -> int:
 
     path_lon, path_lat = model.frame.to_lonlat(survey.path_xy[:, 0], survey.path_xy[:, 1])
     own_check = check_route(chart, vessel, list(zip(path_lat.tolist(), path_lon.tolist())),
-                            policy=policy_from_args(args), sailed=sail_params_of(vessel))
+                            policy=policy_from_args(args), area=model.area, sailed=sail_params_of(vessel))
     lon, lat = model.frame.to_lonlat(survey.path_xy[:, 0], survey.path_xy[:, 1])
     points = [RoutePoint(float(a), float(b), arrived_radius_m=vessel.arrived_radius_m) for a, b in zip(lat, lon)]
     starts = {s for s, _ in survey.line_points}

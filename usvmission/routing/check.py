@@ -174,9 +174,10 @@ def check_route(
     per_m = judge.per_m
     tracks: tuple[np.ndarray, ...] = ()
     if sailed is not None and len(xy) > 2:
-        tracks = tuple(sailed_path(xy, replace(sailed, arrived_radius_m=r))[0]
-                       for r in (sailed.arrived_radius_m, SAILED_OFF_M))
-        findings += _as_sailed(judge, xy, legs, vessel, sailed, findings, tracks)
+        sailed_tracks = [(r, *sailed_path(xy, replace(sailed, arrived_radius_m=r)))
+                         for r in (sailed.arrived_radius_m, SAILED_OFF_M)]
+        tracks = tuple(track for _, track, _ in sailed_tracks)
+        findings += _as_sailed(judge, xy, legs, vessel, sailed, findings, sailed_tracks)
     for category, name in ZOC_NAMES.items():
         metres, accuracy = per_m.get(name, 0.0), ZOC_ACCURACY[category][2]
         if metres > 0 and accuracy > c:
@@ -198,10 +199,11 @@ class _Judge:
         self.tree = shapely.STRtree([f.geometry for f in area.features]) if area.features else None
         self.per_m: dict[str, float] = {}
 
-    def segments(self, segs: Sequence[tuple[np.ndarray, int, bool]], zones: bool = True) -> list[Finding]:
+    def segments(self, segs: Sequence[tuple[np.ndarray, int, bool]], route_wide: bool = True) -> list[Finding]:
         """
         The findings of each ``(segment, leg id, near a berth)`` (a segment: two points, or a sailed turn's
-        polyline); with ``zones``, the metres in each ZOC counted and the traffic lanes' directions judged.
+        polyline); with ``route_wide`` (the route's own legs, not a sailed turn's stretch), the metres in each ZOC
+        counted and the traffic lanes' directions judged.
         """
         area, vessel, frame, shallow, tree, per_m = self.area, self.vessel, self.frame, self.shallow, self.tree, self.per_m
         c = vessel.hazard_clearance_m
@@ -249,7 +251,7 @@ class _Judge:
                 elif inside > 0:
                     findings.append(Finding("warning", a.object_class, f"passes an area with special conditions "
                                             f"({a.kind.replace('_', ' ')}, {a.action})", leg_id, lat, lon, 0.0, a.name, attrs))
-            for lane in (area.lanes if zones else ()):
+            for lane in (area.lanes if route_wide else ()):
                 against, part = lane.against_m(seg)
                 if against > MIN_STRETCH_M:
                     lat, lon = _at(frame, *shapely.get_coordinates(part)[0])
@@ -257,7 +259,7 @@ class _Judge:
                                             lane.name, {"ORIENT": lane.orient_deg, "against_m": round(against, 1)}))
             if berth:  # near a berth the smaller berth clearance is what must be kept: closer than the full one warns
                 findings[first:] = [_as_berth(f, vessel) for f in findings[first:]]
-            for category, geom in (area.zones if zones else ()):
+            for category, geom in (area.zones if route_wide else ()):
                 if shapely.intersects(leg, geom):
                     name = ZOC_NAMES.get(category, str(category))
                     per_m[name] = per_m.get(name, 0.0) + float(shapely.length(shapely.intersection(leg, geom)))
@@ -269,7 +271,8 @@ SAILED_OFF_M = 0.5
 
 
 def _as_sailed(judge: _Judge, xy: np.ndarray, legs: list[int], vessel: VesselProfile, sailed: SailParams,
-               already: Sequence[Finding], tracks: Sequence[np.ndarray]) -> list[Finding]:
+               already: Sequence[Finding],
+               tracks: Sequence[tuple[float, np.ndarray, np.ndarray]]) -> list[Finding]:
     """
     The findings of the path as sailed that the polyline does not have: at each waypoint the turn as the vehicle
     flies it (:func:`~usvmission.routing.sailed.sailed_path`), once turning from the arrived radius (cutting the
@@ -281,8 +284,7 @@ def _as_sailed(judge: _Judge, xy: np.ndarray, legs: list[int], vessel: VesselPro
     ends = shapely.points(xy[[0, -1]])
     seen = {(f.leg, f.object_class, f.rule) for f in already}
     out: list[Finding] = []
-    for switch_m in (sailed.arrived_radius_m, SAILED_OFF_M):
-        track, track_legs = sailed_path(xy, replace(sailed, arrived_radius_m=switch_m))  # as in ``tracks``
+    for switch_m, track, track_legs in tracks:  # (switching distance, track, its leg per point)
         off = shapely.distance(poly, shapely.points(track)) > SAILED_OFF_M
         if vessel.berth_clearance_m is not None:  # at the berths the polyline's own berth rule governs
             off &= shapely.distance(ends[0], shapely.points(track)) > vessel.berth_distance_m
@@ -295,7 +297,7 @@ def _as_sailed(judge: _Judge, xy: np.ndarray, legs: list[int], vessel: VesselPro
             corner = int(track_legs[a])
             how = (f"the turn at WP{legs[corner - 1]} as sailed (turn radius {sailed.turn_radius_m:g} m, "
                    f"{'from the arrived radius ' + format(switch_m, 'g') + ' m' if switch_m > SAILED_OFF_M else 'from the waypoint'})")
-            for f in judge.segments([(track[a:b], legs[corner - 1], False)], zones=False):
+            for f in judge.segments([(track[a:b], legs[corner - 1], False)], route_wide=False):
                 key = (f.leg, f.object_class, f.rule)
                 if f.level != "alarm" or key in seen:
                     continue
