@@ -55,7 +55,16 @@ def test_long_straight_legs_cost_no_more_steps_than_their_turns() -> None:
     assert abs(track[-1, 0] - 50_000.0) <= 10.0 + 1e-6
 
 
-@pytest.mark.parametrize("field", ["speed_mps", "turn_radius_m", "arrived_radius_m", "step_s"])
+@pytest.mark.parametrize("field", ["speed_mps", "arrived_radius_m", "step_s"])
 def test_bad_parameters_are_refused(field: str) -> None:
     with pytest.raises(ValueError, match=field):
         SailParams(**{field: 0.0})
+    with pytest.raises(ValueError, match="turn_radius_m"):
+        SailParams(turn_radius_m=-1.0)
+
+
+def test_a_boat_that_turns_on_the_spot_keeps_to_the_polyline() -> None:
+    """A turn radius of 0 (allowed for a vessel) sails the corners from the waypoint without swinging out."""
+    xy = np.array([(0.0, 0.0), (0.0, 100.0), (10.0, 100.0), (10.0, 0.0)])
+    track, _ = sailed_path(xy, SailParams(2.0, 0.0, 0.5))
+    assert shapely.distance(shapely.linestrings(xy), shapely.points(track)).max() < 1.5

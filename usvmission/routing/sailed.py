@@ -45,10 +45,12 @@ class SailParams:
     step_s: float = 0.25
 
     def __post_init__(self) -> None:
-        for name in ("speed_mps", "turn_radius_m", "arrived_radius_m", "step_s"):
+        for name in ("speed_mps", "arrived_radius_m", "step_s"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
                 raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+        if not (math.isfinite(self.turn_radius_m) and self.turn_radius_m >= 0):  # 0: turns on the spot
+            raise ValueError(f"turn_radius_m must be a finite number >= 0, got {self.turn_radius_m!r}")
 
 
 def sailed_path(xy: FloatArray, params: SailParams = SailParams(), max_steps: int = 2_000_000) -> tuple[FloatArray,
