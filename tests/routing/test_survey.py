@@ -143,8 +143,8 @@ def test_the_command_writes_a_mission_that_check_finds_clean(capsys, tmp_path: P
     assert main(["survey", str(area), *charts, "--line-spacing-m", "30", *OPTS, "-o", str(out), "--json"]) == 0
     report = json.loads(capsys.readouterr().out)
     entry = report["survey"][0]
-    # line ends are pulled back where the turn, sailed at the 20 m turn radius, would leave the water: about half
-    # a percent of the coverage here, and the check of the turns as sailed (below) is clean for it
+    # line ends are pulled back where the turn, sailed at the 20 m turn radius, would leave the water: 0.8 % of
+    # the coverage here (99.7 % before the trims, 98.9 % after); turns that still leave it are said (below)
     assert entry["name"] == "severn" and entry["coverage"] >= 0.985 and entry["lines"] > 10
     assert entry["turns_trimmed"] > 0
     assert entry["duration_s"] > (entry["line_length_m"] + entry["transit_m"]) / VESSEL.cruise_speed_mps
