@@ -13,6 +13,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 import numpy.typing as npt
+import shapely
 
 from usvmission.charts.chart import Chart
 from usvmission.charts.reader import read_chart
@@ -30,7 +31,7 @@ from usvmission.routing.route import (
     route_turns,
 )
 from usvmission.routing.sailed import SailParams
-from usvmission.routing.survey import Survey, SurveyParams, plan_survey
+from usvmission.routing.survey import Survey, SurveyError, SurveyParams, plan_survey
 from usvmission.spec import MissionSpec
 from usvmission.tour.aco import AcoParams
 from usvmission.tour.solve import Tour, TourParams, solve_tour
@@ -90,7 +91,7 @@ def join_legs(model: Model, network: CostNetwork, order: tuple[int, ...],
     line's end): where the order goes from the one to the other, the survey's own path is sailed, line by line.
     """
     surveys = surveys or {}
-    first = network.routes[(order[0], order[1])]  # the start is never a survey
+    first = network.routes[(order[0], order[1])]  # (its first point is the start's, a survey's entry or not)
     xy_parts: list[FloatArray] = [first.xy[:1]]
     ll_parts: list[FloatArray] = [first.lonlat[:1]]
     legs: list[Route] = []
@@ -145,50 +146,60 @@ def plan(spec: MissionSpec, progress: Callable[[str, int, int], None] | None = N
     SpecError
         The start is ``from_vehicle`` and its position was not read (``MissionSpec.from_position``).
     """
-    if not spec.start_known:
+    if not spec.start_known and not spec.start_at_survey:
         raise SpecError(f"{spec.source}: [start] is from_vehicle ({spec.start_from_vehicle}): plan it with "
                         "`usvmission plan SPEC`, which reads the vehicle's position first")
     t0 = time.perf_counter()
     chart = chart or read_chart(spec.charts)
+    _survey_on_charts(chart, spec)
     t1 = time.perf_counter()
     preload(QUERY_KERNELS + TOUR_KERNELS)  # from numba's cache, on a thread, while the models are built
     net_progress = (lambda k, n: progress("network", k, n)) if progress else None
     stage: dict[str, float] = {}
-
+    # one survey straight from the start: its lines are ordered from the side the boat comes from
+    hint = (spec.start.lat_deg, spec.start.lon_deg) if spec.start_known and len(spec.surveys) == 1 and not spec.tasks \
+        else None
+    nodes = _Nodes(len(spec.tasks), len(spec.surveys), spec.start_at_survey)
     laid: dict[str, tuple[Survey, ...]] = {}
 
     def attempt(model: Model) -> CostNetwork:
         stage["network"] = time.perf_counter()
         surveys = tuple(plan_survey(model, sv.name, sv.area_latlon,
                                     SurveyParams(sv.line_spacing_m, sv.heading_deg, sv.swath_angle_deg, sv.overlap,
-                                                 sv.lead_in_m, sv.run_out_m, sv.cross_spacing_m))
+                                                 sv.lead_in_m, sv.run_out_m, sv.cross_spacing_m),
+                                    hint).from_entry()  # the way there is the network's to route
                         for sv in spec.surveys)
         laid["surveys"] = surveys
         # each survey is entered where its first line starts and left where its last one ends
         entries = [_path_point(model, sv.path_xy[0], sv.name) for sv in surveys]
         exits = [_path_point(model, sv.path_xy[-1], f"{sv.name} (end)") for sv in surveys]
-        return build_network(model, (spec.start, *spec.tasks, *entries, *exits, spec.goal), progress=net_progress)
+        start = replace(entries[0], name=spec.start.name) if spec.start_at_survey else spec.start
+        points = (start, *spec.tasks, *entries[1 if spec.start_at_survey else 0:], *exits,
+                  *(() if spec.goal is None else (spec.goal,)))
+        return build_network(model, points, progress=net_progress)
 
     corners = [c for sv in spec.surveys for c in sv.polygon_latlon]
+    margin = SURVEY_MARGIN_M + spec.vessel.hazard_clearance_m if spec.surveys and not spec.tasks else None
     model, network = build_for_points(chart, spec.vessel, spec.hex_side,
                                       [(p.lat_deg, p.lon_deg) for p in spec.points] + corners,
-                                      attempt, spec.bbox, policy=spec.areas, builder=builder)
+                                      attempt, spec.bbox, policy=spec.areas, builder=builder, margin_m=margin)
     surveys = laid["surveys"]
     t2 = stage["network"]
     t3 = time.perf_counter()
     full = network.distance_nmi if spec.cost == "distance" else network.sailing_cost
-    first = 1 + len(spec.tasks)
-    entries = list(range(first, first + len(surveys)))
-    exits = list(range(first + len(surveys), first + 2 * len(surveys)))
-    matrix, nodes = survey_order(full, entries, exits)
-    goal = len(nodes) - 1
-    tour = _in_network(solve_tour(matrix, 0, goal, TourParams(solver=spec.solver), spec.seed), nodes,  # type: ignore[arg-type]
-                       dict(zip(entries, exits)))
+    matrix, kept = survey_order(full, nodes.entries, nodes.exits)
+    goal = len(kept) - 1
+    if spec.goal is None:  # an open end: a virtual goal every node reaches at no cost
+        matrix = np.pad(matrix, ((0, 1), (0, 1)))
+        goal = len(kept)
+    exits = dict(zip(nodes.entries, nodes.exits))
+    tour = _in_network(solve_tour(matrix, 0, goal, TourParams(solver=spec.solver), spec.seed), kept, exits)  # type: ignore[arg-type]
     aco = tour if tour.solver == "aco" else None
-    if aco is None and len(nodes) <= 60:  # the paper's colony too, for comparison and Figure 15
-        aco = solve_tour(matrix, 0, goal, TourParams(solver="aco", aco=AcoParams()), spec.seed)
+    if aco is None and 4 <= len(matrix) <= 61:  # the paper's colony too, for comparison and Figure 15 (given a choice)
+        aco = _in_network(solve_tour(matrix, 0, goal, TourParams(solver="aco", aco=AcoParams()), spec.seed), kept,
+                          exits)
     t4 = time.perf_counter()
-    route = join_legs(model, network, tour.order, {e: (sv, x) for e, x, sv in zip(entries, exits, surveys)})
+    route = join_legs(model, network, tour.order, {e: (sv, x) for e, x, sv in zip(nodes.entries, nodes.exits, surveys)})
     t5 = time.perf_counter()
     v = spec.vessel  # each turn judged as sailed, as `check` judges the written mission
     report = check_route(chart, v, route.waypoints_latlon, policy=spec.areas, area=model.area,
@@ -198,6 +209,40 @@ def plan(spec: MissionSpec, progress: Callable[[str, int, int], None] | None = N
     return PlanResult(spec, model, network, tour, route, aco, timings, report, surveys)
 
 
+#: Margin (m) of the model round a mission of surveys alone, beyond the clearance, so transits may go round
+#: what is near (it grows, as every margin does, where no way is found).
+SURVEY_MARGIN_M = 600.0
+
+
+@dataclass(frozen=True)
+class _Nodes:
+    """Where the surveys' entries and exits are among the network's points (start, tasks, entries, exits, goal)."""
+
+    tasks: int
+    surveys: int
+    start_at_survey: bool
+
+    @property
+    def entries(self) -> list[int]:
+        first = 1 + self.tasks
+        rest = list(range(first, first + self.surveys - (1 if self.start_at_survey else 0)))
+        return [0, *rest] if self.start_at_survey else rest
+
+    @property
+    def exits(self) -> list[int]:
+        first = 1 + self.tasks + self.surveys - (1 if self.start_at_survey else 0)
+        return list(range(first, first + self.surveys))
+
+
+def _survey_on_charts(chart: Chart, spec: MissionSpec) -> None:
+    """Refuse, before any model is built, a survey whose area lies wholly off the charts."""
+    coverage = chart.coverage()
+    for sv in spec.surveys:
+        lats, lons = zip(*sv.polygon_latlon) if sv.polygon_latlon else ((), ())
+        if lats and not shapely.intersects(coverage, shapely.box(min(lons), min(lats), max(lons), max(lats))):
+            raise SurveyError(f"survey {sv.name!r}: the polygon lies outside the charts' coverage")
+
+
 def _path_point(model: Model, xy: FloatArray, name: str) -> Point:
     """A point of the model's plane as a named network point."""
     lon, lat = model.frame.to_lonlat(xy[0], xy[1])
@@ -205,9 +250,14 @@ def _path_point(model: Model, xy: FloatArray, name: str) -> Point:
 
 
 def _in_network(tour: Tour, nodes: list[int], exits: dict[int, int]) -> Tour:
-    """A tour over :func:`survey_order`'s nodes as network points, each survey's exit after its entry."""
+    """
+    A tour over :func:`survey_order`'s nodes as network points, each survey's exit after its entry; a virtual
+    goal (an open end, numbered past the nodes) is left out.
+    """
     order: list[int] = []
     for k in tour.order:
+        if k >= len(nodes):
+            continue
         order.append(nodes[k])
         if nodes[k] in exits:
             order.append(exits[nodes[k]])

@@ -10,10 +10,10 @@ Mission specs (TOML): what to plan.
     [grid]
     hex_side = "50 m"                    # or "0.002 deg"
     bbox = [112.5, 21.5, 113.0, 22.0]    # optional W, S, E, N
-    [start]
+    [start]                              # with a [[survey]] optional: then the first line's start
     lat = 21.83
     lon = 112.663
-    [goal]
+    [goal]                               # with a [[survey]] optional: then where the last visit ends
     lat = 21.9256
     lon = 112.8218
     [[task]]
@@ -94,7 +94,9 @@ class MissionSpec:
     vessel: VesselProfile
     hex_side: HexSide
     start: Point
-    goal: Point
+    #: None: the mission ends where its last task or survey does (a spec with a ``[[survey]]`` may leave out
+    #: ``[goal]``).
+    goal: Point | None
     tasks: tuple[Point, ...]
     solver: str = "auto"
     seed: int = 0
@@ -105,6 +107,9 @@ class MissionSpec:
     areas: AreaPolicy = field(default_factory=AreaPolicy)
     start_from_vehicle: str | None = None
     surveys: tuple[SurveySpec, ...] = ()
+    #: The mission starts where the first survey's first line does (a spec with a ``[[survey]]`` may leave out
+    #: ``[start]``); ``start`` is then a placeholder without a position until the planner lays the survey.
+    start_at_survey: bool = False
 
     def from_position(self, lat: float, lon: float) -> MissionSpec:
         """The same spec starting at a position (the vehicle's, read by the CLI)."""
@@ -117,8 +122,9 @@ class MissionSpec:
 
     @property
     def points(self) -> tuple[Point, ...]:
-        """Start, tasks, goal: the order of the cost matrix."""
-        return (self.start, *self.tasks, self.goal)
+        """Start, tasks, goal (those given): the order of the cost matrix."""
+        return ((*(() if self.start_at_survey else (self.start,)), *self.tasks,
+                 *(() if self.goal is None else (self.goal,))))
 
 
 class _Reader:
@@ -299,6 +305,7 @@ def load_spec(path: str | Path) -> MissionSpec:
     if from_vehicle is not None and not isinstance(from_vehicle, str):
         raise r.fail("[start] ", f"`from_vehicle` must be a connection string such as \"udpout:127.0.0.1:14550\", "
                                  f"got {from_vehicle!r}")
+    at_survey = bool(surveys) and data.get("start") is None  # it starts at the first survey's first line
     mission = r.table(data.get("mission"), "mission", tuple(f.name for f in fields(MissionParams)))
     try:
         MissionParams(**mission)
@@ -309,8 +316,10 @@ def load_spec(path: str | Path) -> MissionSpec:
         charts=tuple(src.parent / str(c) for c in charts),
         vessel=vessel,
         hex_side=side,
-        start=r.point(data.get("start"), "start", "start", _START_KEYS),
-        goal=r.point(data.get("goal"), "goal", "goal"),
+        start=(Point("start", math.nan, math.nan) if at_survey else
+               r.point(data.get("start"), "start", "start", _START_KEYS)),
+        goal=None if surveys and data.get("goal") is None else r.point(data.get("goal"), "goal", "goal"),
+        start_at_survey=at_survey,
         tasks=tasks,
         solver=solver,
         seed=seed,

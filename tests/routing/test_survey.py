@@ -299,6 +299,27 @@ def test_each_line_is_run_into_along_its_own_direction_where_the_water_allows() 
     assert survey.transit_m > plain.transit_m and survey.line_length_m == pytest.approx(plain.line_length_m)
 
 
+@pytest.mark.parametrize("lead_m", [0.0, 30.0])
+def test_a_survey_entered_at_its_first_line_keeps_its_order_and_drops_only_the_way_there(lead_m: float) -> None:
+    _, model = _annapolis()
+    start = (38.9300, -76.4300)  # east of the area, in the bay
+    laid = plan_survey(model, "entry", ANNAPOLIS, SurveyParams(40.0, lead_in_m=lead_m), start)
+    entered = laid.from_entry()
+    k = laid.entry_index
+    assert k > 0 and laid.entry_transit_m > 0  # the way from the start to the first line was laid
+    first_start = laid.path_xy[laid.line_points[0][0]]
+    assert np.allclose(entered.path_xy[0], laid.path_xy[k])
+    # the entry is the first line's start, or its run-in just before it
+    assert laid.line_points[0][0] - k == (1 if lead_m and not np.allclose(entered.path_xy[0], first_start) else 0)
+    for (s0, e0), (s1, e1) in zip(laid.line_points, entered.line_points):
+        assert np.allclose(laid.path_xy[s0], entered.path_xy[s1]) and np.allclose(laid.path_xy[e0], entered.path_xy[e1])
+    way = float(np.hypot(*np.diff(laid.path_xy[:k + 1], axis=0).T).sum())
+    assert entered.transit_m == pytest.approx(laid.transit_m - way)
+    assert entered.duration_s == pytest.approx(laid.duration_s - way / model.vessel.cruise_speed_mps)
+    assert entered.lines is laid.lines and np.array_equal(entered.from_entry().path_xy, entered.path_xy)
+    assert plan_survey(model, "no start", ANNAPOLIS, SurveyParams(40.0)).entry_index == 0
+
+
 def test_a_start_on_land_and_a_tiny_item_limit_are_one_line_errors(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
     charts = [str(shared_cell("US5MD1MC.000")), str(shared_cell("US4MD81M.000"))]
     area = _geojson(tmp_path / "severn.geojson", ANNAPOLIS)

@@ -310,7 +310,7 @@ def test_a_survey_split_over_the_item_limit_flies_part_after_part(sitl, tmp_path
                  "--item-limit", "14", "--line-start", "DO_SET_RELAY,0,1", "--line-end", "DO_SET_RELAY,0,0",
                  "-o", str(out), "--json"]) == 0
     report = json.loads(capsys.readouterr().out)
-    parts = [read_mission_file(str(out / f"box-{k}.plan")) for k in range(1, report["missions"] + 1)]
+    parts = [read_mission_file(str(out / f"box-{k}.plan")) for k in range(1, len(report["missions"]) + 1)]
     assert len(parts) >= 2 and all(len(m.items) <= 14 for m in parts)
     watch = DangerWatch(read_chart(DEMO_CHART), VesselProfile())
     ends = []

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 import time
 from pathlib import Path
 from typing import Any
@@ -12,14 +13,8 @@ from typing import Any
 def cmd_demo(args: argparse.Namespace) -> int:
     """The whole chain on a spec: plan, write files, fly it on the simulated boat, summarise."""
     from usvmission.atomic import write_text
+    from usvmission.cli.plan import write_plan
     from usvmission.cli.progress import bar_callback, compile_notice
-    from usvmission.mission.files import (
-        build_mission,
-        mission_params,
-        write_mission_files,
-    )
-    from usvmission.mission.formats.geojson import mission_features
-    from usvmission.output.report import write_plan_outputs
     from usvmission.output.track_geojson import track_geojson
     from usvmission.planner import plan
     from usvmission.sim.demo import fly
@@ -33,18 +28,16 @@ def cmd_demo(args: argparse.Namespace) -> int:
         result = plan(spec, progress=update)
     finally:
         close()
-    mission, _ = build_mission(result)
     out = Path(args.output) if args.output else Path("out") / spec.name
-    from usvmission.atomic import file_set
-
-    with file_set(out) as stage:  # the planned set replaces the old one together
-        staged = write_plan_outputs(result, stage, mission_features(mission))
-        staged.update(write_mission_files(mission, stage / spec.name, ("plan", "waypoints"),
-                                          fence_storage_bytes=mission_params(spec).fence_storage_bytes))
-    files = {k: out / p.name for k, p in staged.items()}
+    report, missions = write_plan(result, out)  # as `plan` writes it
+    mission = missions[0]
+    if len(missions) > 1:
+        print(f"note: the mission exceeds the item limit and is split into {len(missions)} missions; the demo flies the "
+              "first (fly the others with upload, start and monitor)", file=sys.stderr)
+    files = [Path(p) for p in report["files"].values()]
     t1 = time.perf_counter()
     print(f"planned {spec.name}: {' > '.join(result.order_names)}, {result.route.distance_nmi:.2f} nmi "
-          f"({t1 - t0:.1f} s); wrote {', '.join(str(p) for p in files.values())}", flush=True)
+          f"({t1 - t0:.1f} s); wrote {', '.join(str(p) for p in files)}", flush=True)
     update, close = bar_callback()
     try:
         flight = fly(result, mission, speedup=args.speedup, lossy=args.lossy, timeout_s=args.timeout_s or 300.0,

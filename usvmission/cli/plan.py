@@ -178,8 +178,6 @@ def _print_route(args: argparse.Namespace, data: dict[str, Any], written: list[s
 def cmd_plan(args: argparse.Namespace) -> int:
     """``usvmission plan SPEC.toml [-o DIR] [--json]``."""
     from usvmission.cli.progress import bar_callback
-    from usvmission.mission.formats.geojson import mission_features
-    from usvmission.output.report import plan_report, write_plan_outputs
     from usvmission.planner import plan
     from usvmission.spec import load_spec
 
@@ -207,21 +205,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
     finally:
         close()
     out_dir = Path(args.output) if args.output else Path("out") / spec.name
-    missions, fences = build_missions(result)
-    mission = missions[0]
-    storage = mission_params(spec).fence_storage_bytes
-    with file_set(out_dir) as stage:  # the whole set replaces the old one, or none of it does
-        staged = write_plan_outputs(result, stage, [f for m in missions for f in mission_features(m)])
-        for k, part in enumerate(missions, 1):
-            tag = "" if len(missions) == 1 else f"-{k}"
-            staged.update({f"{fmt}{tag}": path for fmt, path in
-                           write_mission_files(part, stage / f"{spec.name}{tag}", ("plan", "waypoints"),
-                                               fence_storage_bytes=storage).items()})
-    files = {k: out_dir / p.name for k, p in staged.items()}
-    report = plan_report(result)
-    report["mission"] = mission_summary(mission, fences) | fence_report(result, mission, fences)
-    report["missions"] = [mission_summary(m, fences) for m in missions]
-    report["files"] = {k: str(v) for k, v in files.items()}
+    report, missions = write_plan(result, out_dir)
     if args.json:
         print_json(report)
     else:
@@ -250,6 +234,41 @@ def cmd_plan(args: argparse.Namespace) -> int:
         for path in report["files"].values():
             print(f"wrote {path}")
     return 0
+
+
+#: What a plan writes of each mission (and its .param beside them), for `plan` and `survey` alike.
+MISSION_FORMATS = ("plan", "waypoints", "gpx", "rtz")
+
+
+def write_plan(result: Any, out_dir: Path) -> tuple[dict[str, Any], tuple[Any, ...]]:
+    """
+    Write a plan's whole set of files into ``out_dir`` (replacing the old set, or nothing): its missions (split
+    over the item limit) in :data:`MISSION_FORMATS` and the report (NAME.json), GeoJSON and pictures; return the
+    report and the missions.
+    """
+    import json
+
+    from usvmission.atomic import write_text
+    from usvmission.mission.formats.geojson import mission_features
+    from usvmission.output.report import plan_report, write_plan_outputs
+
+    spec = result.spec
+    missions, fences = build_missions(result)
+    storage = mission_params(spec).fence_storage_bytes
+    with file_set(out_dir) as stage:  # the whole set replaces the old one, or none of it does
+        staged = write_plan_outputs(result, stage, [f for m in missions for f in mission_features(m)])
+        for k, part in enumerate(missions, 1):
+            tag = "" if len(missions) == 1 else f"-{k}"
+            staged.update({f"{fmt}{tag}": path for fmt, path in
+                           write_mission_files(part, stage / f"{spec.name}{tag}", MISSION_FORMATS,
+                                               result.route.waypoints_latlon if len(missions) == 1 else (),
+                                               spec.vessel.hazard_clearance_m, storage).items()})
+        report = plan_report(result)
+        report["mission"] = mission_summary(missions[0], fences) | fence_report(result, missions[0], fences)
+        report["missions"] = [mission_summary(m, fences) for m in missions]
+        report["files"] = {k: str(out_dir / p.name) for k, p in staged.items()}
+        write_text(staged["report"], json.dumps(report, indent=1))  # the report with what was written
+    return report, missions
 
 
 def cmd_export(args: argparse.Namespace) -> int:

@@ -3,13 +3,10 @@
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
-import time
-from dataclasses import replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from usvmission.cli.common import (
     LatLon,
@@ -24,118 +21,63 @@ from usvmission.errors import InputError
 from usvmission.mission.actions import LineAction, parse_line_action
 from usvmission.mission.formats.area import read_area
 
-#: Margin (m) of the model round a survey area, beyond the clearance, so transits may go round what is near.
-AREA_MARGIN_M = 600.0
-
+if TYPE_CHECKING:
+    from usvmission.spec import MissionSpec
 
 def cmd_survey(args: argparse.Namespace) -> int:
-    """``usvmission survey AREA CHART... --line-spacing-m S [-o OUT]``."""
+    """
+    ``usvmission survey AREA CHART... --line-spacing-m S [-o OUT]``: a mission spec of one ``[[survey]]``
+    (:func:`survey_spec`), planned and written as ``plan`` plans and writes it.
+    """
     import shapely
 
-    from usvmission.atomic import file_set, write_text
-    from usvmission.grid.model import build_model, points_box
-    from usvmission.mission.files import write_mission_files
-    from usvmission.mission.routepoints import RoutePoint
-    from usvmission.output.plot import survey_picture
-    from usvmission.routing.survey import (
-        CONTOUR,
-        SurveyError,
-        SurveyParams,
-        area_polygon,
-        plan_survey,
-    )
-    from usvmission.units import parse_hex_side
+    from usvmission.cli.plan import write_plan
+    from usvmission.cli.progress import bar_callback
+    from usvmission.planner import plan
+    from usvmission.routing.survey import CONTOUR, SurveyError
 
-    name = args.name or Path(args.area_file).stem
-    if args.item_limit < 5:  # home, a speed change, a waypoint and the sensor on and off
-        raise InputError(f"survey {name!r}: --item-limit must be at least 5, got {args.item_limit}")
-    if args.swath_angle_deg is None and args.line_spacing_m is None:
-        raise InputError(f"survey {name!r}: give --line-spacing-m, or --swath-angle-deg for depth-adaptive spacing")
-    if args.line_spacing_m is not None and not (math.isfinite(args.line_spacing_m) and args.line_spacing_m > 0):
-        raise InputError(f"survey {name!r}: --line-spacing-m must be > 0, got {args.line_spacing_m:g}")
-    try:
-        params = SurveyParams(args.line_spacing_m or 0.0, None, args.swath_angle_deg, args.overlap, args.lead_in_m,
-                              args.run_out_m, args.cross_spacing_m)
-    except ValueError as exc:
-        raise InputError(f"survey {name!r}: {exc}") from None
-    heading: float | str | None = (None if args.heading_deg == "auto" else
-                                   CONTOUR if args.heading_deg == CONTOUR else _heading(args.heading_deg, name))
-    params = replace(params, heading_deg=heading)
-    parts = read_area(Path(args.area_file), name)
-    t0 = time.perf_counter()
+    spec = survey_spec(args)
+    name = spec.name
     chart = chart_from_args(args)
-    vessel = vessel_from_args(args)
-    pts = [p for rings in parts for p in rings[0]] + ([args.from_] if args.from_ else [])
-    box = points_box(pts, AREA_MARGIN_M + vessel.hazard_clearance_m)
-    cw, cs, ce, cn = (float(v) for v in shapely.bounds(chart.coverage()))
-    box = (max(box[0], cw), max(box[1], cs), min(box[2], ce), min(box[3], cn))
-    if not (box[0] < box[2] and box[1] < box[3]):
-        raise InputError(f"survey {name!r}: the polygon lies outside the charts' coverage")
-    build = builder_from_args(args) or build_model
-    model = build(chart, vessel, parse_hex_side(args.hex_side), box, 0, policy_from_args(args))
+    update, close = bar_callback()
     try:
-        survey = plan_survey(model, name, parts, params, args.from_)
+        result = plan(spec, progress=update, chart=chart, builder=builder_from_args(args))
     except SurveyError as exc:
         raise InputError(str(exc)) from None
-    planned_s = time.perf_counter() - t0
-    from usvmission.cli.check import sail_params_of
-    from usvmission.routing.check import check_route
-
-    path_lon, path_lat = model.frame.to_lonlat(survey.path_xy[:, 0], survey.path_xy[:, 1])
-    own_check = check_route(chart, vessel, list(zip(path_lat.tolist(), path_lon.tolist())),
-                            policy=policy_from_args(args), area=model.area, sailed=sail_params_of(vessel))
-    lon, lat = model.frame.to_lonlat(survey.path_xy[:, 0], survey.path_xy[:, 1])
-    points = [RoutePoint(float(a), float(b), arrived_radius_m=vessel.arrived_radius_m) for a, b in zip(lat, lon)]
-    starts = {s for s, _ in survey.line_points}
-    ends = {e for _, e in survey.line_points}
-    chunks = _missions(points, starts, ends, args.line_start, args.line_end, args.item_limit, vessel.cruise_speed_mps)
-    chunks, fence_notes = _with_fences(model, chunks, vessel, not args.no_fence)
-    report: dict[str, Any] = {"survey": [survey.as_dict()], "planned_s": round(planned_s, 2), "missions": len(chunks),
-                              "fences": fence_notes, "check": own_check.as_dict()}
+    finally:
+        close()
     out = Path(args.output) if args.output else Path("out") / name
-    with file_set(out) as stage:
-        files = {}
-        for k, chunk in enumerate(chunks, 1):
-            stem = stage / (name if len(chunks) == 1 else f"{name}-{k}")
-            mission = chunk
-            files.update({f"{fmt}{'' if len(chunks) == 1 else k}": p for fmt, p in
-                          write_mission_files(mission, stem, ("plan", "waypoints", "gpx", "rtz"),
-                                              xtd_m=vessel.hazard_clearance_m).items()})
-        survey_picture(model, stage / f"{name}.png", area_polygon(model, name, parts), (*survey.lines, *survey.cross_lines),
-                       survey.path_xy,
-                       survey.uncovered_parts,
-                       f"{name}: {len(survey.lines)} lines, {survey.coverage:.1%} of the navigable water covered")
-        files["png"] = stage / f"{name}.png"
-        report["files"] = {k: str(out / p.name) for k, p in files.items()}
-        write_text(stage / f"{name}.json", json.dumps(report, indent=1))
+    report, missions = write_plan(result, out)
     if args.json:
         print_json(report)
         return 0
+    survey, vessel, own_check = result.surveys[0], spec.vessel, result.check
     spacing = "depth-adaptive spacing" if survey.seafloor_coverage is not None else f"{args.line_spacing_m:g} m"
     along = "along the depth contours" if survey.pattern == CONTOUR else f"heading {survey.heading_deg:.0f} deg"
     cross = (f", then {len(survey.cross_lines)} cross lines ({survey.cross_line_m / 1000:.2f} km) at "
              f"{args.cross_spacing_m:g} m") if survey.cross_lines else ""
     print(f"survey {name}: {len(survey.lines)} lines at {spacing}, {along}; "
-          f"{survey.line_length_m / 1000:.2f} km of line, {survey.transit_m / 1000:.2f} km of transit{cross}")
+          f"{survey.line_length_m / 1000:.2f} km of line, {survey.transit_m / 1000:.2f} km of transit between them"
+          f"{cross}")
     band = (f" (the band within the {vessel.hazard_clearance_m:g} m clearance is not surveyed)"
             if (survey.coverage_to_contour or 1.0) < 0.9995 else "")
     to_contour = f"; {survey.coverage_to_contour:.1%} of it to the safety contour{band}" \
         if survey.coverage_to_contour else ""
     print(f"coverage {survey.coverage:.1%} of the navigable water in the area ({survey.navigable_m2 / 1e6:.3f} of "
-          f"{survey.area_m2 / 1e6:.3f} km2 navigable){to_contour}; about {survey.duration_s / 3600:.2f} h at "
-          f"{vessel.cruise_speed_mps:g} m/s")
+          f"{survey.area_m2 / 1e6:.3f} km2 navigable){to_contour}; about {report['duration_s'] / 3600:.2f} h at "
+          f"{vessel.cruise_speed_mps:g} m/s, {report['distance_nmi']:.2f} nmi in all")
     outside = sum(float(shapely.area(g)) for cause, g in survey.uncovered_parts if cause == "outside the charts")
     if outside > 0.005 * survey.area_m2:
         print(f"warning: {outside / survey.area_m2:.0%} of the area ({outside / 1e6:.3f} km2) lies outside the charts "
               "read: it is not surveyed", file=sys.stderr)
-    for f in own_check.warnings:  # the areas with special conditions and coarse zones of confidence it crosses
+    for f in own_check.warnings if own_check else ():  # the areas with special conditions and coarse zones it crosses
         if f.object_class == "M_QUAL":
             print(f"warning: the survey runs {f.rule}", file=sys.stderr)
         elif f.object_class and not f.attributes.get("as_sailed"):
             name_ = f" {f.name!r}" if f.name else ""
             print(f"warning: the survey {f.rule.replace('passes', 'crosses', 1)}{name_} ({f.object_class})",
                   file=sys.stderr)
-    if own_check.alarms:
+    if own_check and own_check.alarms:
         print(f"warning: `usvmission check` of this survey finds {len(own_check.alarms)} alarm(s): run it for the "
               "list", file=sys.stderr)
     if survey.seafloor_coverage is not None:
@@ -145,19 +87,54 @@ def cmd_survey(args: argparse.Namespace) -> int:
     if survey.skipped:
         print(f"warning: {survey.skipped} line(s) could not be reached from the start and are left out", file=sys.stderr)
     if survey.trimmed_turns or survey.unfit_turns:  # once, not once a turn
-        v = model.vessel
-        fitted = (f"{survey.trimmed_turns} line end(s) pulled back so the turn, sailed at the {v.min_turn_radius_m:g} m "
-                  "turn radius, stays in the water") if survey.trimmed_turns else ""
+        fitted = (f"{survey.trimmed_turns} line end(s) pulled back so the turn, sailed at the "
+                  f"{vessel.min_turn_radius_m:g} m turn radius, stays in the water") if survey.trimmed_turns else ""
         left = (f"{survey.unfit_turns} turn(s) still leave it as sailed (`usvmission check` names them; a wider "
                 "--line-spacing-m or a smaller --min-turn-radius-m, if the boat turns tighter, helps)") \
             if survey.unfit_turns else ""
         print(f"{'warning' if survey.unfit_turns else 'note'}: {'; '.join(t for t in (fitted, left) if t)}",
               file=sys.stderr)
-    if len(chunks) > 1:
-        print(f"note: {len(points)} waypoints exceed the {args.item_limit}-item limit: {len(chunks)} missions, each "
-              "starting where the last ended", file=sys.stderr)
-    print(f"wrote {out}/ ({', '.join(sorted(p.name for p in files.values()))}, {name}.json)")
+    if len(missions) > 1:
+        print(f"note: {report['waypoint_count']} waypoints exceed the {args.item_limit}-item limit: {len(missions)} "
+              "missions, each starting where the last ended", file=sys.stderr)
+    print(f"wrote {out}/ ({', '.join(sorted(Path(p).name for p in report['files'].values()))})")
     return 0
+
+
+def survey_spec(args: argparse.Namespace) -> MissionSpec:
+    """
+    The mission spec ``survey``'s arguments stand for: one ``[[survey]]``, the start at ``--from`` (else at the
+    first line) and no goal (the mission ends at the last line), as a spec file would give it to ``plan``.
+    """
+    from usvmission.routing.network import Point
+    from usvmission.routing.survey import CONTOUR, SurveyParams
+    from usvmission.spec import MissionSpec, SurveySpec
+    from usvmission.units import parse_hex_side
+
+    name = args.name or Path(args.area_file).stem
+    if args.item_limit < 5:  # home, a speed change, a waypoint and the sensor on and off
+        raise InputError(f"survey {name!r}: --item-limit must be at least 5, got {args.item_limit}")
+    if args.swath_angle_deg is None and args.line_spacing_m is None:
+        raise InputError(f"survey {name!r}: give --line-spacing-m, or --swath-angle-deg for depth-adaptive spacing")
+    if args.line_spacing_m is not None and not (math.isfinite(args.line_spacing_m) and args.line_spacing_m > 0):
+        raise InputError(f"survey {name!r}: --line-spacing-m must be > 0, got {args.line_spacing_m:g}")
+    try:  # checked as the planner will take them
+        SurveyParams(args.line_spacing_m or 0.0, None, args.swath_angle_deg, args.overlap, args.lead_in_m,
+                     args.run_out_m, args.cross_spacing_m)
+        side = parse_hex_side(args.hex_side)
+    except ValueError as exc:
+        raise InputError(f"survey {name!r}: {exc}") from None
+    heading: float | str | None = (None if args.heading_deg == "auto" else
+                                   CONTOUR if args.heading_deg == CONTOUR else _heading(args.heading_deg, name))
+    area = read_area(Path(args.area_file), name)
+    survey = SurveySpec(name, tuple(tuple(tuple(r) for r in rings) for rings in area), args.line_spacing_m or 0.0,
+                        heading, args.swath_angle_deg, args.overlap, args.lead_in_m, args.line_start, args.line_end,
+                        args.run_out_m, args.cross_spacing_m)
+    start = Point("start", *args.from_) if args.from_ else Point("start", math.nan, math.nan)
+    return MissionSpec(name, tuple(Path(c) for c in args.charts), vessel_from_args(args), side, start, None, (),
+                       mission={"item_limit": args.item_limit, "fence": not args.no_fence},
+                       source=Path(args.area_file), areas=policy_from_args(args), surveys=(survey,),
+                       start_at_survey=args.from_ is None)
 
 
 def _heading(text: str, name: str) -> float:
@@ -176,57 +153,6 @@ def line_action(text: str) -> LineAction:
         return parse_line_action(text)
     except ValueError as exc:
         raise argparse.ArgumentTypeError(str(exc)) from None
-
-
-def _missions(points: list[Any], starts: set[int], ends: set[int], on: LineAction | None, off: LineAction | None,
-              item_limit: int, speed_mps: float) -> tuple[Any, ...]:
-    """
-    The survey's missions: home, a speed change, then a waypoint per point, the line-start action after each
-    line's first point and the line-end action after its last; beyond ``item_limit`` items, split
-    (:func:`~usvmission.mission.split.split_mission`).
-    """
-    from usvmission.mission.items import Mission, MissionItem, renumber, to_e7, waypoint
-    from usvmission.mission.mavenums import MavCmd, MavFrame, MissionType
-    from usvmission.mission.split import split_mission
-
-    home = points[0]
-    items = [MissionItem(0, MavFrame.GLOBAL_INT, MavCmd.NAV_WAYPOINT, x=to_e7(home.lat_deg), y=to_e7(home.lon_deg)),
-             MissionItem(0, MavFrame.MISSION, MavCmd.DO_CHANGE_SPEED, param1=1.0, param2=speed_mps, param3=-1.0)]
-    if 0 in starts and on:  # the first line may start where the boat does
-        items.append(on.item())
-    for k, p in enumerate(points[1:], 1):
-        items.append(waypoint(p.lat_deg, p.lon_deg, 0.0, p.arrived_radius_m))
-        if k in starts and on:
-            items.append(on.item())
-        elif k in ends and off:
-            items.append(off.item())
-    mission = Mission(home.lat_deg, home.lon_deg, renumber(items, MissionType.MISSION), cruise_speed_mps=speed_mps)
-    return split_mission(mission, item_limit, [(on.item(), off.item() if off else None)] if on else [])
-
-
-def _with_fences(model: Any, chunks: tuple[Any, ...], vessel: Any, fence: bool) -> tuple[tuple[Any, ...],
-                                                                                       list[dict[str, Any]]]:
-    """
-    Each survey mission with the geofence of its own part (as ``plan`` builds it: no charted land inside), a
-    rally point where it starts, and the vehicle parameters it expects (so ``upload --set-params`` has its .param).
-    """
-    from dataclasses import replace as with_
-
-    from usvmission.mission.export import own_fence, rally_items
-    from usvmission.mission.items import MissionParams, vehicle_parameters
-
-    params = MissionParams()
-    out, notes = [], []
-    for chunk in chunks:
-        items: tuple[Any, ...] = ()
-        if fence:
-            items, fences = own_fence(model, chunk, params)
-            notes.append({"fence_bytes": fences.storage_bytes, "fence_margin_m": fences.margin_m,
-                          "fence_polygons": len(fences.inclusion) + len(fences.exclusion),
-                          "fence_left_out": len(fences.left_out)})
-        out.append(with_(chunk, fence=items, rally=rally_items([(chunk.home_lat_deg, chunk.home_lon_deg)]),
-                         vehicle_params=vehicle_parameters(vessel, fence=bool(items))))
-    return tuple(out), notes
 
 
 def add_commands(sub: Any) -> None:

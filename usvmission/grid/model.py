@@ -175,12 +175,13 @@ def build_for_points(
     square: int = 0,
     policy: AreaPolicy = AreaPolicy(),
     builder: ModelBuilder | None = None,
+    margin_m: float | None = None,
 ) -> tuple[Model, T]:
     """
     A model covering what a job needs, and the job's result on it.
 
     With ``bbox_lonlat`` the grid covers that box. Without, it covers the points' box plus a margin
-    (half the box's larger span, at least 2 km and 20 cells), and the margin triples each time
+    (``margin_m``, by default half the box's larger span, at least 2 km and 20 cells), and the margin triples each time
     ``attempt`` finds no path, until the box holds the whole coverage; so a folder with an overview
     cell still plans a harbour route at harbour resolution.
 
@@ -198,7 +199,7 @@ def build_for_points(
     lons = [p[1] for p in points_latlon]
     span_m = max(max(lats) - min(lats), (max(lons) - min(lons)) * math.cos(math.radians(sum(lats) / len(lats)))) * 111_320.0
     side_m = hex_side.value * (111_320.0 if hex_side.unit == "deg" else 1.0)
-    margin = max(MIN_MARGIN_M, 0.5 * span_m, 20 * side_m)
+    margin = max(MIN_MARGIN_M, 0.5 * span_m, 20 * side_m) if margin_m is None else margin_m
     while True:
         w, s, e, n = points_box(points_latlon, margin)
         whole = w <= cw and s <= cs and e >= ce and n >= cn

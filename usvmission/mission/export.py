@@ -79,7 +79,9 @@ def mission_from_plan(result: PlanResult, params: MissionParams = MissionParams(
         for at, action in ((s, survey.line_start), (e, survey.line_end)):
             if action is not None:
                 after.setdefault(index.get(at, -1), []).append(action.item())
-    home = (result.spec.start.lat_deg, result.spec.start.lon_deg)
+    spec = result.spec  # home: the start, or where the first survey's first line (or its run-in) begins
+    home = (spec.start.lat_deg, spec.start.lon_deg) if spec.start_known else \
+        (to_e7(float(route.lonlat[0, 1])) / 1e7, to_e7(float(route.lonlat[0, 0])) / 1e7)
     items, tasks = mission_items(home, points, vessel, params, after, check_limit=not split)
     fences = None
     fence: tuple[MissionItem, ...] = ()
@@ -89,7 +91,8 @@ def mission_from_plan(result: PlanResult, params: MissionParams = MissionParams(
         fences = build_fences(result.model, full, params.fence_margin_m, params.fence_max_vertices,
                               params.fence_total_vertices, FenceStorage(params.fence_storage_bytes))
         fence = fence_items(fences)
-    rally = rally_items([(result.spec.goal.lat_deg, result.spec.goal.lon_deg)]) if params.rally else ()
+    goal = result.spec.goal  # the rally point: the goal, or with an open end the start
+    rally = rally_items([(goal.lat_deg, goal.lon_deg) if goal is not None else home]) if params.rally else ()
     mission = Mission(home[0], home[1], items, fence, rally, tasks, vehicle_parameters(vessel, fence=bool(fence)),
                       vessel.cruise_speed_mps, params.dialect)
     return mission, fences

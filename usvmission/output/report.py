@@ -75,8 +75,15 @@ def plan_features(result: PlanResult) -> list[dict[str, Any]]:
 
 
 def write_plan_outputs(result: PlanResult, out_dir: str | Path, extra_features: list[dict[str, Any]] | None = None) -> dict[str, Path]:
-    """Write NAME.json, NAME.geojson, NAME.png (Fig. 14) and NAME_aco.png (Fig. 15) into ``out_dir``."""
-    from usvmission.output.plot import convergence_picture, route_picture
+    """
+    Write NAME.json, NAME.geojson, NAME.png (Fig. 14), NAME_aco.png (Fig. 15) and each survey's picture
+    (NAME_survey.png, or NAME_survey1.png ... for several) into ``out_dir``.
+    """
+    from usvmission.output.plot import (
+        convergence_picture,
+        route_picture,
+        survey_picture,
+    )
 
     out = Path(out_dir)
     name = result.spec.name
@@ -91,7 +98,7 @@ def write_plan_outputs(result: PlanResult, out_dir: str | Path, extra_features: 
         p = result.network.points[idx]
         x, y = model.frame.to_xy(p.lon_deg, p.lat_deg)
         last = visit == len(result.tour.order) - 1
-        text = "start" if visit == 0 else ("goal" if last else f"visit {visit}: {p.name}")
+        text = "start" if visit == 0 else ("goal" if last and result.spec.goal is not None else f"visit {visit}: {p.name}")
         labels.append((text, float(x), float(y)))
     fences = []
     items = [f["geometry"]["coordinates"] for f in extra_features or [] if f["properties"].get("kind") == "mission_item"]
@@ -118,4 +125,12 @@ def write_plan_outputs(result: PlanResult, out_dir: str | Path, extra_features: 
                             flown=(result.tour.solver, result.tour.length) if flown else None)
     else:
         files.pop("aco_png")
+    for k, (sv, spec_sv) in enumerate(zip(result.surveys, result.spec.surveys)):  # each survey's own picture
+        from usvmission.routing.survey import area_polygon
+
+        tag = "survey" if len(result.surveys) == 1 else f"survey{k + 1}"
+        files[f"{tag}_png"] = out / f"{name}_{tag}.png"
+        survey_picture(model, files[f"{tag}_png"], area_polygon(model, sv.name, spec_sv.area_latlon),
+                       (*sv.lines, *sv.cross_lines), result.route.xy, sv.uncovered_parts,
+                       f"{sv.name}: {len(sv.lines)} lines, {sv.coverage:.1%} of the navigable water covered")
     return files

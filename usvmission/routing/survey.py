@@ -148,6 +148,22 @@ class Survey:
     #: Cross lines (tie lines), sailed after the main lines; ``line_points`` marks them too, after the main ones.
     cross_lines: tuple[FloatArray, ...] = ()
     cross_line_m: float = 0.0
+    #: Where in ``path_xy`` the transit from the start to the first line ends (its run-in, or its first point),
+    #: and that transit's length and time: 0 when the survey was laid without a start.
+    entry_index: int = 0
+    entry_transit_m: float = 0.0
+    entry_transit_s: float = 0.0
+
+    def from_entry(self) -> Survey:
+        """
+        The survey entered where its first line is, without the transit from the start it was laid from (its
+        lines still ordered from that start): for a planner that routes the way there itself.
+        """
+        k = self.entry_index
+        return replace(self, path_xy=self.path_xy[k:], line_points=tuple((s - k, e - k) for s, e in self.line_points),
+                       transit_m=self.transit_m - self.entry_transit_m,
+                       duration_s=self.duration_s - self.entry_transit_s, entry_index=0, entry_transit_m=0.0,
+                       entry_transit_s=0.0)
 
     def as_dict(self) -> dict[str, object]:
         """The report's entry."""
@@ -392,6 +408,7 @@ def plan_survey(model: Model, name: str, polygon_latlon: AreaLatLon, params: Sur
     shapely.prepare(water)
     fitting = not contour and adaptive is None  # straight parallel lines; the others' turns are judged by `check`
     marks: list[tuple[int, int]] = []
+    entry_index, entry_m = 0, 0.0
     while todo:
         main_left = [k for k in todo if k < n_main]
         if main_left:
@@ -438,6 +455,9 @@ def plan_survey(model: Model, name: str, polygon_latlon: AreaLatLon, params: Sur
                 unfit += 1
         transit_m += float(np.hypot(*np.diff(leg, axis=0).T).sum()) if len(leg) > 1 else 0.0
         path.extend(leg[1:])
+        if not lines and start_latlon is not None:  # the way from the start ends here (at the run-in, if one)
+            entry_index = len(path) - 1 - (1 if lead is not None else 0)
+            entry_m = float(np.hypot(*np.diff(np.array(path[:entry_index + 1]), axis=0).T).sum())
         path.extend(piece[1:])
         marks.append((len(path) - len(piece), len(path) - 1))
         lines.append(np.array(piece))
@@ -478,7 +498,8 @@ def plan_survey(model: Model, name: str, polygon_latlon: AreaLatLon, params: Sur
                   navigable_m2, navigable_m2 - inside, duration, skipped, tuple(marks), seafloor,
                   spacing if adaptive is not None else None, fixed_seafloor, CONTOUR if contour else "parallel",
                   uncovered_parts(model, polygon, seen), trimmed, unfit, _to_contour(model, polygon, seen),
-                  tuple(line_depths(model, ln) for ln in lines), params.swath_angle_deg, cross_lines, cross_m)
+                  tuple(line_depths(model, ln) for ln in lines), params.swath_angle_deg, cross_lines, cross_m,
+                  entry_index, entry_m, entry_m / v.cruise_speed_mps)
 
 
 def line_depths(model: Model, line: FloatArray) -> tuple[float, float, float]:

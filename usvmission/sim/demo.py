@@ -34,7 +34,7 @@ def fly(result: PlanResult, mission: Mission, speedup: float = 100.0, lossy: boo
     spec = result.spec
     water, frame = grounding_area([str(c) for c in spec.charts], spec.vessel.draft_m)
     port = free_udp_port()
-    vehicle = SimVehicle(SimConfig(spec.start.lat_deg, spec.start.lon_deg, connect=f"udpin:127.0.0.1:{port}",
+    vehicle = SimVehicle(SimConfig(mission.home_lat_deg, mission.home_lon_deg, connect=f"udpin:127.0.0.1:{port}",
                                    speedup=speedup, water=water, frame=frame)).start()
     relay = LossyRelay(port, seed=seed, max_seconds=timeout_s + 60) if lossy else None
     url = f"udpout:127.0.0.1:{relay.port if relay else port}"
@@ -57,11 +57,11 @@ def fly(result: PlanResult, mission: Mission, speedup: float = 100.0, lossy: boo
     names = {seq: name for name, seq in mission.task_items.items()}
     visited = [names[s] for s in vehicle.reached if s in names]
     lon, lat = vehicle.position_lonlat()
-    goal = spec.goal
+    end_lon, end_lat = (float(v) for v in result.route.lonlat[-1])  # the goal, or where an open end ends
     return {
         "upload_s": upload_s, "wall_s": mon.wall_s, "sim_time_s": vehicle.sim_time_s,
         "visited_order": visited, "reached": list(vehicle.reached), "groundings": len(vehicle.groundings),
-        "goal_error_m": geodesic_distance_m(lon, lat, goal.lon_deg, goal.lat_deg),
+        "goal_error_m": geodesic_distance_m(lon, lat, end_lon, end_lat),
         "track": [(t, la, lo) for t, la, lo in vehicle.track], "statustexts": list(vehicle.statustexts),
         "relay": relay.stats if relay else None,
     }
