@@ -218,3 +218,47 @@ def test_the_tour_weighs_a_survey_by_where_it_is_entered_and_where_it_is_left() 
     tour = solve_tour(matrix, 0, 3, TourParams(solver="exact"), 0)
     assert [nodes[k] for k in tour.order] == [0, 2, 1, 4]
     assert tour.length == pytest.approx(full[0, 2] + full[3, 1] + full[1, 4])
+
+
+def test_a_plan_with_a_tide_crosses_the_bank_the_plan_at_datum_goes_round(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    from dataclasses import replace
+
+    from tests.conftest import shared_cell
+    from usvmission.spec import load_spec
+
+    spec = tmp_path / "bank.toml"
+    spec.write_text(f"""name = "bank"
+charts = ["{shared_cell('US5AK3MM.000')}"]
+[vessel]
+hazard_clearance_m = 15
+[start]
+lat = 56.0656745
+lon = -132.4751549
+[goal]
+lat = 56.0650889
+lon = -132.4675566
+[tide]
+file = "{ROOT / 'charts' / 'tides' / 'point-harrington.json'}"
+depart = "2026-12-21T19:00Z"
+""")
+    from usvmission.planner import plan
+
+    tidal = plan(load_spec(spec))
+    at_datum = plan(replace(load_spec(spec), tide_file=None, depart_s=None))
+    assert tidal.tide is not None and tidal.tide["datum"] == "MLLW" and float(tidal.tide["tide_m_added"]) > 4  # type: ignore[arg-type]
+    assert tidal.spec.vessel.tide_m > 4 and at_datum.tide is None and at_datum.spec.vessel.tide_m == 0
+    assert tidal.route.distance_nmi < 0.9 * at_datum.route.distance_nmi
+    assert tidal.check is not None and not tidal.check.alarms
+
+
+def test_a_tide_table_needs_its_file_and_departure(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    from usvmission.errors import SpecError
+    from usvmission.spec import load_spec
+
+    text = (ROOT / "missions" / "paper.toml").read_text()
+    path = tmp_path / "s.toml"
+    for table, why in (('[tide]\nfile = "x.json"\n', "needs both `file`"),
+                       ('[tide]\nfile = "x.json"\ndepart = "2026-12-21T14:30"\n', "has no time zone")):
+        path.write_text(text + "\n" + table)
+        with pytest.raises(SpecError, match=why):
+            load_spec(path)

@@ -17,6 +17,9 @@ the command line catches only that root and prints one line.
     │   └── NoPathError             no navigable path joins two points
     ├── TourError                   a cost matrix that cannot be toured
     ├── SpecError                   a malformed mission spec (TOML)
+    ├── TideError
+    │   ├── TideFileError           a tide file that is missing, malformed or not a station's harmonics
+    │   └── TideDatumError          the chart's sounding datum is not among the station's datums
     ├── MissionError
     │   ├── MissionLimitError       more items than the vehicle accepts
     │   ├── InvalidItemError        an item out of range or unknown to the dialect
@@ -95,6 +98,18 @@ class TourError(UsvMissionError, ValueError):
 
 class SpecError(UsvMissionError, ValueError):
     """A malformed mission spec."""
+
+
+class TideError(UsvMissionError, ValueError):
+    """A tide prediction that cannot be made (a departure outside the prediction's span, say)."""
+
+
+class TideFileError(TideError):
+    """A tide file that is missing, unreadable or malformed (named with the file and what is wrong)."""
+
+
+class TideDatumError(TideError):
+    """The chart's sounding datum is not among the tide station's datums (both named)."""
 
 
 class MissionError(UsvMissionError):

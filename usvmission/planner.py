@@ -75,11 +75,21 @@ class PlanResult:
     timings_s: dict[str, float] = field(default_factory=dict)
     check: CheckReport | None = None
     surveys: tuple[Survey, ...] = ()
+    #: With a ``[tide]``: the station, datum, the voyage's span and the water added to every charted depth.
+    tide: dict[str, object] | None = None
 
     @property
     def order_names(self) -> list[str]:
         """Visiting order by point name."""
         return self.tour.names(self.network.names)
+
+    @property
+    def duration_s(self) -> float:
+        """The whole mission's time at the cruise speed: its length, each point's hold, each survey's line-end turns."""
+        v = self.spec.vessel
+        holds = sum(p.dwell_s for p in self.route.stops.values())
+        survey_turns = sum(sv.duration_s - (sv.line_length_m + sv.transit_m) / v.cruise_speed_mps for sv in self.surveys)
+        return self.route.distance_nmi * METRES_PER_NMI / v.cruise_speed_mps + holds + survey_turns
 
 
 def join_legs(model: Model, network: CostNetwork, order: tuple[int, ...],
@@ -140,17 +150,53 @@ def plan(spec: MissionSpec, progress: Callable[[str, int, int], None] | None = N
     point can be reached (:func:`~usvmission.grid.model.build_for_points`). ``chart`` is the spec's
     charts already read (else they are read here); ``builder`` builds the models (a disk cache, say).
 
+    With a ``[tide]`` every charted depth has the lowest water of the voyage added (from the departure to the
+    mission's end at its cruise speed: planned again, at most twice, where the voyage outlasts the span assumed).
+
     Raises
     ------
     ChartError, BlockedPointError, NoPathError, TourError
     SpecError
         The start is ``from_vehicle`` and its position was not read (``MissionSpec.from_position``).
+    TideError
+        The tide file is unreadable, on another datum than the chart's, or does not cover the voyage.
     """
     if not spec.start_known and not spec.start_at_survey:
         raise SpecError(f"{spec.source}: [start] is from_vehicle ({spec.start_from_vehicle}): plan it with "
                         "`usvmission plan SPEC`, which reads the vehicle's position first")
     t0 = time.perf_counter()
     chart = chart or read_chart(spec.charts)
+    if spec.tide_file is None or spec.depart_s is None:
+        return _plan(spec, progress, chart, builder, t0)
+    from usvmission.routing.tidal import tide_vessel
+    from usvmission.tide.clock import chart_clock
+    from usvmission.tide.source import iso_utc, read_tide
+
+    clock = chart_clock(read_tide(spec.tide_file), chart.cells)
+    depart = spec.depart_s
+    span = FIRST_TIDE_SPAN_S
+    for _ in range(3):
+        vessel = tide_vessel(spec.vessel, clock, depart, depart + span)
+        result = _plan(replace(spec, vessel=vessel), progress, chart, builder, t0)
+        if result.duration_s <= span:
+            break
+        span = 1.1 * result.duration_s
+    low, at = clock.lowest_m(depart, depart + span)
+    tide: dict[str, object] = {"station": clock.name, "datum": clock.datum, "source": str(spec.tide_file),
+                               "depart": iso_utc(depart), "arrive": iso_utc(depart + result.duration_s),
+                               "assumed_until": iso_utc(depart + span), "lowest_tide_m": round(low, 3),
+                               "lowest_at": iso_utc(at), "tide_m_added": vessel.tide_m,
+                               "clearance_loss_m": vessel.tide_above_clearance_datum_m}
+    return replace(result, tide=tide)
+
+
+#: The voyage first assumed (s) when a tide is given: the plan is made again where it is longer.
+FIRST_TIDE_SPAN_S = 3600.0
+
+
+def _plan(spec: MissionSpec, progress: Callable[[str, int, int], None] | None, chart: Chart,
+          builder: ModelBuilder | None, t0: float) -> PlanResult:
+    """:func:`plan` at the spec's vessel as it is (its tide already on it)."""
     _survey_on_charts(chart, spec)
     t1 = time.perf_counter()
     preload(QUERY_KERNELS + TOUR_KERNELS)  # from numba's cache, on a thread, while the models are built

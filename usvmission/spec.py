@@ -35,6 +35,9 @@ Mission specs (TOML): what to plan.
     line_start = "DO_SET_RELAY,0,1"      # optional: a command at each line's start (and line_end at its end)
     [mission]                            # export settings (see usvmission.mission)
     item_limit = 655
+    [tide]                               # optional: depths at the tide of the voyage (usvmission.tide)
+    file = "tides/station.json"          # a neaps/tide-database station, or a CSV of time, height_m, datum
+    depart = "2026-12-21T14:30Z"
 """
 
 from __future__ import annotations
@@ -53,7 +56,7 @@ from usvmission.routing.network import Point
 from usvmission.units import HexSide, parse_hex_side
 from usvmission.vessel import VesselProfile
 
-_TOP_KEYS = ("name", "charts", "vessel", "grid", "start", "goal", "task", "survey", "tour", "mission", "areas")
+_TOP_KEYS = ("name", "charts", "vessel", "grid", "start", "goal", "task", "survey", "tour", "mission", "areas", "tide")
 _SURVEY_KEYS = ("name", "polygon", "area", "line_spacing_m", "swath_angle_deg", "overlap", "heading_deg", "lead_in_m",
                 "run_out_m", "cross_spacing_m", "line_start", "line_end")
 _POINT_KEYS = ("name", "lat", "lon", "dwell_s")
@@ -110,6 +113,10 @@ class MissionSpec:
     #: The mission starts where the first survey's first line does (a spec with a ``[[survey]]`` may leave out
     #: ``[start]``); ``start`` is then a placeholder without a position until the planner lays the survey.
     start_at_survey: bool = False
+    #: ``[tide]``: a tide source (:func:`~usvmission.tide.source.read_tide`) and the departure (s since 1970 UTC):
+    #: every charted depth then has the lowest water of the voyage added (:func:`~usvmission.routing.tidal.tide_vessel`).
+    tide_file: Path | None = None
+    depart_s: float | None = None
 
     def from_position(self, lat: float, lon: float) -> MissionSpec:
         """The same spec starting at a position (the vehicle's, read by the CLI)."""
@@ -251,7 +258,7 @@ def load_spec(path: str | Path) -> MissionSpec:
     charts = data.get("charts")
     if not isinstance(charts, list) or not charts or not all(isinstance(c, str) for c in charts):
         raise r.fail("", "`charts` must be a non-empty list of chart files or folders")
-    vessel_keys = tuple(f.name for f in fields(VesselProfile))
+    vessel_keys = tuple(f.name for f in fields(VesselProfile) if not f.name.startswith("tide"))  # tides: [tide]
     vt = r.table(data.get("vessel"), "vessel", vessel_keys)
     try:
         if "zoc" in vt and not isinstance(vt["zoc"], bool):
@@ -306,6 +313,19 @@ def load_spec(path: str | Path) -> MissionSpec:
         raise r.fail("[start] ", f"`from_vehicle` must be a connection string such as \"udpout:127.0.0.1:14550\", "
                                  f"got {from_vehicle!r}")
     at_survey = bool(surveys) and data.get("start") is None  # it starts at the first survey's first line
+    tide = r.table(data.get("tide"), "tide", ("file", "depart"))
+    if tide and not ("file" in tide and "depart" in tide):
+        raise r.fail("[tide] ", "needs both `file` (a tide station's JSON or a CSV of heights) and `depart` (ISO 8601 "
+                                "with its zone, e.g. \"2026-12-21T14:30Z\")")
+    depart_s = None
+    if tide:
+        from usvmission.errors import TideError
+        from usvmission.tide.source import parse_time_s
+
+        try:
+            depart_s = parse_time_s(str(tide["depart"]), "`depart`")
+        except TideError as exc:
+            raise r.fail("[tide] ", str(exc)) from None
     mission = r.table(data.get("mission"), "mission", tuple(f.name for f in fields(MissionParams)))
     try:
         MissionParams(**mission)
@@ -320,6 +340,8 @@ def load_spec(path: str | Path) -> MissionSpec:
                r.point(data.get("start"), "start", "start", _START_KEYS)),
         goal=None if surveys and data.get("goal") is None else r.point(data.get("goal"), "goal", "goal"),
         start_at_survey=at_survey,
+        tide_file=src.parent / str(tide["file"]) if tide else None,
+        depart_s=depart_s,
         tasks=tasks,
         solver=solver,
         seed=seed,

@@ -55,6 +55,12 @@ class VesselProfile:
     zoc: bool = False
     berth_clearance_m: float | None = None
     berth_distance_m: float = 150.0
+    #: The height of the water above the chart's sounding datum where and when the boat sails (a predicted
+    #: tide, negative below the datum: it makes the water shallower), and how far it stands above the chart's
+    #: clearance datum (where positive, every overhead clearance is that much less). Set from a tide source
+    #: (:mod:`usvmission.tide`), never by hand: 0 is the chart as charted.
+    tide_m: float = 0.0
+    tide_above_clearance_datum_m: float = 0.0
 
     def __post_init__(self) -> None:
         for name in ("draft_m", "under_keel_m", "hazard_clearance_m", "arrived_radius_m", "min_turn_radius_m",
@@ -68,10 +74,17 @@ class VesselProfile:
                              f" got {self.berth_clearance_m}")
         if not (math.isfinite(self.berth_distance_m) and self.berth_distance_m > 0):
             raise ValueError(f"berth_distance_m must be > 0, got {self.berth_distance_m}")
+        if not (math.isfinite(self.tide_m) and math.isfinite(self.tide_above_clearance_datum_m)):
+            raise ValueError(f"tide_m must be finite, got {self.tide_m}")
         if not (math.isfinite(self.cruise_speed_mps) and self.cruise_speed_mps > 0):
             raise ValueError(f"cruise_speed_mps must be > 0, got {self.cruise_speed_mps}")
 
     @property
     def required_depth_m(self) -> float:
-        """Least charted depth the boat may enter."""
-        return self.draft_m + self.under_keel_m
+        """Least charted depth the boat may enter: draft and under-keel clearance, less the tide above the datum."""
+        return self.draft_m + self.under_keel_m - self.tide_m
+
+    @property
+    def required_clearance_m(self) -> float:
+        """Least charted overhead clearance the boat may pass under: air draft, margin and any water above its datum."""
+        return self.air_draft_m + self.air_draft_margin_m + max(0.0, self.tide_above_clearance_datum_m)

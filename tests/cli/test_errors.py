@@ -69,6 +69,17 @@ def bad_plan(tmp: Path, edit: Callable[[dict], None]) -> str:  # type: ignore[ty
 
 
 OFFLINE = [  # (error class, argv builder, words the line must hold)
+    (errors.TideFileError, lambda t: ["route", str(DEMO_CHART), "--from", "21.83,112.663", "--to", "21.66,112.75",
+                                      "--tide", str(t / "none.json"), "--depart", "2026-12-21T14:30Z"],
+     ["cannot read tide file", "none.json"]),
+    (errors.TideDatumError, lambda t: ["route", str(DEMO_CHART), "--from", "21.83,112.663", "--to", "21.66,112.75",
+                                       "--tide", str(ROOT / "charts" / "tides" / "point-harrington.json"),
+                                       "--depart", "2026-12-21T14:30Z"],
+     ["does not say its sounding datum (DSPM SDAT)", "a tide cannot be put on it"]),
+    (errors.TideError, lambda t: ["route", str(DEMO_CHART), "--from", "21.83,112.663", "--to", "21.66,112.75",
+                                  "--tide", str(ROOT / "charts" / "tides" / "point-harrington.json"),
+                                  "--depart", "21 Dec 2026"],
+     ["--depart '21 Dec 2026' is not an ISO 8601 time such as 2026-12-21T14:30Z"]),
     (errors.OutsideChartError, lambda t: ["route", str(DEMO_CHART), "--from", "21.95,112.1", "--to", "21.66,112.75"],
      ["start (21.950000, 112.100000) is outside the chart area", "(the charts cover 21.5000 N to 22.0000 N, "
       "112.5000 E to 113.0000 E)"]),

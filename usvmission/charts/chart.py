@@ -113,6 +113,10 @@ class CellInfo:
     scale: int = 0
     update_date: str = ""
     coverage_km2: float = 0.0
+    #: S-57 VERDAT codes of the soundings' datum (``DSPM_SDAT``: 12 MLLW, 23 LAT) and of the heights and
+    #: clearances' (``DSPM_VDAT``: 16 MHW); 0 unknown.
+    sounding_datum: int = 0
+    vertical_datum: int = 0
 
     @property
     def identified(self) -> bool:

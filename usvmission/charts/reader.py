@@ -43,7 +43,8 @@ from usvmission.geo import geodesic_area_km2
 
 log = logging.getLogger(__name__)
 
-_DSID_FIELDS = ("DSID_DSNM", "DSID_EDTN", "DSID_UPDN", "DSID_AGEN", "DSID_ISDT", "DSID_UADT", "DSID_INTU", "DSPM_CSCL")
+_DSID_FIELDS = ("DSID_DSNM", "DSID_EDTN", "DSID_UPDN", "DSID_AGEN", "DSID_ISDT", "DSID_UADT", "DSID_INTU", "DSPM_CSCL",
+                "DSPM_SDAT", "DSPM_VDAT")
 #: Open options of the S-57 driver for soundings: one point per sounding with its depth.
 _SOUNDG_OPTIONS = {"SPLIT_MULTIPOINT": "ON", "ADD_SOUNDG_DEPTH": "ON"}
 
@@ -249,6 +250,8 @@ def _cell_info(path: Path, driver: str, names: set[str]) -> CellInfo:
         band=_whole(values.get("DSID_INTU", "")),
         scale=_whole(values.get("DSPM_CSCL", "")),
         update_date=values.get("DSID_UADT", ""),
+        sounding_datum=_whole(values.get("DSPM_SDAT", "")),
+        vertical_datum=_whole(values.get("DSPM_VDAT", "")),
     )
 
 

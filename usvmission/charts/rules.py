@@ -280,7 +280,7 @@ def obstacles(chart: Chart, vessel: VesselProfile, when: dt.date | None = None) 
         if name == "MORFAC":
             keep &= layer.attribute("CATMOR") != 7
         out.extend(_features(layer, "structure", keep, ("CATSLC", "WATLEV", "CATMOR")))
-    limit = vessel.air_draft_m + vessel.air_draft_margin_m
+    limit = vessel.required_clearance_m
     for name in OVERHEAD_CLASSES:
         layer = chart.layer(name)
         clearance = overhead_clearance(layer)

@@ -9,11 +9,13 @@ from typing import Any
 
 from usvmission.cli.common import (
     add_chart_options,
+    add_tide_options,
     add_vessel_options,
     chart_from_args,
     plural,
     policy_from_args,
     print_json,
+    tide_args,
     vessel_from_args,
 )
 from usvmission.errors import UsvMissionError
@@ -36,9 +38,20 @@ def cmd_check(args: argparse.Namespace) -> int:
     chart = chart_from_args(args, print_notes=False)  # the notes are the report's warnings, printed below
     vessel = vessel_from_args(args)
     sailed = None if args.polyline_only else sail_params(mission, vessel)
-    report = check_route(chart, vessel, points, legs, policy_from_args(args), notes=[*notes, *chart.notes],
-                         sailed=sailed)
-    data: dict[str, Any] = {"route": str(args.route), **report.as_dict()}
+    clock = tide_from_args(args, chart)
+    tidal = None
+    if clock is not None:
+        from usvmission.routing.tidal import TidalJudge
+        from usvmission.tide.source import parse_time_s
+
+        judge = TidalJudge(chart, vessel, points, clock, legs, policy_from_args(args), [*notes, *chart.notes], sailed,
+                           holds_of(mission))
+        tidal = judge.judge(parse_time_s(args.depart, "--depart"))
+        report = tidal.check
+    else:
+        report = check_route(chart, vessel, points, legs, policy_from_args(args), notes=[*notes, *chart.notes],
+                             sailed=sailed)
+    data: dict[str, Any] = {"route": str(args.route), **report.as_dict(), "tide": tide_summary(tidal, chart)}
     if args.output:
         stem = Path(args.output)
         stem = stem.with_suffix("") if stem.suffix.lower() in (".json", ".png") else stem
@@ -56,9 +69,92 @@ def cmd_check(args: argparse.Namespace) -> int:
               f"{plural(len(report.warnings), 'warning')}")
         for k, f in enumerate(report.findings, 1):
             print(f"  {k:3d} {f.line()}")
+        print(f"  tide: {tide_line(tidal, chart)}")
         for path in data.get("files", []):
             print(f"wrote {path}")
     return ALARM_EXIT if report.alarms else 0
+
+
+def tide_from_args(args: argparse.Namespace, chart: Any) -> Any:
+    """The tide clock of ``--tide FILE`` on the chart's sounding datum (None without it); ``--depart`` goes with it."""
+    if hasattr(args, "depart"):
+        tide_args(args)
+    if getattr(args, "tide", None) is None:
+        return None
+    from usvmission.tide.clock import chart_clock
+    from usvmission.tide.source import read_tide
+
+    return chart_clock(read_tide(args.tide), chart.cells)
+
+
+def tide_summary(tidal: Any, chart: Any) -> dict[str, Any]:
+    """The report's ``tide``: the tide each leg was judged at, or, without a tide, that depths are as charted."""
+    if tidal is not None:
+        return dict(tidal.as_dict())
+    datums = sorted({c.sounding_datum for c in chart.cells if c.sounding_datum})
+    from usvmission.tide.datum import datum_name
+
+    return {"station": None, "note": "depths as charted, at the sounding datum (" +
+            (", ".join(datum_name(d) for d in datums) or "not given") + "): no tide source"}
+
+
+def tide_line(tidal: Any, chart: Any) -> str:
+    """One line on the tide used."""
+    summary = tide_summary(tidal, chart)
+    if tidal is None:
+        return str(summary["note"])
+    least = summary["least_under_keel_m"]
+    ukc = (f"; least under-keel clearance {least['ukc_m']:.2f} m on leg {least['leg']} at {least['at']} (charted "
+           f"{least['charted_depth_m']:g} m + tide {least['tide_m']:+.2f} m)") if least else ""
+    return (f"{summary['station']}, heights above {summary['datum']}, depart {summary['depart']}, arrive "
+            f"{summary['arrive']}{ukc}")
+
+
+def holds_of(mission: Any) -> dict[int, float]:
+    """Each waypoint's hold (s) by item, for the clock of a voyage."""
+    return {it.seq: float(it.param1) for it in mission.waypoints() if it.param1 > 0}
+
+
+def cmd_window(args: argparse.Namespace) -> int:
+    """``usvmission window ROUTE CHART... --tide FILE --from TIME --to TIME``: when the route may be sailed."""
+    from usvmission.mission.files import read_mission_file
+    from usvmission.mission.geometry import sailed_points
+    from usvmission.routing.tidal import TidalJudge, spans
+    from usvmission.tide.source import iso_utc, parse_time_s
+
+    mission = read_mission_file(args.route)
+    points, legs, notes = sailed_points(mission)
+    if len(points) < 2:
+        raise UsvMissionError(f"{args.route}: the route has {len(points)} position(s); a route needs at least two")
+    t0, t1 = parse_time_s(args.from_, "--from"), parse_time_s(args.to, "--to")
+    if not (t1 >= t0) or not (args.step_min > 0):
+        raise UsvMissionError(f"--to must not be before --from, and --step-min must be > 0 (got {args.step_min:g})")
+    chart = chart_from_args(args, print_notes=False)
+    vessel = vessel_from_args(args)
+    clock = tide_from_args(args, chart)
+    judge = TidalJudge(chart, vessel, points, clock, legs, policy_from_args(args), [*notes, *chart.notes],
+                       None if args.polyline_only else sail_params(mission, vessel), holds_of(mission))
+    from usvmission.cli.progress import bar_callback
+
+    update, close = bar_callback()
+    try:
+        found = judge.window(t0, t1, args.step_min * 60.0, update)
+    finally:
+        close()
+    runs = spans(found)
+    data = {"route": str(args.route), "station": clock.name, "datum": clock.datum, "from": iso_utc(t0), "to": iso_utc(t1),
+            "step_min": args.step_min, "departures": len(found), "safe_departures": sum(ok for _, ok in found),
+            "windows": [{"first": iso_utc(a), "last": iso_utc(b)} for a, b in runs]}
+    if args.json:
+        print_json(data)
+    else:
+        print(f"{args.route}: {data['safe_departures']} of {len(found)} departures every {args.step_min:g} min from "
+              f"{data['from']} to {data['to']} free of alarms (tide at {clock.name}, above {clock.datum})")
+        for a, b in runs:
+            print(f"  depart {iso_utc(a)} .. {iso_utc(b)}")
+        if not runs:
+            print("  no departure in the span: the route needs more water than the tide gives, or has alarms at any tide")
+    return 0 if runs else ALARM_EXIT
 
 
 def sail_params_of(vessel: Any) -> Any:
@@ -91,6 +187,23 @@ def add_commands(sub: Any) -> None:
     p.add_argument("--polyline-only", action="store_true",
                    help="judge the straight legs only, not also each turn as the boat sails it (at --min-turn-radius-m, "
                         "from the arrived radius and from the waypoint)")
+    add_tide_options(p)
     add_chart_options(p)
     add_vessel_options(p)
     p.set_defaults(handler=cmd_check)
+    w = sub.add_parser("window", help="the departure times a route may be sailed at, by the tide: exit 0 with a "
+                                      "window, 4 with none")
+    w.add_argument("route", help="ROUTE: NAME.plan, NAME.waypoints, NAME.gpx, NAME.rtz")
+    w.add_argument("charts", nargs="+", metavar="CHART", help="chart files, folders or exchange sets")
+    w.add_argument("--tide", metavar="FILE", required=True,
+                   help="a tide station's harmonics (JSON, as neaps/tide-database holds NOAA's) or a CSV of time, "
+                        "height_m, datum")
+    w.add_argument("--from", dest="from_", metavar="TIME", required=True,
+                   help="first departure time, ISO 8601 with its zone (e.g. 2026-12-21T00:00Z)")
+    w.add_argument("--to", metavar="TIME", required=True, help="last departure time, ISO 8601 with its zone")
+    w.add_argument("--step-min", type=float, default=10.0, help="minutes between the departures tried (default 10)")
+    w.add_argument("--polyline-only", action="store_true", help="judge the straight legs only, not the turns as sailed")
+    w.add_argument("--json", action="store_true", help="print the windows as JSON on stdout")
+    add_chart_options(w)
+    add_vessel_options(w)
+    w.set_defaults(handler=cmd_window)

@@ -101,6 +101,38 @@ def add_vessel_options(p: argparse.ArgumentParser, spec: bool = False) -> None:
                         "areas, fishing, marine farms and log ponds caution)")
 
 
+def add_tide_options(p: argparse.ArgumentParser) -> None:
+    """--tide FILE and --depart TIME."""
+    p.add_argument("--tide", metavar="FILE", default=None,
+                   help="a tide station's harmonics (JSON, as neaps/tide-database holds NOAA's) or a CSV of time, "
+                        "height_m, datum: charted depths get the water the tide gives (needs --depart)")
+    p.add_argument("--depart", metavar="TIME", default=None,
+                   help="departure time, ISO 8601 with its zone (e.g. 2026-12-21T14:30Z), for --tide")
+
+
+def tide_args(args: argparse.Namespace, spec_file: Any = None, spec_depart_s: float | None = None) -> tuple[Any, Any]:
+    """
+    (tide file, departure s) of ``--tide`` / ``--depart`` over a spec's ``[tide]``; (None, None) without a tide.
+
+    Raises
+    ------
+    UsvMissionError
+        One given without the other.
+    """
+    from pathlib import Path
+
+    from usvmission.tide.source import parse_time_s
+
+    tide = Path(args.tide) if getattr(args, "tide", None) else spec_file
+    depart = parse_time_s(args.depart, "--depart") if getattr(args, "depart", None) else spec_depart_s
+    if tide is None and getattr(args, "depart", None):
+        raise UsvMissionError("--depart needs --tide FILE (a tide station's harmonics or a CSV of heights)")
+    if tide is not None and depart is None:
+        raise UsvMissionError("--tide needs --depart TIME (ISO 8601 with its zone, e.g. 2026-12-21T14:30Z): the tide "
+                              "depends on when the boat sails")
+    return tide, depart
+
+
 def add_vessel_args(p: argparse.ArgumentParser) -> None:
     """--hex-side, the chart options and the vessel options."""
     p.add_argument("--hex-side", default="50 m", help='hex side, "50 m" or "0.002 deg" (default 50 m)')

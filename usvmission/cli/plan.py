@@ -13,6 +13,7 @@ from usvmission.atomic import file_set
 from usvmission.cli.common import (
     LatLon,
     add_chart_options,
+    add_tide_options,
     add_vessel_args,
     add_vessel_options,
     bbox,
@@ -22,6 +23,7 @@ from usvmission.cli.common import (
     chart_key_from_args,
     policy_from_args,
     print_json,
+    tide_args,
     vessel_from_args,
 )
 from usvmission.errors import InputError, UsvMissionError
@@ -52,7 +54,7 @@ def cmd_route(args: argparse.Namespace) -> int:
     key = None
     if cache is not None:  # every input of the answer: charts, vessel, grid, policy, points, method
         key = (chart_key_from_args(args), vessel_from_args(args), args.hex_side, args.bbox, policy_from_args(args),
-               args.from_, args.to, args.method, args.no_smooth)
+               args.from_, args.to, args.method, args.no_smooth, tide_args(args))
     found = cache.get("route", key) if cache is not None and not args.output else None
     if found is not None:
         notes, data = found
@@ -83,8 +85,29 @@ def _route(args: argparse.Namespace) -> tuple[Any, dict[str, Any], list[str]]:
     def attempt(m: Model) -> Route:
         return plan_route(m, args.from_, args.to, args.method, smooth=not args.no_smooth)
 
-    model, route = build_for_points(chart, vessel_from_args(args), parse_hex_side(args.hex_side), [args.from_, args.to],
-                                    attempt, args.bbox, square, policy_from_args(args), builder_from_args(args))
+    vessel = vessel_from_args(args)
+    tide_file, depart = tide_args(args)
+    clock = None
+    span = 0.0
+    if tide_file is not None:  # every depth with the lowest water of the voyage, planned again where it is longer
+        from usvmission.planner import FIRST_TIDE_SPAN_S
+        from usvmission.routing.tidal import tide_vessel
+        from usvmission.tide.clock import chart_clock
+        from usvmission.tide.source import read_tide
+
+        clock = chart_clock(read_tide(tide_file), chart.cells)
+        from usvmission.geo import geodesic_distance_m
+
+        straight = geodesic_distance_m(args.from_[1], args.from_[0], args.to[1], args.to[0])
+        span = max(600.0, 2.0 * straight / vessel.cruise_speed_mps) if straight > 0 else FIRST_TIDE_SPAN_S
+    for _ in range(3):
+        v = tide_vessel(vessel, clock, depart, depart + span) if clock is not None else vessel
+        model, route = build_for_points(chart, v, parse_hex_side(args.hex_side), [args.from_, args.to],
+                                        attempt, args.bbox, square, policy_from_args(args), builder_from_args(args))
+        duration = route.metrics.distance_nmi * 1852.0 / v.cruise_speed_mps
+        if clock is None or duration <= span:
+            break
+        span = 1.1 * duration
     t2 = time.perf_counter()
     cache = getattr(args, "_cache", None)
     timings = {"chart": t1 - t0, "grid": t2 - t1 - sum(route.timings_s.values()), **route.timings_s}
@@ -116,9 +139,30 @@ def _route(args: argparse.Namespace) -> tuple[Any, dict[str, Any], list[str]]:
         "corridor": route.corridor,
         "berth_m": round(route.berth_m, 1),
         "berth_clearance_m": model.vessel.berth_clearance_m,
+        "tide": _route_tide(clock, depart, span, duration, model.vessel) if clock is not None else {
+            "station": None, "note": "depths as charted, at the chart's sounding datum: no tide source"},
         "timings_s": timings,
     }
     return chart, data, written
+
+
+def print_tide(tide: dict[str, Any]) -> None:
+    """One line on the tide a plan assumed (none: as charted)."""
+    if tide.get("station"):
+        print(f"tide: {tide['station']} (heights above {tide['datum']}), depart {tide['depart']}, arrive "
+              f"{tide['arrive']}: every charted depth planned with {tide['tide_m_added']:+.1f} m, the lowest water "
+              f"until {tide['assumed_until']} ({tide['lowest_tide_m']:+.2f} m at {tide['lowest_at']})")
+
+
+def _route_tide(clock: Any, depart_s: float, span_s: float, duration_s: float, vessel: Any) -> dict[str, Any]:
+    """The route's ``tide``: the station, datum, voyage and the water added to every charted depth."""
+    from usvmission.tide.source import iso_utc
+
+    low, at = clock.lowest_m(depart_s, depart_s + span_s)
+    return {"station": clock.name, "datum": clock.datum, "depart": iso_utc(depart_s),
+            "arrive": iso_utc(depart_s + duration_s), "assumed_until": iso_utc(depart_s + span_s),
+            "lowest_tide_m": round(low, 3),
+            "lowest_at": iso_utc(at), "tide_m_added": vessel.tide_m, "clearance_loss_m": vessel.tide_above_clearance_datum_m}
 
 
 def _route_mission_files(model: Any, route: Any, stem: Path, goal: tuple[float, float]) -> list[str]:
@@ -168,6 +212,7 @@ def _print_route(args: argparse.Namespace, data: dict[str, Any], written: list[s
     if data["berth_m"]:
         print(f"note: {data['berth_m']:.0f} m sailed with the {data['berth_clearance_m']:g} m berth clearance "
               "only, at the route's ends", file=sys.stderr)
+    print_tide(data.get("tide") or {})
     for lat, lon in data["waypoints"]:
         print(f"  {lat:.7f}, {lon:.7f}")
     if written:
@@ -182,7 +227,9 @@ def cmd_plan(args: argparse.Namespace) -> int:
     from usvmission.spec import load_spec
 
     spec = load_spec(args.spec)
-    spec = replace(spec, vessel=vessel_from_args(args, spec.vessel), areas=policy_from_args(args, spec.areas))
+    tide, depart = tide_args(args, spec.tide_file, spec.depart_s)
+    spec = replace(spec, vessel=vessel_from_args(args, spec.vessel), areas=policy_from_args(args, spec.areas),
+                   tide_file=tide, depart_s=depart)
     if args.hex_side:
         from usvmission.units import parse_hex_side
 
@@ -218,6 +265,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
                   f"{sv['duration_s'] / 3600:.2f} h")
         print(f"about {report['duration_s'] / 3600:.2f} h at {spec.vessel.cruise_speed_mps:g} m/s (holds and line turns "
               "included)")
+        print_tide(report["tide"])
         if len(missions) > 1:
             print(f"note: the mission exceeds the {mission_params(spec).item_limit}-item limit: {len(missions)} missions "
                   f"({', '.join(str(len(m.items)) for m in missions)} items), each starting where the last ended",
@@ -324,6 +372,7 @@ def add_commands(sub: Any) -> None:
     route.add_argument("--from", dest="from_", action=LatLon, required=True, metavar="LAT,LON", help="start, decimal degrees (negative: south/west)")
     route.add_argument("--to", action=LatLon, required=True, metavar="LAT,LON", help="goal, decimal degrees")
     add_vessel_args(route)
+    add_tide_options(route)
     route.add_argument("--bbox", type=bbox, default=None,
                        help="W,S,E,N in lon/lat to grid (default: the two points' box, grown until a path is found)")
     route.add_argument("--method", choices=["guided", "improved", "hex", "square4", "square8", "dijkstra"], default="guided",
@@ -344,6 +393,7 @@ def add_commands(sub: Any) -> None:
                                                             "connection (as [start] from_vehicle = \"URL\" in the spec)")
     add_chart_options(plan)
     add_vessel_options(plan, spec=True)
+    add_tide_options(plan)
     plan.add_argument("--hex-side", default=None, help='hex side, "50 m" or "0.002 deg" (default: the spec\'s [grid] '
                                                        'hex_side, else 50 m)')
     plan.set_defaults(handler=cmd_plan)

@@ -10,11 +10,13 @@ from typing import TYPE_CHECKING, Any
 
 from usvmission.cli.common import (
     LatLon,
+    add_tide_options,
     add_vessel_args,
     builder_from_args,
     chart_from_args,
     policy_from_args,
     print_json,
+    tide_args,
     vessel_from_args,
 )
 from usvmission.errors import InputError
@@ -131,10 +133,11 @@ def survey_spec(args: argparse.Namespace) -> MissionSpec:
                         heading, args.swath_angle_deg, args.overlap, args.lead_in_m, args.line_start, args.line_end,
                         args.run_out_m, args.cross_spacing_m)
     start = Point("start", *args.from_) if args.from_ else Point("start", math.nan, math.nan)
+    tide, depart = tide_args(args)
     return MissionSpec(name, tuple(Path(c) for c in args.charts), vessel_from_args(args), side, start, None, (),
                        mission={"item_limit": args.item_limit, "fence": not args.no_fence},
                        source=Path(args.area_file), areas=policy_from_args(args), surveys=(survey,),
-                       start_at_survey=args.from_ is None)
+                       start_at_survey=args.from_ is None, tide_file=tide, depart_s=depart)
 
 
 def _heading(text: str, name: str) -> float:
@@ -194,4 +197,5 @@ def add_commands(sub: Any) -> None:
     p.add_argument("--json", action="store_true", help="print the report as JSON on stdout")
     p.add_argument("-o", "--output", metavar="DIR", help="output folder (default out/NAME)")
     add_vessel_args(p)
+    add_tide_options(p)
     p.set_defaults(handler=cmd_survey)

@@ -42,16 +42,15 @@ def plan_report(result: PlanResult) -> dict[str, Any]:
         "matrix": {"names": names, "distance_nmi": _matrix(net.distance_nmi), "sailing_cost": _matrix(net.sailing_cost)},
         "timings_s": {**result.timings_s, **{f"network.{k}": v for k, v in net.timings_s.items()}},
         "survey": [sv.as_dict() for sv in result.surveys],
+        "tide": result.tide if result.tide is not None else {
+            "station": None, "note": "depths as charted, at the chart's sounding datum: no tide source"},
         "duration_s": round(mission_duration_s(result), 1),
     }
 
 
 def mission_duration_s(result: PlanResult) -> float:
-    """The whole mission's time at the cruise speed: its length, each point's hold, each survey's line-end turns."""
-    v = result.spec.vessel
-    holds = sum(p.dwell_s for p in result.route.stops.values())
-    survey_turns = sum(sv.duration_s - (sv.line_length_m + sv.transit_m) / v.cruise_speed_mps for sv in result.surveys)
-    return result.route.distance_nmi * 1852.0 / v.cruise_speed_mps + holds + survey_turns
+    """The whole mission's time at the cruise speed (:attr:`~usvmission.planner.PlanResult.duration_s`)."""
+    return result.duration_s
 
 
 def _matrix(m: np.ndarray) -> list[list[float | None]]:

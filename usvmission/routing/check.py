@@ -184,7 +184,7 @@ def check_route(
             findings.append(Finding("warning", "M_QUAL", f"{metres:.0f} m in zone of confidence {name} (positions "
                                     f"+-{accuracy:g} m, coarser than the {c:g} m clearance)", 0, lats[0], lons[0], 0.0,
                                     attributes={"CATZOC": category, "metres": round(metres, 1)}))
-    return CheckReport(tuple(_merge(findings)), len(pts) - 1, length, frame, area, xy, names, tracks)
+    return CheckReport(tuple(merge_findings(findings)), len(pts) - 1, length, frame, area, xy, names, tracks)
 
 
 
@@ -344,7 +344,7 @@ def _as_berth(f: Finding, vessel: VesselProfile) -> Finding:
                                             f"{vessel.berth_distance_m:g} m of the route's end)")
 
 
-def _merge(findings: list[Finding]) -> list[Finding]:
+def merge_findings(findings: list[Finding]) -> list[Finding]:
     """
     One alarm per leg, class, name and kind of rule (crossing or within): the closest, with the count; one
     warning per area passed, with the legs and the metres inside summed.
