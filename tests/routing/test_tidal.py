@@ -9,7 +9,13 @@ import pytest
 
 from tests.conftest import ROOT, shared_cell
 from usvmission.charts.reader import read_chart
-from usvmission.routing.tidal import LEVEL_STEP_M, TidalJudge, leg_times_s, spans, tide_vessel
+from usvmission.routing.tidal import (
+    LEVEL_STEP_M,
+    TidalJudge,
+    leg_times_s,
+    spans,
+    tide_vessel,
+)
 from usvmission.tide.clock import chart_clock
 from usvmission.tide.source import parse_time_s, read_tide
 from usvmission.vessel import VesselProfile

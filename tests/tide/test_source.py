@@ -9,7 +9,13 @@ import pytest
 
 from tests.conftest import ROOT
 from usvmission.errors import TideError, TideFileError
-from usvmission.tide.source import HeightSeries, TideStation, iso_utc, parse_time_s, read_tide
+from usvmission.tide.source import (
+    HeightSeries,
+    TideStation,
+    iso_utc,
+    parse_time_s,
+    read_tide,
+)
 
 TIDES = ROOT / "charts" / "tides"
 
