@@ -9,6 +9,8 @@ predictions from the same NOAA constituents lie apart.
 3. Predictions: utide (ours) against pyTMD (GOT nodal corrections) from the same constituents, a week at 6 min,
    for the three stations in charts/tides: the largest and mean difference, all 37 constituents and the 33 whose
    definitions the two share.
+4. Currents: the survey off the Severn with a current along the lines of fewest count, 0.5-2 m/s: the time over
+   the ground of those lines and of lines across the current, which the planner keeps, and the saving.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ import json
 import subprocess
 import sys
 import time
+from dataclasses import replace
 
 import numpy as np
 from common import ROOT, cell, cpu_note
@@ -62,6 +65,33 @@ def predictions() -> None:
         print(f"{station.name:42s} {cols[0]:>14s} {cols[1]:>14s}")
 
 
+def current_survey() -> None:
+    """The survey off the Severn (40 m, draft 2 m, clearance 20 m) with a current along its fewest-lines heading."""
+    from usvmission.planner import plan
+    from usvmission.routing.network import Point
+    from usvmission.spec import MissionSpec, SurveySpec
+    from usvmission.tide.current import constant_current
+    from usvmission.units import parse_hex_side
+    from usvmission.vessel import VesselProfile
+
+    ring = ((38.930, -76.455), (38.930, -76.435), (38.945, -76.435), (38.945, -76.455), (38.930, -76.455))
+    print("\nsurvey off the Severn (US5MD1MC + US4MD81M, 40 m), a current setting toward 090 (along the lines of "
+          "fewest count):")
+    print(f"{'current m/s':>11s} {'fewest lines h':>15s} {'across h':>9s} {'kept':>18s} {'saving':>7s} {'still water h':>14s}")
+    for speed in (0.5, 1.0, 1.5, 2.0):
+        spec = MissionSpec("severn", (cell("US5MD1MC.000"), cell("US4MD81M.000")),
+                           VesselProfile(draft_m=2.0, hazard_clearance_m=20.0), parse_hex_side("50 m"),
+                           Point("start", float("nan"), float("nan")), None, (),
+                           surveys=(SurveySpec("severn", ((ring,),), 40.0),), start_at_survey=True,
+                           current=constant_current(speed, 90.0))
+        result = plan(spec)
+        c = result.surveys[0].current_choice or {}
+        fewest, across = float(c["fewest_lines_s"]), float(c["across_current_s"])  # type: ignore[arg-type]
+        still = plan(replace(spec, current=None)).duration_s
+        print(f"{speed:11.1f} {fewest / 3600:15.2f} {across / 3600:9.2f} {c['kept']:>18s} "
+              f"{max(0.0, fewest - across) / fewest:7.1%} {still / 3600:14.2f}")
+
+
 def main() -> None:
     print(cpu_note())
     datum_nmi, datum_s = route()
@@ -80,6 +110,7 @@ def main() -> None:
     print(f"voyage time with the tide / at datum: mean {np.mean(ratios):.2f}, worst {max(ratios):.2f}, best "
           f"{min(ratios):.2f}; planning time ratio mean {np.mean(times):.2f}, worst {max(times):.2f}")
     predictions()
+    current_survey()
 
 
 if __name__ == "__main__":

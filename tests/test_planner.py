@@ -262,3 +262,50 @@ def test_a_tide_table_needs_its_file_and_departure(tmp_path) -> None:  # type: i
         path.write_text(text + "\n" + table)
         with pytest.raises(SpecError, match=why):
             load_spec(path)
+
+
+def test_a_current_makes_the_mission_longer_or_shorter_and_the_etas_add_up(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    from dataclasses import replace
+
+    from usvmission.output.report import plan_report
+    from usvmission.planner import plan
+    from usvmission.spec import load_spec
+    from usvmission.tide.current import constant_current
+
+    text = PAPER.read_text().replace("../charts/demo", str(ROOT / "charts" / "demo"))
+    path = tmp_path / "paper.toml"
+    path.write_text(text + '\n[current]\nspeed_mps = 0.8\ntoward_deg = 200\n')
+    spec = load_spec(path)
+    assert spec.current is not None and spec.current.name == "0.8 m/s toward 200 deg"
+    result = plan(spec)
+    report = plan_report(result)
+    still = report["current"]["still_water_duration_s"]
+    assert report["current"]["duration_s"] == pytest.approx(result.duration_s, abs=0.1) and result.duration_s != still
+    etas = [e["after_s"] for e in report["eta"]]
+    assert all(b >= a for a, b in zip(etas, etas[1:])) and len(etas) == len(result.route.lonlat) - 1
+    last_hold = result.route.stops[max(result.route.stops)].dwell_s
+    assert etas[-1] + last_hold == pytest.approx(result.duration_s, abs=0.5)
+    # a current that sets the same everywhere costs time on a tour that comes back round (it helps one way only)
+    back = replace(result, spec=replace(result.spec, current=constant_current(0.0, 0.0)))
+    assert back.duration_s == pytest.approx(still, rel=1e-6)
+
+
+def test_a_strong_current_along_the_lines_turns_them_across_it_where_that_is_sooner(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    from usvmission.planner import plan
+
+    results = {}
+    for current in ("", "[current]\nspeed_mps = 1.8\ntoward_deg = 90\n"):
+        spec = _survey_spec(tmp_path, 'name = "box"\narea = "' + str(ROOT / "missions" / "survey-demo.geojson") +
+                            '"\nline_spacing_m = 60\n')
+        if current:
+            from usvmission.spec import load_spec
+
+            path = tmp_path / "survey.toml"
+            path.write_text(path.read_text() + current)
+            spec = load_spec(path)
+        results[bool(current)] = plan(spec)  # type: ignore[arg-type]
+    still, moving = results[False].surveys[0], results[True].surveys[0]
+    assert still.current_choice is None and still.heading_deg == pytest.approx(90.0)  # east-west lines, fewest
+    choice = moving.current_choice
+    assert choice is not None and choice["kept"] == "across the current" and moving.heading_deg == pytest.approx(0.0)
+    assert choice["across_current_s"] < choice["fewest_lines_s"]  # type: ignore[operator]

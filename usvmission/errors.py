@@ -19,7 +19,8 @@ the command line catches only that root and prints one line.
     ├── SpecError                   a malformed mission spec (TOML)
     ├── TideError
     │   ├── TideFileError           a tide file that is missing, malformed or not a station's harmonics
-    │   └── TideDatumError          the chart's sounding datum is not among the station's datums
+    │   ├── TideDatumError          the chart's sounding datum is not among the station's datums
+    │   └── CurrentError            a current the boat cannot sail, or a place or time a current file lacks
     ├── MissionError
     │   ├── MissionLimitError       more items than the vehicle accepts
     │   ├── InvalidItemError        an item out of range or unknown to the dialect
@@ -110,6 +111,10 @@ class TideFileError(TideError):
 
 class TideDatumError(TideError):
     """The chart's sounding datum is not among the tide station's datums (both named)."""
+
+
+class CurrentError(TideError):
+    """A current stronger than the boat across or against a leg, or a place or time its file does not cover."""
 
 
 class MissionError(UsvMissionError):

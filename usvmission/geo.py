@@ -111,6 +111,12 @@ def geodesic_distance_m(lon1: float, lat1: float, lon2: float, lat2: float) -> f
     return float(_GEOD.inv(lon1, lat1, lon2, lat2)[2])
 
 
+def geodesic_distances_m(lon: npt.ArrayLike, lat: npt.ArrayLike, lon2: npt.ArrayLike, lat2: npt.ArrayLike) -> npt.NDArray[np.float64]:
+    """Distances between lon/lat points, pair by pair (arrays broadcast), along the WGS84 ellipsoid, in metres."""
+    a, b, c, d = np.broadcast_arrays(*(np.asarray(v, dtype=np.float64) for v in (lon, lat, lon2, lat2)))
+    return np.asarray(_GEOD.inv(a, b, c, d)[2], dtype=np.float64)
+
+
 def geodesic_area_km2(geom: shapely.Geometry) -> float:
     """Area of a lon/lat polygon (or multipolygon) on the WGS84 ellipsoid, in square kilometres."""
     if shapely.is_empty(geom):

@@ -7,6 +7,7 @@ against the chart as any hand-drawn route would be (:func:`~usvmission.routing.c
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
@@ -32,7 +33,7 @@ from usvmission.routing.route import (
 )
 from usvmission.routing.sailed import SailParams
 from usvmission.routing.survey import Survey, SurveyError, SurveyParams, plan_survey
-from usvmission.spec import MissionSpec
+from usvmission.spec import MissionSpec, SurveySpec
 from usvmission.tour.aco import AcoParams
 from usvmission.tour.solve import Tour, TourParams, solve_tour
 
@@ -85,11 +86,40 @@ class PlanResult:
 
     @property
     def duration_s(self) -> float:
-        """The whole mission's time at the cruise speed: its length, each point's hold, each survey's line-end turns."""
+        """
+        The whole mission's time at the cruise speed: its length (over the ground in the spec's current), each
+        point's hold, each survey's line-end turns.
+        """
         v = self.spec.vessel
         holds = sum(p.dwell_s for p in self.route.stops.values())
         survey_turns = sum(sv.duration_s - (sv.line_length_m + sv.transit_m) / v.cruise_speed_mps for sv in self.surveys)
-        return self.route.distance_nmi * METRES_PER_NMI / v.cruise_speed_mps + holds + survey_turns
+        if self.spec.current is None:
+            return self.route.distance_nmi * METRES_PER_NMI / v.cruise_speed_mps + holds + survey_turns
+        times = self.leg_times_s()
+        last = max(self.route.stops)
+        return times[-1][1] - times[0][0] + self.route.stops[last].dwell_s + survey_turns
+
+    def leg_times_s(self) -> list[tuple[float, float]]:
+        """
+        Each leg's start and end (s), from the departure (the spec's, else 0), over the ground in the spec's current
+        (still water without one), holds included.
+
+        Raises
+        ------
+        CurrentError
+            A leg the current makes unsailable, or a place or time the current file does not cover.
+        """
+        from usvmission.tide.current import sail_times_s
+
+        current = self.spec.current
+        if current is not None and len(current.times_s) > 1 and self.spec.depart_s is None:
+            from usvmission.errors import CurrentError
+
+            raise CurrentError(f"the current file {current.name} changes with time: give the departure "
+                               "(--depart or [tide] depart)")
+        holds = {k: p.dwell_s for k, p in self.route.stops.items() if k > 0}
+        return sail_times_s(self.route.waypoints_latlon, self.spec.depart_s or 0.0, self.spec.vessel.cruise_speed_mps,
+                            current, holds)
 
 
 def join_legs(model: Model, network: CostNetwork, order: tuple[int, ...],
@@ -168,9 +198,9 @@ def plan(spec: MissionSpec, progress: Callable[[str, int, int], None] | None = N
     chart = chart or read_chart(spec.charts)
     if spec.tide_file is None or spec.depart_s is None:
         return _plan(spec, progress, chart, builder, t0)
-    from usvmission.routing.tidal import tide_vessel
+    from usvmission.routing.tidal import tide_vessel, voyage_tide
     from usvmission.tide.clock import chart_clock
-    from usvmission.tide.source import iso_utc, read_tide
+    from usvmission.tide.source import read_tide
 
     clock = chart_clock(read_tide(spec.tide_file), chart.cells)
     depart = spec.depart_s
@@ -181,13 +211,49 @@ def plan(spec: MissionSpec, progress: Callable[[str, int, int], None] | None = N
         if result.duration_s <= span:
             break
         span = 1.1 * result.duration_s
-    low, at = clock.lowest_m(depart, depart + span)
-    tide: dict[str, object] = {"station": clock.name, "datum": clock.datum, "source": str(spec.tide_file),
-                               "depart": iso_utc(depart), "arrive": iso_utc(depart + result.duration_s),
-                               "assumed_until": iso_utc(depart + span), "lowest_tide_m": round(low, 3),
-                               "lowest_at": iso_utc(at), "tide_m_added": vessel.tide_m,
-                               "clearance_loss_m": vessel.tide_above_clearance_datum_m}
-    return replace(result, tide=tide)
+    return replace(result, tide=voyage_tide(clock, depart, span, result.duration_s, vessel))
+
+
+def _lay(model: Model, sv: SurveySpec, hint: tuple[float, float] | None, spec: MissionSpec) -> Survey:
+    """
+    One survey's lines; with a current and the heading left to the planner, laid both at the heading of fewest
+    lines and across the current, and the one sailed sooner over the ground kept (``current_choice`` says both).
+    """
+    params = SurveyParams(sv.line_spacing_m, sv.heading_deg, sv.swath_angle_deg, sv.overlap, sv.lead_in_m,
+                          sv.run_out_m, sv.cross_spacing_m)
+    laid = plan_survey(model, sv.name, sv.area_latlon, params, hint)
+    current = spec.current
+    if current is None or sv.heading_deg is not None:
+        return laid
+    lon, lat = model.frame.to_lonlat(*np.mean(laid.path_xy, axis=0))
+    east, north = current.at(float(lat), float(lon), spec.depart_s or 0.0)
+    if math.hypot(east, north) < 1e-6:
+        return laid
+    across = (math.degrees(math.atan2(east, north)) + 90.0) % 180.0
+    other = plan_survey(model, sv.name, sv.area_latlon, replace(params, heading_deg=across), hint)
+    timed = [(s, _survey_time_s(model, s, spec)) for s in (laid, other)]
+    # across the current where it is sooner and covers as much (to half a percent)
+    best = other if timed[1][1] < timed[0][1] and other.coverage >= laid.coverage - COVERAGE_GIVE else laid
+    choice: dict[str, object] = {"fewest_lines_heading_deg": round(laid.heading_deg, 1), "fewest_lines_s": round(timed[0][1], 1),
+              "across_current_heading_deg": round(across, 1), "across_current_s": round(timed[1][1], 1),
+              "kept": "across the current" if best is other else "fewest lines",
+              "coverage": [round(laid.coverage, 4), round(other.coverage, 4)]}
+    return replace(best, current_choice=choice)
+
+
+#: How much less coverage (a share) a heading across the current may give for the time it saves.
+COVERAGE_GIVE = 0.005
+
+
+def _survey_time_s(model: Model, survey: Survey, spec: MissionSpec) -> float:
+    """A survey's path sailed over the ground in the spec's current, its line-end turns included."""
+    from usvmission.tide.current import sail_times_s
+
+    v = spec.vessel
+    lon, lat = model.frame.to_lonlat(survey.path_xy[:, 0], survey.path_xy[:, 1])
+    times = sail_times_s(list(zip(lat.tolist(), lon.tolist())), spec.depart_s or 0.0, v.cruise_speed_mps, spec.current)
+    turns = survey.duration_s - (survey.line_length_m + survey.cross_line_m + survey.transit_m) / v.cruise_speed_mps
+    return (times[-1][1] - times[0][0] if times else 0.0) + turns
 
 
 #: The voyage first assumed (s) when a tide is given: the plan is made again where it is longer.
@@ -210,10 +276,7 @@ def _plan(spec: MissionSpec, progress: Callable[[str, int, int], None] | None, c
 
     def attempt(model: Model) -> CostNetwork:
         stage["network"] = time.perf_counter()
-        surveys = tuple(plan_survey(model, sv.name, sv.area_latlon,
-                                    SurveyParams(sv.line_spacing_m, sv.heading_deg, sv.swath_angle_deg, sv.overlap,
-                                                 sv.lead_in_m, sv.run_out_m, sv.cross_spacing_m),
-                                    hint).from_entry()  # the way there is the network's to route
+        surveys = tuple(_lay(model, sv, hint, spec).from_entry()  # the way there is the network's to route
                         for sv in spec.surveys)
         laid["surveys"] = surveys
         # each survey is entered where its first line starts and left where its last one ends

@@ -53,10 +53,11 @@ from usvmission.charts.rules import AreaPolicy
 from usvmission.errors import SpecError
 from usvmission.mission.actions import LineAction, parse_line_action
 from usvmission.routing.network import Point
+from usvmission.tide.current import Current
 from usvmission.units import HexSide, parse_hex_side
 from usvmission.vessel import VesselProfile
 
-_TOP_KEYS = ("name", "charts", "vessel", "grid", "start", "goal", "task", "survey", "tour", "mission", "areas", "tide")
+_TOP_KEYS = ("name", "charts", "vessel", "grid", "start", "goal", "task", "survey", "tour", "mission", "areas", "tide", "current")
 _SURVEY_KEYS = ("name", "polygon", "area", "line_spacing_m", "swath_angle_deg", "overlap", "heading_deg", "lead_in_m",
                 "run_out_m", "cross_spacing_m", "line_start", "line_end")
 _POINT_KEYS = ("name", "lat", "lon", "dwell_s")
@@ -117,6 +118,8 @@ class MissionSpec:
     #: every charted depth then has the lowest water of the voyage added (:func:`~usvmission.routing.tidal.tide_vessel`).
     tide_file: Path | None = None
     depart_s: float | None = None
+    #: ``[current]``: the water's motion (:mod:`usvmission.tide.current`): times are over the ground through it.
+    current: Current | None = None
 
     def from_position(self, lat: float, lon: float) -> MissionSpec:
         """The same spec starting at a position (the vehicle's, read by the CLI)."""
@@ -326,6 +329,7 @@ def load_spec(path: str | Path) -> MissionSpec:
             depart_s = parse_time_s(str(tide["depart"]), "`depart`")
         except TideError as exc:
             raise r.fail("[tide] ", str(exc)) from None
+    current = _current(r, data.get("current"))
     mission = r.table(data.get("mission"), "mission", tuple(f.name for f in fields(MissionParams)))
     try:
         MissionParams(**mission)
@@ -342,6 +346,7 @@ def load_spec(path: str | Path) -> MissionSpec:
         start_at_survey=at_survey,
         tide_file=src.parent / str(tide["file"]) if tide else None,
         depart_s=depart_s,
+        current=current,
         tasks=tasks,
         solver=solver,
         seed=seed,
@@ -353,3 +358,24 @@ def load_spec(path: str | Path) -> MissionSpec:
         start_from_vehicle=from_vehicle,
         surveys=surveys,
     )
+
+
+def _current(r: _Reader, data: Any) -> Current | None:
+    """``[current]``: ``speed_mps`` and ``toward_deg`` (a constant current), or ``file`` (a CSV of points)."""
+    table = r.table(data, "current", ("speed_mps", "toward_deg", "file"))
+    if not table:
+        return None
+    from usvmission.errors import TideError
+    from usvmission.tide.current import constant_current, read_current
+
+    if "file" in table:
+        if len(table) > 1:
+            raise r.fail("[current] ", "give `file`, or `speed_mps` and `toward_deg`, not both")
+        try:
+            return read_current(r.src.parent / str(table["file"]))
+        except TideError as exc:
+            raise r.fail("[current] ", str(exc)) from None
+    speed, toward = r.number(table, "current", "speed_mps"), r.number(table, "current", "toward_deg")
+    if speed < 0:
+        raise r.fail("[current] ", f"`speed_mps` must be >= 0, got {speed:g}")
+    return constant_current(speed, toward)

@@ -62,3 +62,17 @@ def test_survey_and_plan_of_a_one_survey_spec_write_the_same_mission_files(
         assert (round(first.home_lat_deg, 6), round(first.home_lon_deg, 6)) == start
     report = json.loads((by_survey / "severn.json").read_text())
     assert report["survey"][0]["lines"] > 5 and report["files"]["plan-1"].endswith("severn-1.plan")
+
+
+def test_a_survey_takes_the_tide_as_plan_does_and_refuses_a_chart_without_a_datum(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from tests.conftest import DEMO_CHART, ROOT
+
+    area = ROOT / "missions" / "survey-demo.geojson"
+    out = tmp_path / "out"
+    assert main(["survey", str(area), str(DEMO_CHART), "--line-spacing-m", "60", "--tide",
+                 str(ROOT / "charts" / "tides" / "tacoma-commencement-bay-sitcum-waterway.json"), "--depart",
+                 "2026-12-21T14:30Z", "-o", str(out)]) == 1
+    assert "does not say its sounding datum" in capsys.readouterr().err and not out.exists()
+    assert main(["survey", str(area), str(DEMO_CHART), "--line-spacing-m", "60", "--depart", "2026-12-21T14:30Z"]) == 1
+    assert "--depart needs --tide FILE" in capsys.readouterr().err

@@ -99,6 +99,25 @@ def test_invalid_sequence_mid_transfer_is_recoverable() -> None:
     assert len(v.stored) == 6
 
 
+def test_a_transfer_the_vehicle_cancels_midway_is_started_again() -> None:
+    """ArduPilot cancels an upload its own timer gave up on (OPERATION_CANCELLED): the upload starts again."""
+    clock = FakeClock()
+    v = FakeVehicle(clock)
+    v.extra = {2: [MissionAck(MissionResult.OPERATION_CANCELLED, MissionType.MISSION)]}
+    assert upload(v, items(6), MissionType.MISSION, clock=clock)
+    assert len(v.stored) == 6 and sum(isinstance(m, MissionCount) for m in v.sent) == 2
+
+
+def test_a_vehicle_that_cancels_every_time_is_a_rejection_after_the_restarts() -> None:
+    clock = FakeClock()
+    v = FakeVehicle(clock)
+    cancel = MissionAck(MissionResult.OPERATION_CANCELLED, MissionType.MISSION)
+    v.extra = {2: [cancel] * 10}
+    params = TransferParams(restarts=2)
+    with pytest.raises(MissionRejected, match="OPERATION_CANCELLED"):
+        upload(v, items(6), MissionType.MISSION, params, clock=clock)
+
+
 def test_stale_accepted_ack_does_not_end_the_upload() -> None:
     """An ACCEPTED before the last item went out (a duplicate from earlier) is ignored."""
     clock = FakeClock()

@@ -12,6 +12,7 @@ from usvmission.cli.common import (
     add_tide_options,
     add_vessel_options,
     chart_from_args,
+    current_arg,
     plural,
     policy_from_args,
     print_json,
@@ -39,19 +40,21 @@ def cmd_check(args: argparse.Namespace) -> int:
     vessel = vessel_from_args(args)
     sailed = None if args.polyline_only else sail_params(mission, vessel)
     clock = tide_from_args(args, chart)
+    current = current_arg(args)
     tidal = None
     if clock is not None:
         from usvmission.routing.tidal import TidalJudge
         from usvmission.tide.source import parse_time_s
 
         judge = TidalJudge(chart, vessel, points, clock, legs, policy_from_args(args), [*notes, *chart.notes], sailed,
-                           holds_of(mission))
+                           holds_of(mission), current)
         tidal = judge.judge(parse_time_s(args.depart, "--depart"))
         report = tidal.check
     else:
         report = check_route(chart, vessel, points, legs, policy_from_args(args), notes=[*notes, *chart.notes],
                              sailed=sailed)
-    data: dict[str, Any] = {"route": str(args.route), **report.as_dict(), "tide": tide_summary(tidal, chart)}
+    data: dict[str, Any] = {"route": str(args.route), **report.as_dict(), "tide": tide_summary(tidal, chart),
+                            "voyage": voyage_summary(points, legs, mission, vessel, current, args)}
     if args.output:
         stem = Path(args.output)
         stem = stem.with_suffix("") if stem.suffix.lower() in (".json", ".png") else stem
@@ -110,6 +113,21 @@ def tide_line(tidal: Any, chart: Any) -> str:
             f"{summary['arrive']}{ukc}")
 
 
+def voyage_summary(points: Any, legs: Any, mission: Any, vessel: Any, current: Any, args: argparse.Namespace) -> dict[str, Any]:
+    """The voyage's time at the mission's speed, over the ground in the current (and through still water)."""
+    from usvmission.tide.current import sail_times_s
+    from usvmission.tide.source import parse_time_s
+
+    speed = mission.cruise_speed_mps or vessel.cruise_speed_mps
+    depart = parse_time_s(args.depart, "--depart") if getattr(args, "depart", None) else 0.0
+    holds = holds_of(mission)
+    still = sail_times_s(points, 0.0, speed, None, holds, legs)
+    moving = sail_times_s(points, depart, speed, current, holds, legs) if current is not None else None
+    return {"current": current.name if current is not None else None, "speed_mps": speed,
+            "still_water_duration_s": round(still[-1][1], 1),
+            "duration_s": round(moving[-1][1] - depart, 1) if moving else round(still[-1][1], 1)}
+
+
 def holds_of(mission: Any) -> dict[int, float]:
     """Each waypoint's hold (s) by item, for the clock of a voyage."""
     return {it.seq: float(it.param1) for it in mission.waypoints() if it.param1 > 0}
@@ -133,7 +151,8 @@ def cmd_window(args: argparse.Namespace) -> int:
     vessel = vessel_from_args(args)
     clock = tide_from_args(args, chart)
     judge = TidalJudge(chart, vessel, points, clock, legs, policy_from_args(args), [*notes, *chart.notes],
-                       None if args.polyline_only else sail_params(mission, vessel), holds_of(mission))
+                       None if args.polyline_only else sail_params(mission, vessel), holds_of(mission),
+                       current_arg(args))
     from usvmission.cli.progress import bar_callback
 
     update, close = bar_callback()
@@ -203,6 +222,8 @@ def add_commands(sub: Any) -> None:
     w.add_argument("--to", metavar="TIME", required=True, help="last departure time, ISO 8601 with its zone")
     w.add_argument("--step-min", type=float, default=10.0, help="minutes between the departures tried (default 10)")
     w.add_argument("--polyline-only", action="store_true", help="judge the straight legs only, not the turns as sailed")
+    w.add_argument("--current", metavar="SPEED@TOWARD|FILE", default=None,
+                   help="the water's motion: SPEED_MPS@TOWARD_DEG or a CSV of lat, lon, speed_mps, toward_deg (and time)")
     w.add_argument("--json", action="store_true", help="print the windows as JSON on stdout")
     add_chart_options(w)
     add_vessel_options(w)

@@ -102,12 +102,25 @@ def add_vessel_options(p: argparse.ArgumentParser, spec: bool = False) -> None:
 
 
 def add_tide_options(p: argparse.ArgumentParser) -> None:
-    """--tide FILE and --depart TIME."""
+    """--tide FILE, --depart TIME and --current SPEED@TOWARD|FILE."""
     p.add_argument("--tide", metavar="FILE", default=None,
                    help="a tide station's harmonics (JSON, as neaps/tide-database holds NOAA's) or a CSV of time, "
                         "height_m, datum: charted depths get the water the tide gives (needs --depart)")
     p.add_argument("--depart", metavar="TIME", default=None,
                    help="departure time, ISO 8601 with its zone (e.g. 2026-12-21T14:30Z), for --tide")
+    p.add_argument("--current", metavar="SPEED@TOWARD|FILE", default=None,
+                   help="the water's motion: SPEED_MPS@TOWARD_DEG (e.g. 0.8@45, setting toward 045 true) or a CSV of "
+                        "lat, lon, speed_mps, toward_deg (and time): times and ETAs are over the ground through it")
+
+
+def current_arg(args: argparse.Namespace, base: Any = None) -> Any:
+    """The current of ``--current`` (else ``base``, a spec's)."""
+    text = getattr(args, "current", None)
+    if not text:
+        return base
+    from usvmission.tide.current import parse_current
+
+    return parse_current(text)
 
 
 def tide_args(args: argparse.Namespace, spec_file: Any = None, spec_depart_s: float | None = None) -> tuple[Any, Any]:

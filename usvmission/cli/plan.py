@@ -21,6 +21,7 @@ from usvmission.cli.common import (
     cache_from_args,
     chart_from_args,
     chart_key_from_args,
+    current_arg,
     policy_from_args,
     print_json,
     tide_args,
@@ -54,7 +55,7 @@ def cmd_route(args: argparse.Namespace) -> int:
     key = None
     if cache is not None:  # every input of the answer: charts, vessel, grid, policy, points, method
         key = (chart_key_from_args(args), vessel_from_args(args), args.hex_side, args.bbox, policy_from_args(args),
-               args.from_, args.to, args.method, args.no_smooth, tide_args(args))
+               args.from_, args.to, args.method, args.no_smooth, tide_args(args), args.current)
     found = cache.get("route", key) if cache is not None and not args.output else None
     if found is not None:
         notes, data = found
@@ -74,6 +75,8 @@ def _route(args: argparse.Namespace) -> tuple[Any, dict[str, Any], list[str]]:
     from usvmission.grid.model import Model, build_for_points
     from usvmission.routing.passage import passage
     from usvmission.routing.route import Route, plan_route
+    from usvmission.routing.tidal import tide_vessel, voyage_tide
+    from usvmission.tide.current import sail_times_s
     from usvmission.units import parse_hex_side
 
     compile_notice()
@@ -87,11 +90,11 @@ def _route(args: argparse.Namespace) -> tuple[Any, dict[str, Any], list[str]]:
 
     vessel = vessel_from_args(args)
     tide_file, depart = tide_args(args)
+    current = current_arg(args)
     clock = None
     span = 0.0
     if tide_file is not None:  # every depth with the lowest water of the voyage, planned again where it is longer
         from usvmission.planner import FIRST_TIDE_SPAN_S
-        from usvmission.routing.tidal import tide_vessel
         from usvmission.tide.clock import chart_clock
         from usvmission.tide.source import read_tide
 
@@ -104,7 +107,8 @@ def _route(args: argparse.Namespace) -> tuple[Any, dict[str, Any], list[str]]:
         v = tide_vessel(vessel, clock, depart, depart + span) if clock is not None else vessel
         model, route = build_for_points(chart, v, parse_hex_side(args.hex_side), [args.from_, args.to],
                                         attempt, args.bbox, square, policy_from_args(args), builder_from_args(args))
-        duration = route.metrics.distance_nmi * 1852.0 / v.cruise_speed_mps
+        times = sail_times_s(route.waypoints_latlon, depart or 0.0, v.cruise_speed_mps, current)
+        duration = times[-1][1] - times[0][0] if times else 0.0
         if clock is None or duration <= span:
             break
         span = 1.1 * duration
@@ -139,7 +143,11 @@ def _route(args: argparse.Namespace) -> tuple[Any, dict[str, Any], list[str]]:
         "corridor": route.corridor,
         "berth_m": round(route.berth_m, 1),
         "berth_clearance_m": model.vessel.berth_clearance_m,
-        "tide": _route_tide(clock, depart, span, duration, model.vessel) if clock is not None else {
+        "duration_s": round(duration, 1),
+        "current": {"name": current.name if current is not None else None,
+                    "still_water_duration_s": round(route.metrics.distance_nmi * 1852.0 / vessel.cruise_speed_mps, 1)},
+        "eta_after_s": [0.0, *(round(end - times[0][0], 1) for _, end in times)],
+        "tide": voyage_tide(clock, depart, span, duration, model.vessel) if clock is not None else {
             "station": None, "note": "depths as charted, at the chart's sounding datum: no tide source"},
         "timings_s": timings,
     }
@@ -152,17 +160,6 @@ def print_tide(tide: dict[str, Any]) -> None:
         print(f"tide: {tide['station']} (heights above {tide['datum']}), depart {tide['depart']}, arrive "
               f"{tide['arrive']}: every charted depth planned with {tide['tide_m_added']:+.1f} m, the lowest water "
               f"until {tide['assumed_until']} ({tide['lowest_tide_m']:+.2f} m at {tide['lowest_at']})")
-
-
-def _route_tide(clock: Any, depart_s: float, span_s: float, duration_s: float, vessel: Any) -> dict[str, Any]:
-    """The route's ``tide``: the station, datum, voyage and the water added to every charted depth."""
-    from usvmission.tide.source import iso_utc
-
-    low, at = clock.lowest_m(depart_s, depart_s + span_s)
-    return {"station": clock.name, "datum": clock.datum, "depart": iso_utc(depart_s),
-            "arrive": iso_utc(depart_s + duration_s), "assumed_until": iso_utc(depart_s + span_s),
-            "lowest_tide_m": round(low, 3),
-            "lowest_at": iso_utc(at), "tide_m_added": vessel.tide_m, "clearance_loss_m": vessel.tide_above_clearance_datum_m}
 
 
 def _route_mission_files(model: Any, route: Any, stem: Path, goal: tuple[float, float]) -> list[str]:
@@ -229,7 +226,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
     spec = load_spec(args.spec)
     tide, depart = tide_args(args, spec.tide_file, spec.depart_s)
     spec = replace(spec, vessel=vessel_from_args(args, spec.vessel), areas=policy_from_args(args, spec.areas),
-                   tide_file=tide, depart_s=depart)
+                   tide_file=tide, depart_s=depart, current=current_arg(args, spec.current))
     if args.hex_side:
         from usvmission.units import parse_hex_side
 

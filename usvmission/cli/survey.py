@@ -14,6 +14,7 @@ from usvmission.cli.common import (
     add_vessel_args,
     builder_from_args,
     chart_from_args,
+    current_arg,
     policy_from_args,
     print_json,
     tide_args,
@@ -137,7 +138,8 @@ def survey_spec(args: argparse.Namespace) -> MissionSpec:
     return MissionSpec(name, tuple(Path(c) for c in args.charts), vessel_from_args(args), side, start, None, (),
                        mission={"item_limit": args.item_limit, "fence": not args.no_fence},
                        source=Path(args.area_file), areas=policy_from_args(args), surveys=(survey,),
-                       start_at_survey=args.from_ is None, tide_file=tide, depart_s=depart)
+                       start_at_survey=args.from_ is None, tide_file=tide, depart_s=depart,
+                       current=current_arg(args))
 
 
 def _heading(text: str, name: str) -> float:

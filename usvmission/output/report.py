@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -45,7 +46,35 @@ def plan_report(result: PlanResult) -> dict[str, Any]:
         "tide": result.tide if result.tide is not None else {
             "station": None, "note": "depths as charted, at the chart's sounding datum: no tide source"},
         "duration_s": round(mission_duration_s(result), 1),
+        "current": _current(result),
+        "eta": _eta(result),
     }
+
+
+def _current(result: PlanResult) -> dict[str, Any]:
+    """The current the times are over the ground in, and the mission's time in still water beside it."""
+    current = result.spec.current
+    if current is None:
+        return {"name": None, "note": "times through still water: no current given"}
+    still = replace(result, spec=replace(result.spec, current=None))
+    return {"name": current.name, "duration_s": round(result.duration_s, 1),
+            "still_water_duration_s": round(still.duration_s, 1)}
+
+
+def _eta(result: PlanResult) -> list[dict[str, Any]]:
+    """When the boat reaches each waypoint: seconds after departure (and the time, with a departure)."""
+    from usvmission.tide.source import iso_utc
+
+    depart = result.spec.depart_s
+    times = result.leg_times_s()
+    t0 = times[0][0] if times else 0.0
+    out = []
+    for k, ((lat, lon), (_, end)) in enumerate(zip(result.route.waypoints_latlon[1:], times), 1):
+        entry: dict[str, Any] = {"waypoint": k, "lat": round(lat, 7), "lon": round(lon, 7), "after_s": round(end - t0, 1)}
+        if depart is not None:
+            entry["at"] = iso_utc(end)
+        out.append(entry)
+    return out
 
 
 def mission_duration_s(result: PlanResult) -> float:

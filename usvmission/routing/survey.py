@@ -153,6 +153,9 @@ class Survey:
     entry_index: int = 0
     entry_transit_m: float = 0.0
     entry_transit_s: float = 0.0
+    #: With a current: the times over the ground of the heading of fewest lines and of the heading across the
+    #: current, and which was kept (:func:`usvmission.planner.plan`).
+    current_choice: dict[str, object] | None = None
 
     def from_entry(self) -> Survey:
         """
@@ -179,6 +182,7 @@ class Survey:
                 "per_line": [_line_entry(length, lo, hi, self.swath_angle_deg) for length, lo, hi in self.line_depths_m],
                 **({"cross_lines": len(self.cross_lines), "cross_line_m": round(self.cross_line_m, 1)}
                    if self.cross_lines else {}),
+                **({"current_choice": self.current_choice} if self.current_choice else {}),
                 "uncovered_by_cause_m2": {cause: round(float(shapely.area(g)), 1) for cause, g in self.uncovered_parts},
                 **({} if self.seafloor_coverage is None else {
                     "spacing": "depth-adaptive", "seafloor_coverage": round(self.seafloor_coverage, 4),

@@ -19,10 +19,10 @@ import shapely
 
 from usvmission.charts.chart import Chart
 from usvmission.charts.rules import AreaPolicy
-from usvmission.geo import geodesic_distance_m
 from usvmission.routing.check import CheckReport, Finding, check_route, merge_findings
 from usvmission.routing.sailed import SailParams
 from usvmission.tide.clock import TideClock
+from usvmission.tide.current import Current, sail_times_s
 from usvmission.tide.source import iso_utc
 from usvmission.vessel import VesselProfile
 
@@ -88,17 +88,13 @@ class TidalReport:
 
 
 def leg_times_s(route_latlon: Sequence[tuple[float, float]], depart_s: float, speed_mps: float,
-                holds_s: Mapping[int, float] | None = None, leg_ids: Sequence[int] | None = None) -> list[tuple[float, float]]:
-    """Each leg's start and end time at ``speed_mps`` from ``depart_s``; a hold at a leg's end (by leg id) waits there."""
-    legs = list(leg_ids) if leg_ids is not None else list(range(1, len(route_latlon)))
-    holds = holds_s or {}
-    out, t = [], depart_s
-    for k, leg in enumerate(legs):
-        (la, lo), (lb, lob) = route_latlon[k], route_latlon[k + 1]
-        end = t + geodesic_distance_m(lo, la, lob, lb) / speed_mps
-        out.append((t, end))
-        t = end + float(holds.get(leg, 0.0))
-    return out
+                holds_s: Mapping[int, float] | None = None, leg_ids: Sequence[int] | None = None,
+                current: Current | None = None) -> list[tuple[float, float]]:
+    """
+    Each leg's start and end time at ``speed_mps`` through the water from ``depart_s``, over the ground in
+    ``current`` (:func:`~usvmission.tide.current.sail_times_s`); a hold at a leg's end (by leg id) waits there.
+    """
+    return sail_times_s(route_latlon, depart_s, speed_mps, current, holds_s, leg_ids)
 
 
 class TidalJudge:
@@ -111,8 +107,10 @@ class TidalJudge:
 
     def __init__(self, chart: Chart, vessel: VesselProfile, route_latlon: Sequence[tuple[float, float]], clock: TideClock,
                  leg_ids: Sequence[int] | None = None, policy: AreaPolicy = AreaPolicy(), notes: Sequence[str] = (),
-                 sailed: SailParams | None = None, holds_s: Mapping[int, float] | None = None) -> None:
+                 sailed: SailParams | None = None, holds_s: Mapping[int, float] | None = None,
+                 current: Current | None = None) -> None:
         self.chart, self.vessel, self.clock, self.policy, self.notes, self.sailed = chart, vessel, clock, policy, notes, sailed
+        self.current = current
         self.pts = [(float(a), float(b)) for a, b in route_latlon]
         self.legs = list(leg_ids) if leg_ids is not None else list(range(1, len(self.pts)))
         self.holds = dict(holds_s or {})
@@ -130,7 +128,7 @@ class TidalJudge:
 
     def leg_tides(self, depart_s: float) -> tuple[LegTide, ...]:
         """Each leg's times and water for a departure at ``depart_s``."""
-        times = leg_times_s(self.pts, depart_s, self.vessel.cruise_speed_mps, self.holds, self.legs)
+        times = leg_times_s(self.pts, depart_s, self.vessel.cruise_speed_mps, self.holds, self.legs, self.current)
         self.clock.heights_m(np.array([times[0][0], times[-1][1]]))  # a voyage outside the source's span: refused
         clock = self.clock
         out = []
@@ -173,7 +171,7 @@ class TidalJudge:
 def tidal_check(chart: Chart, vessel: VesselProfile, route_latlon: Sequence[tuple[float, float]], clock: TideClock,
                 depart_s: float, leg_ids: Sequence[int] | None = None, policy: AreaPolicy = AreaPolicy(),
                 notes: Sequence[str] = (), sailed: SailParams | None = None,
-                holds_s: Mapping[int, float] | None = None) -> TidalReport:
+                holds_s: Mapping[int, float] | None = None, current: Current | None = None) -> TidalReport:
     """
     :func:`~usvmission.routing.check.check_route` with each leg judged at the tide when it is sailed.
 
@@ -184,7 +182,7 @@ def tidal_check(chart: Chart, vessel: VesselProfile, route_latlon: Sequence[tupl
     TideError
         The voyage runs outside the span the tide source covers.
     """
-    return TidalJudge(chart, vessel, route_latlon, clock, leg_ids, policy, notes, sailed, holds_s).judge(depart_s)
+    return TidalJudge(chart, vessel, route_latlon, clock, leg_ids, policy, notes, sailed, holds_s, current).judge(depart_s)
 
 
 def tide_vessel(vessel: VesselProfile, clock: TideClock, t0_s: float, t1_s: float) -> VesselProfile:
@@ -202,6 +200,16 @@ def tide_vessel(vessel: VesselProfile, clock: TideClock, t0_s: float, t1_s: floa
     loss = 0.0 if clock.clearance_datum_m is None else max(0.0, clock.highest_m(t0_s, t1_s) - clock.clearance_datum_m)
     return replace(vessel, tide_m=round(math.floor(low / LEVEL_STEP_M + 1e-9) * LEVEL_STEP_M, 3),
                    tide_above_clearance_datum_m=round(math.ceil(loss / LEVEL_STEP_M - 1e-9) * LEVEL_STEP_M, 3))
+
+
+def voyage_tide(clock: TideClock, depart_s: float, span_s: float, duration_s: float,
+                vessel: VesselProfile) -> dict[str, object]:
+    """A report's ``tide`` for a route planned with :func:`tide_vessel`: the station, the voyage, the water added."""
+    low, at = clock.lowest_m(depart_s, depart_s + span_s)
+    return {"station": clock.name, "datum": clock.datum, "source": getattr(clock.source, "path", ""),
+            "depart": iso_utc(depart_s), "arrive": iso_utc(depart_s + duration_s),
+            "assumed_until": iso_utc(depart_s + span_s), "lowest_tide_m": round(low, 3), "lowest_at": iso_utc(at),
+            "tide_m_added": vessel.tide_m, "clearance_loss_m": vessel.tide_above_clearance_datum_m}
 
 
 def spans(window: Sequence[tuple[float, bool]]) -> list[tuple[float, float]]:

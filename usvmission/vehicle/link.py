@@ -214,6 +214,10 @@ class VehicleState:
         return self.heartbeat_s > 0 and self.status not in NOT_READY_STATES
 
 
+#: Longest wait (s) after the first heartbeat for the rest of a heartbeat period, to hear every vehicle on a link.
+SETTLE_S = 1.5
+
+
 class MavlinkLink:
     """
     A GCS link to one vehicle.
@@ -232,6 +236,8 @@ class MavlinkLink:
         self.vehicle: Vehicle | None = None
         self.systems: set[int] = set()  # the system ids of every autopilot heard on the link
         self.named: int | None = None  # the system id connect() was told to reach
+        self.connected_s = 0.0  # when connect() heard the vehicle (monotonic)
+        self._settled = False  # whether a heartbeat period was heard before the first command (check_alone)
         self.state = VehicleState()
         self._stop = threading.Event()
         self._beat = threading.Thread(target=self._heartbeats, daemon=True)
@@ -283,12 +289,31 @@ class MavlinkLink:
                 continue
             self.vehicle = Vehicle(sysid, compid, int(msg.type), int(msg.autopilot))
             self._note_heartbeat(msg)
+            self.connected_s = time.monotonic()
             return self.vehicle
         if system is not None and self.systems:
             others = ", ".join(str(s) for s in sorted(self.systems))
             raise LinkError(f"no vehicle of system id {system} answers on {self.url} within {timeout_s:g} s; "
                             f"system(s) {others} do (--sysid)")
         raise LinkTimeout(f"autopilot HEARTBEAT on {self.url} (is the vehicle running?)", 0)
+
+    def _hear_others(self) -> None:
+        """
+        Before anything is sent: listen, if the link is younger than a heartbeat period, until the connected
+        vehicle's next heartbeat (or :data:`SETTLE_S` after connecting), so every vehicle on it has been heard.
+        Only then: what it reads meanwhile is passed over.
+        """
+        v = self.vehicle
+        if v is None or self.named is not None or self._settled:
+            return
+        self._settled = True
+        end = self.connected_s + SETTLE_S
+        while time.monotonic() < end:
+            msg = self._read(max(0.05, end - time.monotonic()), "HEARTBEAT")
+            if msg is not None and msg.get_srcSystem() == v.system and msg.get_srcComponent() == v.component:
+                self._note_heartbeat(msg)
+                if time.monotonic() - self.connected_s > 0.5:
+                    return
 
     def check_alone(self, stage: str = "") -> None:
         """
@@ -299,6 +324,7 @@ class MavlinkLink:
         ------
         VehicleAmbiguous
         """
+        self._hear_others()
         if self.named is None and self.vehicle is not None and len(self.systems) > 1:
             raise VehicleAmbiguous(self.url, sorted(self.systems), self.vehicle.system, stage)
 

@@ -275,11 +275,12 @@ def start_mission(link: MavlinkLink, ready_timeout_s: float = 120.0, confirm_tim
         not ready in time, or the mission did not start.
     """
     texts: list[str] = []
+    link.check_alone()  # never judge, or arm, a vehicle that may not be the one meant
     link.wait_ready(ready_timeout_s)
     if check is not None:
         texts.append(check_start(link, check, position_timeout_s=ready_timeout_s))
     texts += wait_armable(link, ready_timeout_s, progress)
-    link.check_alone()  # never arm a vehicle that may not be the one meant
+    link.check_alone()
     found_mode = link.state.custom_mode
     found_armed = bool(link.state.base_mode & MAV_MODE_FLAG_SAFETY_ARMED)
     armed_here = False

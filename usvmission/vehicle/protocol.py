@@ -353,6 +353,12 @@ def upload(
                     if n == 0:
                         wait.answered()
                     return True
+            elif msg.result == MissionResult.OPERATION_CANCELLED and highest < n - 1 and restarts < params.restarts:
+                restarts += 1  # the vehicle's own upload timer gave up (a lossy or slow link): start it again
+                last_sent = last_req = highest = -1
+                port.send(MissionCount(n, mission_type))
+                wait.sent(retry=False)
+                stage = f"MISSION_COUNT ({kind}, {n} items)"
             elif msg.result not in RECOVERABLE:
                 reason = _reason_after_ack(port, clock, texts, params.reason_wait_s)
                 if msg.result == MissionResult.ERROR and n > 0 and highest == n - 1 and not reason:
