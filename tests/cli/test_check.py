@@ -84,3 +84,19 @@ def test_a_tide_on_another_datum_than_the_charts_is_refused_and_nothing_is_writt
                  *OPTS, "--no-cache", "--tide", str(series), "--depart", "2026-12-21T06:00Z", "-o", str(out)]) == 1
     assert "heights above LAT, the chart's soundings are on MLLW" in capsys.readouterr().err
     assert not any(tmp_path.glob("out*"))
+
+
+def test_a_current_file_that_does_not_reach_the_route_is_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from tests.conftest import DEMO_CHART
+
+    far = tmp_path / "c.csv"
+    far.write_text("lat,lon,speed_mps,toward_deg\n10.0,100.0,0.5,90\n")
+    assert main(["route", str(DEMO_CHART), "--from", "21.83,112.663", "--to", "21.664787,112.753098", "--no-cache",
+                 "--current", str(far)]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert "CurrentError" in err[-1] and "does not cover 21.8" in err[-1] and "km away" in err[-1]
+    assert main(["route", str(DEMO_CHART), "--from", "21.83,112.663", "--to", "21.664787,112.753098", "--no-cache",
+                 "--current", "0.5@90", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["current"]["name"] == "0.5 m/s toward 90 deg" and data["duration_s"] != data["current"][
+        "still_water_duration_s"] and len(data["eta_after_s"]) == data["waypoint_count"]

@@ -37,8 +37,8 @@ PIECE_M = 250.0
 @dataclass(frozen=True)
 class Current:
     """
-    A current: ``(east, north)`` m/s at each of ``lat_deg``/``lon_deg`` (one point: the same everywhere), at each
-    of ``times_s`` (one snapshot: the same at every time).
+    A current: ``(east, north)`` m/s at each of ``lat_deg``/``lon_deg`` (``constant``: the same everywhere), at
+    each of ``times_s`` (one snapshot: the same at every time).
     """
 
     lat_deg: FloatArray
@@ -49,11 +49,8 @@ class Current:
     times_s: FloatArray
     name: str = "constant"
     reach_m: float = REACH_M
-
-    @property
-    def constant(self) -> bool:
-        """One vector everywhere and always."""
-        return self.east_mps.size == 1
+    #: One vector everywhere and always (a ``SPEED@TOWARD``), not a field of points.
+    constant: bool = False
 
     def at(self, lat: float, lon: float, t_s: float) -> tuple[float, float]:
         """
@@ -101,7 +98,8 @@ def constant_current(speed_mps: float, toward_deg: float) -> Current:
     """The same current everywhere and always."""
     e, n = vector_mps(speed_mps, toward_deg)
     one = np.zeros(1)
-    return Current(one, one, np.array([[e]]), np.array([[n]]), np.zeros(1), f"{speed_mps:g} m/s toward {toward_deg:g} deg")
+    return Current(one, one, np.array([[e]]), np.array([[n]]), np.zeros(1), f"{speed_mps:g} m/s toward {toward_deg:g} deg",
+                   constant=True)
 
 
 def parse_current(text: str) -> Current:
