@@ -18,6 +18,7 @@ from pathlib import Path
 import pytest
 
 from tests.conftest import ROOT, ardurover, sitl_instance
+from usvmission.errors import LinkError
 
 pytestmark = [pytest.mark.sitl, pytest.mark.ardupilot]
 HOME = (21.83, 112.663)
@@ -44,7 +45,6 @@ def big_plan(path: Path, n: int = 654) -> Path:
 
 def _open_when_listening(url: str, within_s: float = 30.0):  # type: ignore[no-untyped-def]
     """A link to a SITL port that opens its listener only once the simulation runs: tried until it accepts."""
-    from usvmission.errors import LinkError
     from usvmission.vehicle.link import MavlinkLink
 
     end = time.monotonic() + within_s
@@ -120,10 +120,18 @@ def test_a_reboot_mid_mission_is_said_once_and_monitor_reconnects(tmp_path: Path
             assert done.returncode == 0, done.stderr
         mon = usvmission("monitor", "--connect", sim.url, "--until-complete", "--track", str(track))
         time.sleep(8.0)
-        second.close()  # an unread link the SITL may have dropped meanwhile (seen under load): a fresh one
-        second = _open_when_listening(serial1)
-        second.connect(timeout_s=30)
-        result, _ = second.command(MavCmd.PREFLIGHT_REBOOT_SHUTDOWN, 1, 0, 0, 0, 0, FORCE_REBOOT)
+        result = None
+        for attempt in range(3):  # the link opened earlier, else a fresh one: the SITL may drop an unread link
+            try:  # under load, and once did not serve the fresh one either (no heartbeat in 30 s)
+                if attempt:
+                    second.close()
+                    time.sleep(2.0)
+                    second = _open_when_listening(serial1)
+                    second.connect(timeout_s=20)
+                result, _ = second.command(MavCmd.PREFLIGHT_REBOOT_SHUTDOWN, 1, 0, 0, 0, 0, FORCE_REBOOT)
+                break
+            except LinkError:
+                continue
         assert result == MavResult.ACCEPTED
         before = json.loads(track.read_text())["features"][0]["geometry"]["coordinates"]
         out, err = mon.communicate(timeout=120)
