@@ -157,3 +157,58 @@ def test_a_second_sim_on_a_port_in_use_is_refused(capsys) -> None:  # type: igno
     line = capsys.readouterr().err.strip()
     assert line == (f"error: InputError: --connect udpin:127.0.0.1:{port}: UDP port {port} is already in use (another "
                     "sim or ground station listens there): stop it or choose another port")
+
+
+def test_a_tcp_vehicle_that_accepts_but_never_answers_is_opened_again() -> None:
+    """A TCP server that accepts a first connection and never serves it (as a SITL once did just after another client
+    left), then serves the next: the command's link opens the connection again and reaches the vehicle."""
+    import argparse
+    import socket
+    import threading
+    import time
+
+    from pymavlink.dialects.v20 import ardupilotmega as mavlink2
+
+    from usvmission.cli import vehicle as cli_vehicle
+
+    server = socket.socket()
+    server.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+    server.bind(("127.0.0.1", 0))
+    server.listen(4)
+    port = server.getsockname()[1]
+    accepted: list[socket.socket] = []
+    stop = threading.Event()
+
+    def serve() -> None:
+        mav = mavlink2.MAVLink(None, srcSystem=1, srcComponent=1)
+        beat = mav.heartbeat_encode(mavlink2.MAV_TYPE_SURFACE_BOAT, mavlink2.MAV_AUTOPILOT_ARDUPILOTMEGA, 0, 0,
+                                    mavlink2.MAV_STATE_STANDBY).pack(mav)
+        server.settimeout(0.2)
+        while not stop.is_set():
+            try:
+                conn, _ = server.accept()
+                accepted.append(conn)
+            except OSError:
+                pass
+            if len(accepted) >= 2:  # the first stays silent; the second gets a heartbeat every 0.2 s
+                try:
+                    accepted[1].sendall(beat)
+                except OSError:
+                    return
+                time.sleep(0.2)
+
+    thread = threading.Thread(target=serve, daemon=True)
+    thread.start()
+    try:
+        args = argparse.Namespace(connect=f"tcp:127.0.0.1:{port}", timeout_s=12.0, sysid=None, signing_key=None)
+        link = cli_vehicle._link(args)
+        try:
+            assert link.vehicle is not None and link.vehicle.system == 1 and len(accepted) >= 2
+        finally:
+            link.close()
+    finally:
+        stop.set()
+        thread.join(timeout=5)
+        for conn in accepted:
+            conn.close()
+        server.close()

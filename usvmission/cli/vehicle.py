@@ -18,18 +18,32 @@ from usvmission.cli.common import (
 from usvmission.errors import InputError, UsvMissionError
 from usvmission.mission.files import read_mission_file
 
+#: A TCP link that brings no heartbeat this long is opened again (a SITL that was just left by another client
+#: once accepted the new connection and never served it), until the connect timeout.
+TCP_REOPEN_S = 4.0
+
 
 def _link(args: argparse.Namespace) -> Any:
+    from usvmission.errors import LinkTimeout
     from usvmission.vehicle.link import MavlinkLink, parse_signing_key
 
     key = parse_signing_key(args.signing_key) if getattr(args, "signing_key", None) else None
+    tcp = args.connect.startswith(("tcp:", "tcpin:"))
+    end = time.monotonic() + (getattr(args, "timeout_s", None) or 10.0)
     link = MavlinkLink(args.connect, signing_key=key)
-    try:
-        link.connect(timeout_s=getattr(args, "timeout_s", None) or 10.0, system=getattr(args, "sysid", None))
-    except UsvMissionError:
-        link.close()
-        raise
-    return link
+    while True:
+        left = end - time.monotonic()
+        try:
+            link.connect(timeout_s=max(0.1, min(TCP_REOPEN_S, left) if tcp else left), system=getattr(args, "sysid", None))
+            return link
+        except LinkTimeout:
+            link.close()
+            if not tcp or end - time.monotonic() < 0.5:
+                raise
+            link = MavlinkLink(args.connect, signing_key=key)
+        except UsvMissionError:
+            link.close()
+            raise
 
 
 def _transfer(args: argparse.Namespace) -> Any:
