@@ -7,6 +7,7 @@ against the chart as any hand-drawn route would be (:func:`~usvmission.routing.c
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 from collections.abc import Callable
@@ -100,6 +101,11 @@ class PlanResult:
         return times[-1][1] - times[0][0] + self.route.stops[last].dwell_s + survey_turns
 
     def leg_times_s(self) -> list[tuple[float, float]]:
+        """Each leg's start and end (s), as :meth:`_leg_times` computes them once."""
+        return list(self._leg_times)
+
+    @functools.cached_property
+    def _leg_times(self) -> tuple[tuple[float, float], ...]:
         """
         Each leg's start and end (s), from the departure (the spec's, else 0), over the ground in the spec's current
         (still water without one), holds included.
@@ -118,8 +124,8 @@ class PlanResult:
             raise CurrentError(f"the current file {current.name} changes with time: give the departure "
                                "(--depart or [tide] depart)")
         holds = {k: p.dwell_s for k, p in self.route.stops.items() if k > 0}
-        return sail_times_s(self.route.waypoints_latlon, self.spec.depart_s or 0.0, self.spec.vessel.cruise_speed_mps,
-                            current, holds)
+        return tuple(sail_times_s(self.route.waypoints_latlon, self.spec.depart_s or 0.0,
+                                  self.spec.vessel.cruise_speed_mps, current, holds))
 
 
 def join_legs(model: Model, network: CostNetwork, order: tuple[int, ...],

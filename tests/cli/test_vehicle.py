@@ -160,8 +160,8 @@ def test_a_second_sim_on_a_port_in_use_is_refused(capsys) -> None:  # type: igno
 
 
 def test_a_tcp_vehicle_that_accepts_but_never_answers_is_opened_again() -> None:
-    """A TCP server that accepts a first connection and never serves it (as a SITL once did just after another client
-    left), then serves the next: the command's link opens the connection again and reaches the vehicle."""
+    """A TCP server that accepts a first connection and never serves it, then serves the next (a fresh TCP link to
+    the SITL got no heartbeat twice under load): the command's link opens the connection again and reaches it."""
     import argparse
     import socket
     import threading

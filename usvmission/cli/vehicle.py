@@ -18,8 +18,8 @@ from usvmission.cli.common import (
 from usvmission.errors import InputError, UsvMissionError
 from usvmission.mission.files import read_mission_file
 
-#: A TCP link that brings no heartbeat this long is opened again (a SITL that was just left by another client
-#: once accepted the new connection and never served it), until the connect timeout.
+#: A TCP link that brings no heartbeat this long is opened again, until the connect timeout (a fresh TCP link to
+#: the SITL twice got no heartbeat in 10-30 s on a loaded machine, cause not found).
 TCP_REOPEN_S = 4.0
 
 

@@ -97,6 +97,15 @@ def leg_times_s(route_latlon: Sequence[tuple[float, float]], depart_s: float, sp
     return sail_times_s(route_latlon, depart_s, speed_mps, current, holds_s, leg_ids)
 
 
+def levels(water_m: float, clearance_loss_m: float = 0.0) -> tuple[float, float]:
+    """
+    The level a height is judged at, rounded down to :data:`LEVEL_STEP_M` (never more water than predicted), and
+    the clearance loss rounded up (never more room overhead).
+    """
+    return (round(math.floor(water_m / LEVEL_STEP_M + 1e-9) * LEVEL_STEP_M, 3),
+            round(math.ceil(max(0.0, clearance_loss_m) / LEVEL_STEP_M - 1e-9) * LEVEL_STEP_M, 3))
+
+
 class TidalJudge:
     """
     One route judged at tide levels: each level's check made once (a window of departures meets few levels).
@@ -119,8 +128,7 @@ class TidalJudge:
 
     def level(self, level_m: float, clearance_loss_m: float = 0.0) -> CheckReport:
         """The route's check with ``level_m`` of tide on every charted depth (cached by level)."""
-        key = (round(math.floor(level_m / LEVEL_STEP_M + 1e-9) * LEVEL_STEP_M, 3),
-               round(math.ceil(max(0.0, clearance_loss_m) / LEVEL_STEP_M - 1e-9) * LEVEL_STEP_M, 3))
+        key = levels(level_m, clearance_loss_m)
         if key not in self._reports:
             v = replace(self.vessel, tide_m=key[0], tide_above_clearance_datum_m=key[1])
             self._reports[key] = check_route(self.chart, v, self.pts, self.legs, self.policy, self.notes, sailed=self.sailed)
@@ -148,7 +156,7 @@ class TidalJudge:
             if first is None:
                 first = report
                 findings += [f for f in report.findings if f.leg == 0]  # route-wide notes and zones, once
-            level = math.floor(lt.lowest_m / LEVEL_STEP_M + 1e-9) * LEVEL_STEP_M
+            level = levels(lt.lowest_m)[0]
             then = f" at the tide then ({level:+.1f} m on {self.clock.datum}, {iso_utc(lt.lowest_at_s)})"
             findings += [replace(f, rule=f.rule + (then if f.object_class in TIDAL_CLASSES else ""),
                                  attributes={**f.attributes, "tide_m": round(level, 2), "at": iso_utc(lt.lowest_at_s)})
@@ -198,8 +206,8 @@ def tide_vessel(vessel: VesselProfile, clock: TideClock, t0_s: float, t1_s: floa
     """
     low, _ = clock.lowest_m(t0_s, t1_s)
     loss = 0.0 if clock.clearance_datum_m is None else max(0.0, clock.highest_m(t0_s, t1_s) - clock.clearance_datum_m)
-    return replace(vessel, tide_m=round(math.floor(low / LEVEL_STEP_M + 1e-9) * LEVEL_STEP_M, 3),
-                   tide_above_clearance_datum_m=round(math.ceil(loss / LEVEL_STEP_M - 1e-9) * LEVEL_STEP_M, 3))
+    tide_m, loss_m = levels(low, loss)
+    return replace(vessel, tide_m=tide_m, tide_above_clearance_datum_m=loss_m)
 
 
 def voyage_tide(clock: TideClock, depart_s: float, span_s: float, duration_s: float,

@@ -354,7 +354,7 @@ def upload(
                         wait.answered()
                     return True
             elif msg.result == MissionResult.OPERATION_CANCELLED and highest < n - 1 and restarts < params.restarts:
-                restarts += 1  # the vehicle's own upload timer gave up (a lossy or slow link): start it again
+                restarts += 1  # the vehicle ended the transfer midway (seen on a lossy link): start it again
                 last_sent = last_req = highest = -1
                 port.send(MissionCount(n, mission_type))
                 wait.sent(retry=False)
