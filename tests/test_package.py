@@ -19,9 +19,13 @@ EDGES = {
     "matplotlib": {"output/plot.py"},
     "gpxpy": {"mission/formats/gpx.py"},
     "lxml": {"mission/formats/rtz.py"},
+    "pyais": {"traffic/aivdm.py"},
+    "serial": {"traffic/feed.py"},
+    "utide": {"tide/harmonic.py"},
     "argparse": {f"cli/{p.name}" for p in (PKG / "cli").glob("*.py")},
 }
-SUBPACKAGES = {"charts", "grid", "routing", "tour", "mission", "mission/formats", "vehicle", "sim", "output", "cli"}
+SUBPACKAGES = {"charts", "grid", "routing", "tour", "mission", "mission/formats", "vehicle", "sim", "output", "cli", "tide",
+               "traffic"}
 TOP_LEVEL = {"__init__.py", "__main__.py", "errors.py", "units.py", "geo.py", "vessel.py", "atomic.py", "spec.py", "planner.py",
              "cache.py", "once.py", "kernels.py"}
 

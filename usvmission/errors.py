@@ -21,6 +21,9 @@ the command line catches only that root and prints one line.
     │   ├── TideFileError           a tide file that is missing, malformed or not a station's harmonics
     │   ├── TideDatumError          the chart's sounding datum is not among the station's datums
     │   └── CurrentError            a current the boat cannot sail, or a place or time a current file lacks
+    ├── TrafficError
+    │   ├── AisFileError            a recorded AIVDM file that is unreadable, corrupt or holds no position
+    │   └── AisFeedError            a live AIS source (--ais) that is malformed or cannot be opened
     ├── MissionError
     │   ├── MissionLimitError       more items than the vehicle accepts
     │   ├── InvalidItemError        an item out of range or unknown to the dialect
@@ -115,6 +118,18 @@ class TideDatumError(TideError):
 
 class CurrentError(TideError):
     """A current stronger than the boat across or against a leg, or a place or time its file does not cover."""
+
+
+class TrafficError(UsvMissionError, ValueError):
+    """AIS traffic that cannot be read or judged."""
+
+
+class AisFileError(TrafficError):
+    """A recorded AIVDM file that cannot be read, holds no position, or has a corrupt line."""
+
+
+class AisFeedError(TrafficError, OSError):
+    """A live AIS source that cannot be opened (``--ais``)."""
 
 
 class MissionError(UsvMissionError):

@@ -100,3 +100,40 @@ def test_a_current_file_that_does_not_reach_the_route_is_one_line(tmp_path: Path
     data = json.loads(capsys.readouterr().out)
     assert data["current"]["name"] == "0.5 m/s toward 90 deg" and data["duration_s"] != data["current"][
         "still_water_duration_s"] and len(data["eta_after_s"]) == data["waypoint_count"]
+
+
+
+def _tagged(line: str, t_s: float) -> str:
+    """An AIVDM line with a receiver time in its NMEA 4.10 tag block (``c:``), as receivers log it."""
+    from functools import reduce
+
+    body = f"c:{int(t_s)}"
+    return f"\\{body}*{reduce(lambda a, ch: a ^ ord(ch), body, 0):02X}\\{line}"
+
+
+def test_check_with_charts_and_a_timed_recording_names_the_ship_on_the_route_only_when_it_is_there(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """A ship lying still on the paper route's first leg, reported every minute 10:00-13:00Z: close if the boat leaves at 10:00Z,
+    not judged if it leaves at 14:00Z (beyond the 900 s a report is trusted)."""
+    from tests.conftest import DEMO_CHART
+    from usvmission.mission.files import read_mission_file
+    from usvmission.tide.source import parse_time_s
+    from usvmission.traffic.aivdm import encode_position, encode_static
+    from usvmission.traffic.targets import PositionReport, StaticData
+
+    plan = ROOT / "missions" / "paper" / "paper.plan"
+    wps = read_mission_file(str(plan)).waypoints()
+    mid = ((wps[0].lat_deg + wps[1].lat_deg) / 2, (wps[0].lon_deg + wps[1].lon_deg) / 2)
+    t0 = parse_time_s("2026-12-21T10:00Z", "t")
+    lines = [_tagged(ln, t0) for ln in encode_static(StaticData(412000002, "ANCHORED", 70, 60.0))]
+    lines += [_tagged(ln, t0 + 60 * k) for k in range(180) for ln in encode_position(PositionReport(412000002, None, *mid,
+                                                                                                   0.0, 0.0))]
+    rec = tmp_path / "ais.nmea"
+    rec.write_text("\n".join(lines) + "\n")
+    assert main(["check", str(plan), str(DEMO_CHART), "--ais", str(rec), "--depart", "2026-12-21T10:00Z", "--json"]) == 0
+    ais = json.loads(capsys.readouterr().out)["ais"]
+    (close,) = ais["close"]
+    assert close["target"] == "ANCHORED (412000002)" and close["cpa_m"] < 30 and ais["timed"]
+    assert main(["check", str(plan), str(DEMO_CHART), "--ais", str(rec), "--depart", "2026-12-21T14:00Z"]) == 0
+    out = capsys.readouterr().out
+    assert "0 ships within 463 m" in out and "no encounter can be judged" in out

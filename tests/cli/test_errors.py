@@ -60,6 +60,14 @@ def spec_with(tmp: Path, old: str, new: str) -> str:
     return str(path)
 
 
+def corrupt_ais(tmp: Path) -> Path:
+    lines = (ROOT / "tests" / "data" / "ais" / "nmea_data_sample.txt").read_text().splitlines()[:6]
+    lines[2] = lines[2][:-1] + ("0" if lines[2][-1] != "0" else "1")  # one checksum digit off
+    path = tmp / "corrupt.nmea"
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
 def bad_plan(tmp: Path, edit: Callable[[dict], None]) -> str:  # type: ignore[type-arg]
     data = json.loads(PLAN.read_text())
     edit(data)
@@ -83,6 +91,14 @@ OFFLINE = [  # (error class, argv builder, words the line must hold)
                                   "--tide", str(ROOT / "charts" / "tides" / "point-harrington.json"),
                                   "--depart", "21 Dec 2026"],
      ["--depart '21 Dec 2026' is not an ISO 8601 time such as 2026-12-21T14:30Z"]),
+    (errors.AisFileError, lambda t: ["check", str(PLAN), str(DEMO_CHART), "--ais", str(corrupt_ais(t))],
+     ["corrupt.nmea line 3: bad checksum"]),
+    (errors.AisFileError, lambda t: ["check", str(PLAN), "--ais", str(t / "none.nmea")], ["none.nmea", "cannot read the AIS file"]),
+    (errors.AisFeedError, lambda t: ["bridge", "--connect", "udpout:127.0.0.1:9", "--ais", "udp:host:port:x"],
+     ["--ais 'udp:host:port:x' is not an AIS source", "udp:PORT"]),
+    (errors.InputError, lambda t: ["bridge", "--connect", "udpout:127.0.0.1:9", "--ais", "udp:10110", "--cpa-m", "0"],
+     ["--cpa-m 0", "more than 0"]),
+    (errors.UsvMissionError, lambda t: ["check", str(PLAN)], ["check needs CHART...", "--ais FILE"]),
     (errors.OutsideChartError, lambda t: ["route", str(DEMO_CHART), "--from", "21.95,112.1", "--to", "21.66,112.75"],
      ["start (21.950000, 112.100000) is outside the chart area", "(the charts cover 21.5000 N to 22.0000 N, "
       "112.5000 E to 113.0000 E)"]),

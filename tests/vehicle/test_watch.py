@@ -227,3 +227,11 @@ def test_reached_counts_only_the_missions_own_waypoints_whatever_the_order(kinds
             last_mission_s = w.state.mission_s
     except MonitorError as exc:
         assert isinstance(exc.fault, Fault)
+
+
+def test_the_bridges_traffic_warning_is_said_by_monitor_and_other_texts_are_not() -> None:
+    clock = Clock()
+    w = watch(clock)
+    running(w, clock)
+    assert w.feed(Text("AIS FERRY ONE CPA 150m in 240s")) == ["traffic: AIS FERRY ONE CPA 150m in 240s"]
+    assert w.feed(Text("Field Elevation Set: 0m")) == []

@@ -43,6 +43,30 @@ def _watch(args: argparse.Namespace) -> Any:
     return watch
 
 
+def _traffic(args: argparse.Namespace) -> tuple[Any, Any]:
+    """The AIS watch and feed of ``--ais URL`` (None, None without it)."""
+    if not args.ais:
+        return None, None
+    if not args.cpa_m > 0 or not args.tcpa_s > 0 or not args.ais_stale_s > 0:
+        raise InputError(f"--cpa-m {args.cpa_m:g}, --tcpa-s {args.tcpa_s:g} and --ais-stale-s {args.ais_stale_s:g} must "
+                         "all be more than 0")
+    from usvmission.traffic.aivdm import AivdmDecoder
+    from usvmission.traffic.feed import AisFeed
+    from usvmission.traffic.live import AisWatch
+
+    decoder = AivdmDecoder()
+    return AisWatch(decoder.feed, args.cpa_m, args.tcpa_s, args.ais_stale_s), AisFeed(args.ais)
+
+
+def _route(plan: str | None) -> list[tuple[int, float, float]]:
+    """The plan's waypoints as ``(seq, lat, lon)``, for the CPA along the route still to sail."""
+    if not plan:
+        return []
+    from usvmission.mission.files import read_mission_file
+
+    return [(it.seq, it.lat_deg, it.lon_deg) for it in read_mission_file(plan).waypoints()]
+
+
 def nmea_route(plan_path: str) -> list[tuple[str, float, float]]:
     """The route of a mission file for NMEA's WPL and RTE: ``(name, lat, lon)``, home first, named as the
     GPX export names it."""
@@ -65,8 +89,9 @@ def cmd_bridge(args: argparse.Namespace) -> int:
         from usvmission.vehicle.nmea import NmeaFeed
 
         nmea = NmeaFeed(nmea_route(args.plan) if args.plan else [], rate_hz=args.nmea_rate_hz)
+    ais, feed = _traffic(args)
     router = Router(args.connect, args.out or [], None if args.no_local else args.local, watch=_watch(args), notify=warn,
-                    nmea_out=args.nmea_out, nmea=nmea)
+                    nmea_out=args.nmea_out, nmea=nmea, ais=ais, ais_feed=feed, route=_route(args.plan))
     local = "" if args.no_local else f"; usvmission commands: --connect {args.local.replace('udpin:', 'udpout:', 1)}"
     print(f"bridge: vehicle {args.connect} <-> {', '.join(args.out or []) or 'no GCS'}{local}; Ctrl-C stops", flush=True)
     stop = threading.Event()
@@ -99,6 +124,16 @@ def add_commands(sub: Any) -> None:
                     help="also send NMEA 0183 (RMC, GGA, VTG, HDT; with --plan the route as WPL/RTE) from the vehicle's "
                          "telemetry to a chart plotter: OpenCPN listens on udpout:127.0.0.1:10110")
     br.add_argument("--nmea-rate-hz", type=float, default=1.0, help="NMEA position sentences per second (default 1)")
+    br.add_argument("--ais", metavar="SOURCE",
+                    help="an AIS receiver or feed (udp:PORT, tcp:HOST:PORT, /dev/ttyUSB0[,BAUD]): every GCS is warned of "
+                         "a ship whose CPA is under --cpa-m within --tcpa-s; with --nmea-out its sentences go to OpenCPN")
+    from usvmission.traffic.check import CPA_M, TCPA_S
+    from usvmission.traffic.targets import STALE_S
+
+    br.add_argument("--cpa-m", type=float, default=CPA_M, help=f"closest point of approach to warn at (default {CPA_M:g} m)")
+    br.add_argument("--tcpa-s", type=float, default=TCPA_S, help=f"how far ahead to warn (default {TCPA_S:g} s)")
+    br.add_argument("--ais-stale-s", type=float, default=STALE_S,
+                    help=f"drop a ship not heard for this long (default {STALE_S:g} s)")
     br.add_argument("--corridor-m", type=float, default=100.0, help="corridor half-width in metres (default 100)")
     add_vessel_options(br)
     br.add_argument("--stats-s", type=float, default=5.0, help="seconds between statistics lines on a terminal (default 5; 0: none)")

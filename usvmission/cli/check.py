@@ -36,6 +36,11 @@ def cmd_check(args: argparse.Namespace) -> int:
     points, legs, notes = sailed_points(mission, args.item_limit)
     if len(points) < 2:
         raise UsvMissionError(f"{args.route}: the route has {len(points)} position(s); a route needs at least two")
+    if not args.charts:
+        if not args.ais:
+            raise UsvMissionError("check needs CHART... (the charts to judge the route on), or --ais FILE alone to "
+                                  "judge it against recorded traffic only")
+        return _traffic_only(args, mission, points, legs)
     chart = chart_from_args(args, print_notes=False)  # the notes are the report's warnings, printed below
     vessel = vessel_from_args(args)
     sailed = None if args.polyline_only else sail_params(mission, vessel)
@@ -55,6 +60,9 @@ def cmd_check(args: argparse.Namespace) -> int:
                              sailed=sailed)
     data: dict[str, Any] = {"route": str(args.route), **report.as_dict(), "tide": tide_summary(tidal, chart),
                             "voyage": voyage_summary(points, legs, mission, vessel, current, args)}
+    traffic = traffic_of(args, mission, points, legs, vessel, current)
+    if traffic is not None:
+        data["ais"] = traffic.as_dict()
     if args.output:
         stem = Path(args.output)
         stem = stem.with_suffix("") if stem.suffix.lower() in (".json", ".png") else stem
@@ -73,9 +81,86 @@ def cmd_check(args: argparse.Namespace) -> int:
         for k, f in enumerate(report.findings, 1):
             print(f"  {k:3d} {f.line()}")
         print(f"  tide: {tide_line(tidal, chart)}")
+        if traffic is not None:
+            print_traffic(traffic, args.ais)
         for path in data.get("files", []):
             print(f"wrote {path}")
     return ALARM_EXIT if report.alarms else 0
+
+
+def traffic_of(args: argparse.Namespace, mission: Any, points: Any, legs: Any, vessel: Any, current: Any) -> Any:
+    """The route against the recording of ``--ais FILE`` at the planned times (None without it)."""
+    if not getattr(args, "ais", None):
+        return None
+    from usvmission.tide.current import sail_times_s
+    from usvmission.tide.source import parse_time_s
+    from usvmission.traffic.aivdm import read_ais_file
+    from usvmission.traffic.check import check_traffic
+
+    if not args.cpa_m > 0 or not args.tcpa_s > 0:
+        raise UsvMissionError(f"--cpa-m {args.cpa_m:g} and --tcpa-s {args.tcpa_s:g} must both be more than 0")
+    rec = read_ais_file(args.ais)
+    if args.depart:
+        depart = parse_time_s(args.depart, "--depart")
+    else:
+        times = [r.t_s for r in rec.reports if r.t_s is not None]
+        depart = min(times) if times else 0.0
+    speed = mission.cruise_speed_mps or vessel.cruise_speed_mps
+    track, when = [], []
+    for (a, b), (t0, t1) in zip(zip(points[:-1], points[1:]), sail_times_s(points, depart, speed, current,
+                                                                              holds_of(mission), legs)):
+        track += [a, b]
+        when += [t0, t1]
+    report = check_traffic(track, when, rec.reports, rec.statics, args.cpa_m, args.tcpa_s)
+    extra = []
+    if not args.depart and report.timed:
+        extra.append("no --depart: the boat is taken to leave when the recording begins")
+    for what, n in (("empty", rec.empty), ("incomplete multi-sentence", rec.incomplete)):
+        if n:
+            extra.append(f"{n} {what} AIS messages in the recording carried nothing to decode")
+    from dataclasses import replace
+
+    return replace(report, notes=(*report.notes, *extra))
+
+
+def print_traffic(traffic: Any, path: str) -> None:
+    """The traffic part of ``check``'s lines."""
+    from usvmission.tide.source import iso_utc
+
+    span = (f", recorded {iso_utc(traffic.recorded_from_s)} .. {iso_utc(traffic.recorded_to_s)}"
+            if traffic.recorded_from_s is not None else "")
+    print(f"  ais: {plural(traffic.targets, 'ship')} in {path}{span}; {plural(len(traffic.lanes), 'lane crossing')}, "
+          f"{plural(len(traffic.close), 'ship')} within {traffic.cpa_m:g} m at the planned times")
+    for c in traffic.lanes:
+        ships = ", ".join(c.ships[:3]) + (f" +{len(c.ships) - 3}" if len(c.ships) > 3 else "")
+        print(f"      crosses the track of {ships} at {c.lat_deg:.5f}, {c.lon_deg:.5f} ({c.along_m / 1852:.2f} nmi along)")
+    for e in traffic.close:
+        print(f"      {e.label}: CPA {e.cpa_m:.0f} m at {iso_utc(e.at_s) if traffic.timed else f'+{e.tcpa_s:.0f} s'}, "
+              f"near {e.lat_deg:.5f}, {e.lon_deg:.5f}")
+    for note in traffic.notes:
+        print(f"      note: {note}")
+
+
+def _traffic_only(args: argparse.Namespace, mission: Any, points: Any, legs: Any) -> int:
+    """``check ROUTE --ais FILE`` without charts: the route against recorded traffic alone."""
+    vessel = vessel_from_args(args)
+    traffic = traffic_of(args, mission, points, legs, vessel, current_arg(args))
+    data = {"route": str(args.route), "charts": [], "ais": traffic.as_dict()}
+    if args.output:
+        from usvmission.atomic import write_text
+
+        stem = Path(args.output)
+        stem = stem.with_suffix("") if stem.suffix.lower() in (".json", ".png") else stem
+        write_text(stem.with_suffix(".json"), json.dumps(data, indent=1))
+        data["files"] = [str(stem.with_suffix(".json"))]
+    if args.json:
+        print_json(data)
+    else:
+        print(f"{args.route}: no chart given, judged against recorded traffic only")
+        print_traffic(traffic, args.ais)
+        for path in data.get("files", []):
+            print(f"wrote {path}")
+    return 0
 
 
 def tide_from_args(args: argparse.Namespace, chart: Any) -> Any:
@@ -193,13 +278,27 @@ def sail_params(mission: Any, vessel: Any) -> Any:
                       max(radii) if radii else vessel.arrived_radius_m)
 
 
+def add_ais_options(p: argparse.ArgumentParser) -> None:
+    """--ais FILE, --cpa-m, --tcpa-s."""
+    from usvmission.traffic.check import CPA_M, TCPA_S
+
+    p.add_argument("--ais", metavar="FILE", default=None,
+                   help="a recorded AIVDM log: the traffic lanes the route crosses and the ships that would pass within "
+                        "--cpa-m at the planned times (from --depart, else when the recording begins)")
+    p.add_argument("--cpa-m", type=float, default=CPA_M, help=f"closest point of approach to warn at (default {CPA_M:g} m)")
+    p.add_argument("--tcpa-s", type=float, default=TCPA_S,
+                   help=f"how far ahead a ship's course and speed are trusted (default {TCPA_S:g} s)")
+
+
 def add_commands(sub: Any) -> None:
     """Register ``check``."""
     p = sub.add_parser("check", help="check any route (.plan, .waypoints, .gpx, .rtz or a spec) against the chart: "
                                      "exit 0 safe, 4 with alarms")
     p.add_argument("route", help="ROUTE: NAME.plan, NAME.waypoints, NAME.gpx, NAME.rtz or SPEC.toml (planned first)")
-    p.add_argument("charts", nargs="+", metavar="CHART", help="chart files, folders or exchange sets")
+    p.add_argument("charts", nargs="*", metavar="CHART", help="chart files, folders or exchange sets (none: with --ais, "
+                                                              "traffic only)")
     p.add_argument("--json", action="store_true", help="print the report as JSON on stdout")
+    add_ais_options(p)
     p.add_argument("-o", "--output", metavar="REPORT", help="write REPORT.json and REPORT.png (alarms numbered)")
     p.add_argument("--item-limit", type=int, default=655,
                    help="mission items the vehicle holds; more is a warning (default 655, ArduPilot Rover)")

@@ -138,8 +138,8 @@ def tide_args(args: argparse.Namespace, spec_file: Any = None, spec_depart_s: fl
 
     tide = Path(args.tide) if getattr(args, "tide", None) else spec_file
     depart = parse_time_s(args.depart, "--depart") if getattr(args, "depart", None) else spec_depart_s
-    if tide is None and getattr(args, "depart", None):
-        raise UsvMissionError("--depart needs --tide FILE (a tide station's harmonics or a CSV of heights)")
+    if tide is None and getattr(args, "depart", None) and not getattr(args, "ais", None):
+        raise UsvMissionError("--depart needs --tide FILE (a tide station's harmonics or a CSV of heights) or --ais FILE")
     if tide is not None and depart is None:
         raise UsvMissionError("--tide needs --depart TIME (ISO 8601 with its zone, e.g. 2026-12-21T14:30Z): the tide "
                               "depends on when the boat sails")

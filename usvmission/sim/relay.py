@@ -47,7 +47,8 @@ class LossyRelay:
         self.port = self.gcs_sock.getsockname()[1]
         self.gcs_addr: tuple[str, int] | None = None
         self.deadline = time.monotonic() + max_seconds
-        self.stats = {"in": 0, "dropped": 0, "duplicated": 0, "reordered": 0}
+        self.stats = {"in": 0, "dropped": 0, "duplicated": 0, "reordered": 0, "up": 0, "down": 0, "vehicle_moves": 0}
+        self.heard_s = {"up": 0.0, "down": 0.0}  # when each direction last carried a datagram
         self._held: list[tuple[float, socket.socket, bytes, tuple[str, int]]] = []
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, daemon=True)
@@ -78,10 +79,16 @@ class LossyRelay:
                     continue
                 if sock is self.gcs_sock:
                     self.gcs_addr = addr
+                    self.stats["up"] += 1
+                    self.heard_s["up"] = time.monotonic()
                     if self.vehicle is not None:
                         self._emit(self.veh_sock, data, self.vehicle)
                 else:
+                    self.stats["down"] += 1
+                    self.heard_s["down"] = time.monotonic()
                     if self.vehicle is None or self.vehicle[1] != addr[1]:
+                        if self.vehicle is not None:
+                            self.stats["vehicle_moves"] += 1  # another sender on the vehicle side
                         self.vehicle = addr  # a client vehicle: answer where it sends from
                     if self.gcs_addr is not None:
                         self._emit(self.gcs_sock, data, self.gcs_addr)

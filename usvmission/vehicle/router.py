@@ -27,11 +27,15 @@ import socket
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from usvmission.errors import LinkError
 from usvmission.vehicle.link import CONNECTION, CONNECTION_FORMS
 from usvmission.vehicle.nmea import NmeaFeed
+
+if TYPE_CHECKING:
+    from usvmission.traffic.feed import AisFeed
+    from usvmission.traffic.live import AisWatch
 
 #: Where usvmission's own commands reach the bridge (they connect with ``udpout:127.0.0.1:14560``).
 DEFAULT_LOCAL = "udpin:127.0.0.1:14560"
@@ -44,6 +48,8 @@ MAV_AUTOPILOT_INVALID = 8
 MAV_SEVERITY_WARNING = 4
 MAV_SEVERITY_NOTICE = 5
 MISSION_ACK_ACCEPTED = 0
+#: Seconds between two judgements of the AIS traffic (positions may come at 10 Hz and more).
+AIS_JUDGE_S = 1.0
 #: A position check: (lat, lon) -> a short warning (at most 50 characters, a STATUSTEXT), or None.
 Watch = Callable[[float, float], str | None]
 
@@ -145,11 +151,17 @@ class Router:
         Called with each line the bridge has to say (warnings, mission changes).
     nmea_out, nmea
         ``udpout:HOST:PORT`` to send NMEA 0183 to, and the feed that makes the sentences.
+    ais, ais_feed
+        The traffic watch and its AIS source: every line read is judged and, with ``nmea_out``, forwarded to
+        the chart plotter as it came; a target under the CPA limits is warned of to every GCS.
+    route
+        The mission's waypoints ``(seq, lat, lon)``: the CPA is also judged along the part still to sail.
     """
 
     def __init__(self, vehicle_url: str, out_urls: list[str], local_url: str | None = DEFAULT_LOCAL,
                  watch: Watch | None = None, notify: Callable[[str], None] | None = None,
-                 nmea_out: str | None = None, nmea: NmeaFeed | None = None) -> None:
+                 nmea_out: str | None = None, nmea: NmeaFeed | None = None, ais: AisWatch | None = None,
+                 ais_feed: AisFeed | None = None, route: list[tuple[int, float, float]] | None = None) -> None:
         self.vehicle = Endpoint("vehicle", vehicle_url)
         self.gcs = [Endpoint(f"out{k + 1}", url) for k, url in enumerate(out_urls)]
         if local_url:
@@ -170,6 +182,12 @@ class Router:
         self.nmea_addr: tuple[str, int] | None = None
         self.nmea_sock: socket.socket | None = None
         self.nmea_sent = 0
+        self.ais = ais
+        self.ais_feed = ais_feed
+        self.ais_retry_at_s = 0.0
+        self.ais_judged_s = 0.0
+        self.mission_route = route or []
+        self.mission_seq = 0
         if nmea_out:
             host, sep, port = nmea_out.removeprefix("udpout:").rpartition(":")
             if not nmea_out.startswith("udpout:") or not sep or not port.isdigit():
@@ -190,6 +208,8 @@ class Router:
             ep.close()
         if self.nmea_sock is not None:
             self.nmea_sock.close()
+        if self.ais_feed is not None:
+            self.ais_feed.close()
 
     # ------------------------------------------------------------------ routing
     def route(self, src: Endpoint, msg: Any) -> None:
@@ -221,11 +241,51 @@ class Router:
             what = {0: "mission", 1: "fence", 2: "rally points"}.get(int(getattr(msg, "mission_type", 0)), "mission")
             text = f"{what} changed by GCS {target}: re-read it"
             self.say(text, MAV_SEVERITY_NOTICE, exclude=uploader)
-        elif kind == "GLOBAL_POSITION_INT" and self.watch is not None and (msg.lat or msg.lon):  # 0, 0: no fix yet
-            note = self.watch(msg.lat / 1e7, msg.lon / 1e7)
-            if note and note != self.warned:
-                self.say(note, MAV_SEVERITY_WARNING)
-            self.warned = note
+        elif kind == "MISSION_CURRENT":
+            self.mission_seq = int(msg.seq)
+        elif kind == "GLOBAL_POSITION_INT" and (msg.lat or msg.lon):  # 0, 0: no fix yet
+            if self.watch is not None:
+                note = self.watch(msg.lat / 1e7, msg.lon / 1e7)
+                if note and note != self.warned:
+                    self.say(note, MAV_SEVERITY_WARNING)
+                self.warned = note
+            if self.ais is not None:
+                self._judge_traffic(msg)
+
+    def _judge_traffic(self, msg: Any) -> None:
+        """Our boat's CPA with every AIS target, at most once a second."""
+        from usvmission.traffic.encounter import OwnShip
+
+        now = time.monotonic()
+        if self.ais is None or now - self.ais_judged_s < AIS_JUDGE_S:
+            return
+        self.ais_judged_s = now
+        own = OwnShip(msg.lat / 1e7, msg.lon / 1e7, msg.vy / 100.0, msg.vx / 100.0, now)
+        ahead = [(lat, lon) for seq, lat, lon in self.mission_route if seq >= self.mission_seq]
+        for enc in self.ais.judge(own, ahead):
+            self.say(enc.short(), MAV_SEVERITY_WARNING)
+
+    def _read_ais(self) -> None:
+        """The feed's waiting lines: judged, and forwarded to the chart plotter as they came."""
+        if self.ais_feed is None or self.ais is None:
+            return
+        try:
+            lines = self.ais_feed.read_lines()
+        except OSError as exc:
+            self.ais_feed.close()
+            self.ais_retry_at_s = time.monotonic() + 1.0
+            if self.notify:
+                self.notify(f"AIS feed {self.ais_feed.url} lost: {getattr(exc, 'strerror', None) or exc}; reopening")
+            return
+        now = time.monotonic()
+        for line in lines:
+            self.ais.feed(line, now)
+            if self.nmea_sock is not None and self.nmea_addr is not None and line.startswith(("!", "\\")):
+                try:
+                    self.nmea_sock.sendto((line + "\r\n").encode("ascii", "replace"), self.nmea_addr)
+                    self.nmea_sent += 1
+                except OSError:
+                    pass
 
     def _send_nmea(self) -> None:
         if self.nmea is None or self.nmea_sock is None or self.nmea_addr is None:
@@ -264,7 +324,11 @@ class Router:
         if now >= self.beat_at_s:  # a UDP/TCP vehicle starts talking once it has heard a peer
             self.beat_at_s = now + 1.0
             self._heartbeat()
-        fds = {fd: ep for ep in self.endpoints if (fd := ep.fileno()) is not None}
+        fds: dict[int, Any] = {fd: ep for ep in self.endpoints if (fd := ep.fileno()) is not None}
+        if self.ais_feed is not None:
+            self._tend_ais(now)
+            if (afd := self.ais_feed.fileno()) is not None:
+                fds[afd] = self.ais_feed
         try:
             ready, _, _ = select.select(list(fds), [], [], timeout_s)
         except (OSError, ValueError):
@@ -272,6 +336,9 @@ class Router:
         count = 0
         for fd in ready:
             ep = fds[fd]
+            if ep is self.ais_feed:
+                self._read_ais()
+                continue
             try:
                 frames = ep.read()
             except (OSError, EOFError) as exc:  # a serial port unplugged, a TCP peer gone: reopen later
@@ -281,6 +348,19 @@ class Router:
                 self.route(ep, msg)
                 count += 1
         return count
+
+    def _tend_ais(self, now: float) -> None:
+        """Reopen a lost AIS feed; say what the watch has to say (a silent feed)."""
+        from usvmission.errors import AisFeedError
+
+        if self.ais_feed is not None and self.ais_feed.conn is None and now >= self.ais_retry_at_s:
+            try:
+                self.ais_feed.open()
+            except AisFeedError:
+                self.ais_retry_at_s = now + 2.0
+        if self.ais is not None:
+            for note in self.ais.tick(now):
+                self.say(note, MAV_SEVERITY_NOTICE)
 
     def _heartbeat(self) -> None:
         from pymavlink.dialects.v20 import ardupilotmega as v20

@@ -86,6 +86,10 @@ class Reached:
     seq: int
 
 
+#: How the bridge's AIS warnings begin (:meth:`usvmission.traffic.encounter.Encounter.short`).
+TRAFFIC_PREFIX = "AIS "
+
+
 @dataclass(frozen=True)
 class Text:
     """STATUSTEXT."""
@@ -439,6 +443,8 @@ class MissionWatch:
             self.allowance = self.p.stall_s + float(m.group(1))
         if e.text.startswith("Mission Complete") and self.running:
             self._complete()
+        if e.text.startswith(TRAFFIC_PREFIX):  # the bridge's AIS warning (usvmission bridge --ais)
+            return [f"traffic: {e.text}"]
         return []
 
     def _heartbeat(self, e: Heartbeat) -> list[str]:
