@@ -27,6 +27,7 @@ the command line catches only that root and prints one line.
     ├── MissionError
     │   ├── MissionLimitError       more items than the vehicle accepts
     │   ├── InvalidItemError        an item out of range or unknown to the dialect
+    │   ├── ResumeError             a mission that cannot be resumed (where it stopped unknown, another aboard)
     │   └── PlanFormatError         a malformed .plan or .waypoints file
     └── LinkError
         ├── LinkTimeout             the vehicle went silent
@@ -134,6 +135,10 @@ class AisFeedError(TrafficError, OSError):
 
 class MissionError(UsvMissionError):
     """A mission that cannot be built or read."""
+
+
+class ResumeError(MissionError):
+    """A mission that cannot be resumed: nothing tells where it stopped, another mission aboard, a boat out of reach."""
 
 
 class MissionLimitError(MissionError, ValueError):

@@ -99,6 +99,8 @@ OFFLINE = [  # (error class, argv builder, words the line must hold)
     (errors.InputError, lambda t: ["bridge", "--connect", "udpout:127.0.0.1:9", "--ais", "udp:10110", "--cpa-m", "0"],
      ["--cpa-m 0", "more than 0"]),
     (errors.UsvMissionError, lambda t: ["check", str(PLAN)], ["check needs CHART...", "--ais FILE"]),
+    (errors.ResumeError, lambda t: ["resume", "--connect", "udpout:127.0.0.1:9", "--plan", str(PLAN), "--rejoin-m", "-5"],
+     ["--rejoin-m -5", "0 or more metres"]),
     (errors.OutsideChartError, lambda t: ["route", str(DEMO_CHART), "--from", "21.95,112.1", "--to", "21.66,112.75"],
      ["start (21.950000, 112.100000) is outside the chart area", "(the charts cover 21.5000 N to 22.0000 N, "
       "112.5000 E to 113.0000 E)"]),

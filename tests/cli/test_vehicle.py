@@ -201,7 +201,7 @@ def test_a_tcp_vehicle_that_accepts_but_never_answers_is_opened_again() -> None:
     thread.start()
     try:
         args = argparse.Namespace(connect=f"tcp:127.0.0.1:{port}", timeout_s=12.0, sysid=None, signing_key=None)
-        link = cli_vehicle._link(args)
+        link = cli_vehicle.open_link(args)
         try:
             assert link.vehicle is not None and link.vehicle.system == 1 and len(accepted) >= 2
         finally:

@@ -17,6 +17,7 @@ from usvmission.cli import chart as cli_chart
 from usvmission.cli import check as cli_check
 from usvmission.cli import demo as cli_demo
 from usvmission.cli import plan as cli_plan
+from usvmission.cli import resume as cli_resume
 from usvmission.cli import survey as cli_survey
 from usvmission.cli import vehicle as cli_vehicle
 from usvmission.cli.common import Handler
@@ -62,6 +63,7 @@ def build_parser() -> argparse.ArgumentParser:
     cli_bridge.add_commands(sub)
     cli_demo.add_commands(sub)
     cli_survey.add_commands(sub)
+    cli_resume.add_commands(sub)
     return parser
 
 

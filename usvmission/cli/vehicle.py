@@ -23,7 +23,9 @@ from usvmission.mission.files import read_mission_file
 TCP_REOPEN_S = 4.0
 
 
-def _link(args: argparse.Namespace) -> Any:
+def open_link(args: argparse.Namespace) -> Any:
+    """The vehicle's link of ``--connect`` (``--signing-key``, ``--sysid``, ``--timeout-s``), connected; a TCP vehicle
+    that sends no heartbeat within a few seconds is opened again."""
     from usvmission.errors import LinkTimeout
     from usvmission.vehicle.link import MavlinkLink, parse_signing_key
 
@@ -111,7 +113,7 @@ def cmd_upload(args: argparse.Namespace) -> int:
         if land >= 1.0:
             warn(f"the geofence lets the boat reach {land:.0f} m^2 of charted land (LNDARE): plan the mission again "
                  "with usvmission plan, whose fences keep the land out")
-    with _link(args) as link:
+    with open_link(args) as link:
         summary = do_upload(link, mission, not args.no_fence, not args.no_rally, _transfer(args), args.set_params,
                             limits)
         if args.no_fence:
@@ -143,7 +145,7 @@ def _upload_with_mavsdk(args: argparse.Namespace, mission: Any) -> int:
 
     fence, rally = not args.no_fence, not args.no_rally
     preflight(mission, _limits(args), fence, rally)
-    with _link(args) as link:  # MAVSDK would upload into a booting ArduPilot and get NO_SPACE
+    with open_link(args) as link:  # MAVSDK would upload into a booting ArduPilot and get NO_SPACE
         link.wait_ready()
     t0 = time.perf_counter()
     up = MavsdkUploader(args.connect, verbose=args.verbose)
@@ -151,7 +153,7 @@ def _upload_with_mavsdk(args: argparse.Namespace, mission: Any) -> int:
         up.upload(mission, fence=fence, rally=rally)
     finally:
         up.close()
-    with _link(args) as link:
+    with open_link(args) as link:
         report = verify_stored(link.port(), mission, fence, rally, _transfer(args))
     counts = ", ".join(f"{v} {k}" for k, v in report.counts.items())
     print(f"uploaded through MAVSDK and verified {counts} items in {time.perf_counter() - t0:.2f} s")
@@ -175,7 +177,7 @@ def cmd_download(args: argparse.Namespace) -> int:
     from usvmission.vehicle.protocol import download
     from usvmission.vehicle.transfer import mission_from_download
 
-    with _link(args) as link:
+    with open_link(args) as link:
         port = link.port()
         params = _transfer(args)
         parts = [download(port, t, params) for t in (MissionType.MISSION, MissionType.FENCE, MissionType.RALLY)]
@@ -228,7 +230,7 @@ def cmd_start(args: argparse.Namespace) -> int:
     check = StartCheck(args.start_margin_m, leg_check_from_args(args), expected)
     from usvmission.cli.progress import warn
 
-    with _link(args) as link:
+    with open_link(args) as link:
         said = start_mission(link, ready_timeout_s=args.ready_timeout_s, check=check, progress=warn)
     print(f"mission started (AUTO, armed): {said[0]}")
     return 0
@@ -247,17 +249,30 @@ def cmd_monitor(args: argparse.Namespace) -> int:
         watch = DangerWatch(chart_from_args(args, args.chart), vessel_from_args(args), policy_from_args(args))
     writer = TrackWriter(args.track) if args.track else None
     update, close = bar_callback()
+    recorder = None
     try:
-        with _link(args) as link:
+        with open_link(args) as link:
+            held = None
+            if args.plan or args.progress:
+                from usvmission.mission.resume import progress_path
+                from usvmission.vehicle.operations import stored_mission
+                from usvmission.vehicle.record import ProgressRecorder, start_record
+
+                held = stored_mission(link)
+                plan = read_mission_file(args.plan) if args.plan else None
+                path = progress_path(args.plan, args.progress)
+                recorder = ProgressRecorder(path, start_record(path, held, plan))
             result = monitor_mission(link, timeout_s=args.timeout_s or 600.0, until_complete=args.until_complete,
                                      progress=lambda k, n: update("waypoints", k, n), stall_s=args.stall_s,
                                      watch=watch, warn=warn, depth_at=watch.charted_depth if watch else None,
                                      track=writer.update if writer else None, silent_s=args.silent_s,
-                                     reconnect_s=args.reconnect_s)
+                                     reconnect_s=args.reconnect_s, mission=held, on_event=recorder)
     finally:
         close()
         if writer is not None:
             writer.flush()
+        if recorder is not None:
+            recorder.flush()
     state = "complete" if result.completed else "not complete"
     extra = f", {len(result.warnings)} safety warnings" if watch is not None else ""
     print(f"mission {state}: {len(result.reached)} of {result.waypoints} waypoints reached in {result.mission_s:.0f} s "
@@ -385,6 +400,10 @@ def add_commands(sub: Any) -> None:
     link_args(mon, "without --until-complete: wall-clock seconds to watch (default 600); with it there is no "
                    "deadline, only the stall checks")
     mon.add_argument("--track", help="write the track as GeoJSON")
+    mon.add_argument("--plan", metavar="FILE", help="the mission as planned: keep a progress record for `resume` "
+                                                    "(PLAN.progress.json beside it unless --progress)")
+    mon.add_argument("--progress", metavar="FILE", help="where to keep the progress record (written atomically as the "
+                                                        "mission goes)")
     mon.add_argument("--until-complete", action="store_true", help="exit 0 when the mission completes, 1 otherwise")
     mon.add_argument("--stall-s", type=float, default=60.0,
                      help="vehicle seconds without coming nearer the next waypoint before the mission counts as "

@@ -412,6 +412,7 @@ def monitor_mission(
     track: Callable[[list[tuple[float, float, float]]], None] | None = None,
     reconnect_s: float = 60.0,
     clock: Callable[[], float] = time.monotonic,
+    on_event: Callable[[Event, bool], None] | None = None,
 ) -> MonitorResult:
     """
     Watch the mission until it completes (or, without ``until_complete``, for ``timeout_s`` wall seconds).
@@ -437,6 +438,9 @@ def monitor_mission(
         ``update``), so the record grows as the boat sails whatever ends the watch.
     reconnect_s
         How long a lost connection is re-opened for before the watch gives up.
+    on_event
+        Called with each event the watch took and whether the mission is under way (a
+        :class:`~usvmission.vehicle.record.ProgressRecorder` keeps the progress record so).
 
     Raises
     ------
@@ -500,6 +504,8 @@ def monitor_mission(
                 continue
             before = len(w.state.reached)
             say(w.feed(event))
+            if on_event is not None:
+                on_event(event, w.running)
             if len(w.state.reached) != before and progress:
                 progress(len(w.state.reached), w.waypoints)
             if isinstance(event, Position):

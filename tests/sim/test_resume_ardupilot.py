@@ -1,0 +1,107 @@
+"""
+`resume` on the real ArduPilot Rover 4.6.2 SITL: a survey forced to reboot mid-line (MAV_CMD_PREFLIGHT_REBOOT_SHUTDOWN
+with the force code) while `monitor --plan` keeps its progress record; `resume` routes back on the chart, rejoins the
+line before the stop with the relay on again, and the mission runs to its end. The line has no gap, the rejoin is
+clear of danger by `check`, and the waypoints reached over the two runs are the plan's.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tests.cli.test_resume import at, survey_plan
+from tests.conftest import DEMO_CHART, ROOT, ardurover, sitl_instance
+from tests.sim.test_faults_ardupilot import (
+    FORCE_REBOOT,
+    _open_when_listening,
+    usvmission,
+)
+from usvmission.errors import LinkError
+
+pytestmark = [pytest.mark.sitl, pytest.mark.ardupilot]
+
+HOME = (21.83, 112.663)
+
+
+def run(*step: str) -> subprocess.CompletedProcess:  # type: ignore[type-arg]
+    return subprocess.run([sys.executable, "-m", "usvmission", *step], cwd=ROOT, capture_output=True, text=True,
+                          timeout=300)
+
+
+def test_a_survey_rebooted_mid_line_resumes_with_no_gap_on_the_real_sitl(tmp_path: Path) -> None:
+    ardurover()
+    from usvmission.geo import geodesic_distance_m
+    from usvmission.mission.mavenums import MavCmd, MavResult
+    from usvmission.mission.resume import read_progress
+    from usvmission.sim import ardupilot
+
+    plan = survey_plan(tmp_path / "survey.plan")
+    progress = tmp_path / "survey.progress.json"
+    sim = ardupilot.start(*HOME, speedup=10, instance=sitl_instance(), workdir=tmp_path / "sitl")
+    serial1 = f"tcp:127.0.0.1:{sim.port + 2}"
+    second = None
+    try:
+        for step in (["upload", "--connect", sim.url, str(plan)], ["start", "--connect", sim.url, "--plan", str(plan)]):
+            done = run(*step)
+            assert done.returncode == 0, done.stderr
+        second = _open_when_listening(serial1)
+        second.connect(timeout_s=30)
+        mon = usvmission("monitor", "--connect", sim.url, "--until-complete", "--plan", str(plan),
+                         "--track", str(tmp_path / "first.geojson"))
+        end = time.monotonic() + 240
+        while time.monotonic() < end:  # well down the second line (item 7 its end), sailed from x = 300 m to 0
+            if progress.exists():
+                rec = read_progress(progress)
+                if rec.current == 7 and geodesic_distance_m(rec.lon_deg, rec.lat_deg, *at(300, -100)[::-1]) > 120:
+                    break
+            time.sleep(0.1)
+        else:
+            pytest.fail("the boat never got down the second line")
+        result = None
+        for _ in range(3):
+            try:
+                result, _ = second.command(MavCmd.PREFLIGHT_REBOOT_SHUTDOWN, 1, 0, 0, 0, 0, FORCE_REBOOT)
+                break
+            except LinkError:
+                time.sleep(1.0)
+        assert result == MavResult.ACCEPTED
+        _, err = mon.communicate(timeout=180)
+        assert mon.returncode == 1 and "rebooted" in err, err
+        first = read_progress(progress)
+        assert first.current == 7 and set(first.reached) == {1, 3, 5}
+        resumed = run("resume", "--connect", sim.url, "--plan", str(plan), "--chart", str(DEMO_CHART),
+                      "-o", str(tmp_path / "resumed.plan"), "--json", "--timeout-s", "60")
+        assert resumed.returncode == 0, resumed.stderr
+        report = json.loads(resumed.stdout)
+        assert report["uploaded"]["verified"] and report["sensors_on_at_rejoin"] == ["DO_SET_RELAY,0,1"]
+        checked = run("check", str(tmp_path / "resumed.plan"), str(DEMO_CHART))
+        assert checked.returncode == 0, checked.stdout  # the way back and the rest: no alarm
+        second_run = run("monitor", "--connect", sim.url, "--until-complete", "--plan", str(plan),
+                         "--track", str(tmp_path / "second.geojson"))
+        assert second_run.returncode == 0, second_run.stderr
+    finally:
+        if second is not None:
+            second.close()
+        sim.stop()
+    last = read_progress(progress)
+    assert set(last.reached) == {1, 3, 5, 7, 9} and last.runs == 2  # the counts of the two runs add up to the plan's
+
+    def d(a: tuple[float, float], b: tuple[float, float]) -> float:
+        return geodesic_distance_m(a[1], a[0], b[1], b[0])
+
+    stop, rejoin = (report["stopped"]["lat"], report["stopped"]["lon"]), (report["rejoin"]["lat"], report["rejoin"]["lon"])
+    line_start, line_end = at(300, -100), at(0, -100)
+    sensed = d(line_start, stop) + d(rejoin, line_end) - d(rejoin, stop)
+    assert sensed == pytest.approx(300, rel=0.02)  # the gap along the interrupted line: none
+    track = np.array(json.loads((tmp_path / "second.geojson").read_text())["features"][0]["geometry"]["coordinates"])
+    near = min(d(rejoin, (lat, lon)) for lon, lat in track[:, :2])
+    assert near < 10  # the boat did sail back to the rejoin point before going on down the line
+    print(f"\nstopped {report['stopped']['along_leg_m']:.0f} m down the 300 m line; rejoined {report['done_again_m']:.0f} m "
+          f"before it ({near:.1f} m from the rejoin point as flown); sensed {sensed:.1f} m of 300 m")

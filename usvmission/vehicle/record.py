@@ -1,0 +1,85 @@
+"""
+The progress record ``monitor --progress FILE`` keeps as a mission goes: the item being sailed to, the plan's
+waypoints reached (over every run of a resumed mission), and the last position under way; written atomically at
+most once a second and at every waypoint, so a ground-station laptop that reboots loses nothing.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import replace
+from pathlib import Path
+
+from usvmission.errors import MissionError
+from usvmission.mission.items import Mission
+from usvmission.mission.resume import (
+    Progress,
+    mission_digest,
+    read_progress,
+    write_progress,
+)
+from usvmission.vehicle.watch import Current, Event, Position, Reached
+
+#: Seconds between two writes of the record while only the position changes.
+WRITE_EVERY_S = 1.0
+
+
+def start_record(path: str | Path, held: Mission, plan: Mission | None = None) -> Progress:
+    """
+    The record to go on with for the mission the vehicle holds: the one at ``path`` when it is of that mission
+    (a monitor restarted, or a mission ``resume`` uploaded), else a fresh one (``plan`` is the vehicle's mission).
+
+    Raises
+    ------
+    MissionError
+        The vehicle holds neither the plan given nor the mission the record at ``path`` is of.
+    """
+    digest = mission_digest(held)
+    try:
+        old = read_progress(path)
+    except MissionError:
+        old = None
+    if old is not None and old.mission_digest == digest:
+        return old
+    if plan is not None and mission_digest(plan) != digest:
+        raise MissionError(f"the vehicle holds another mission than the plan given (and {path} is not of the one it "
+                           "holds): upload the plan, or give the plan it flies")
+    return Progress(digest, digest, tuple(range(len(held.items))), 0, (), held.home_lat_deg, held.home_lon_deg, 0.0)
+
+
+class ProgressRecorder:
+    """Feeds on the monitor's events and keeps ``path`` current."""
+
+    def __init__(self, path: str | Path, record: Progress, clock: Callable[[], float] = time.monotonic) -> None:
+        self.path = Path(path)
+        self.record = record
+        self.clock = clock
+        self.written_s = -1e9
+        write_progress(self.path, record)
+
+    def __call__(self, event: Event, running: bool) -> None:
+        """One event of the monitor; ``running`` while the mission is under way."""
+        r = self.record
+        now = self.clock()
+        urgent = False
+        if isinstance(event, Current) and running and event.seq != r.current and event.seq > 0:
+            r = replace(r, current=event.seq)
+            urgent = True
+        elif isinstance(event, Reached) and 0 <= event.seq < len(r.plan_seq):
+            seq = r.plan_seq[event.seq]
+            if seq > 0 and seq not in r.reached:
+                r = replace(r, reached=tuple(sorted({*r.reached, seq})))
+                urgent = True
+        elif isinstance(event, Position) and running and r.current > 0:
+            r = replace(r, lat_deg=event.lat_deg, lon_deg=event.lon_deg, t_s=event.t_s)
+        else:
+            return
+        self.record = r
+        if urgent or now - self.written_s >= WRITE_EVERY_S:
+            write_progress(self.path, r)
+            self.written_s = now
+
+    def flush(self) -> None:
+        """Write the record as it is now."""
+        write_progress(self.path, self.record)
