@@ -7,12 +7,13 @@ from collections.abc import Callable
 from typing import Any
 
 
-def bar_callback(enabled: bool | None = None) -> tuple[Callable[[str, int, int], None], Callable[[], None]]:
-    """A ``(stage, done, total)`` callback drawing tqdm bars on stderr, and a closer."""
+def bar_callback(enabled: bool | None = None) -> tuple[Callable[..., None], Callable[[], None]]:
+    """A ``(stage, done, total[, note])`` callback drawing tqdm bars on stderr (``note`` after the bar), and a
+    closer."""
     show = sys.stderr.isatty() if enabled is None else enabled
     bars: dict[str, Any] = {}
 
-    def update(stage: str, done: int, total: int) -> None:
+    def update(stage: str, done: int, total: int, note: str = "") -> None:
         if not show:
             return
         from tqdm import tqdm
@@ -21,6 +22,8 @@ def bar_callback(enabled: bool | None = None) -> tuple[Callable[[str, int, int],
         if bar is None:
             bar = bars[stage] = tqdm(total=total, desc=stage, unit="step", leave=False, file=sys.stderr)
         bar.n = done
+        if note:
+            bar.set_postfix_str(note, refresh=False)
         bar.refresh()
 
     def close() -> None:

@@ -250,23 +250,44 @@ def cmd_monitor(args: argparse.Namespace) -> int:
     writer = TrackWriter(args.track) if args.track else None
     update, close = bar_callback()
     recorder = None
+    shown: dict[str, Any] = {"done": 0, "total": 0, "eta": "", "at": 0.0}
+
+    def waypoints(done: int, total: int) -> None:
+        shown.update(done=done, total=total)
+        update("waypoints", done, total, shown["eta"])
+
+    def eta_line(text: str) -> None:  # positions come several times a second: the bar is redrawn once a second
+        shown["eta"] = text
+        if shown["total"] and time.monotonic() - shown["at"] >= 1.0:
+            shown["at"] = time.monotonic()
+            update("waypoints", shown["done"], shown["total"], text)
+
     try:
         with open_link(args) as link:
-            held = None
+            from usvmission.vehicle.eta import EtaTracker
+            from usvmission.vehicle.operations import stored_mission
+
+            held = stored_mission(link)
+            shown["total"] = len(held.waypoints())  # the bar shows from the start, not from the first waypoint
             if args.plan or args.progress:
                 from usvmission.mission.resume import progress_path
-                from usvmission.vehicle.operations import stored_mission
                 from usvmission.vehicle.record import ProgressRecorder, start_record
 
-                held = stored_mission(link)
                 plan = read_mission_file(args.plan) if args.plan else None
                 path = progress_path(args.plan, args.progress)
                 recorder = ProgressRecorder(path, start_record(path, held, plan))
+            eta = EtaTracker(held, eta_line)
+
+            def on_event(event: Any, running: bool) -> None:
+                eta(event, running)
+                if recorder is not None:
+                    recorder(event, running)
+
             result = monitor_mission(link, timeout_s=args.timeout_s or 600.0, until_complete=args.until_complete,
-                                     progress=lambda k, n: update("waypoints", k, n), stall_s=args.stall_s,
+                                     progress=waypoints, stall_s=args.stall_s,
                                      watch=watch, warn=warn, depth_at=watch.charted_depth if watch else None,
                                      track=writer.update if writer else None, silent_s=args.silent_s,
-                                     reconnect_s=args.reconnect_s, mission=held, on_event=recorder)
+                                     reconnect_s=args.reconnect_s, mission=held, on_event=on_event)
     finally:
         close()
         if writer is not None:

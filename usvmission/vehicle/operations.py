@@ -384,7 +384,7 @@ def event_of(msg: Any, component: int) -> Event | None:
     """A watch event from a pymavlink message of the vehicle (None for what the watch does not follow)."""
     kind = msg.get_type()
     if kind == "GLOBAL_POSITION_INT":
-        return Position(msg.time_boot_ms / 1000.0, msg.lat / 1e7, msg.lon / 1e7)
+        return Position(msg.time_boot_ms / 1000.0, msg.lat / 1e7, msg.lon / 1e7, math.hypot(msg.vx, msg.vy) / 100.0)
     if kind == "MISSION_ITEM_REACHED":
         return Reached(int(msg.seq))
     if kind == "MISSION_CURRENT":

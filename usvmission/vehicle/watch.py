@@ -64,11 +64,13 @@ class Heartbeat:
 
 @dataclass(frozen=True)
 class Position:
-    """GLOBAL_POSITION_INT: the vehicle's clock since boot and where it is."""
+    """GLOBAL_POSITION_INT: the vehicle's clock since boot, where it is, and its speed over the ground (NaN: not
+    said)."""
 
     t_s: float
     lat_deg: float
     lon_deg: float
+    sog_mps: float = math.nan
 
 
 @dataclass(frozen=True)
