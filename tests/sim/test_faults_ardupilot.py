@@ -57,6 +57,31 @@ def _open_when_listening(url: str, within_s: float = 30.0):  # type: ignore[no-u
             time.sleep(0.5)
 
 
+def force_reboot(sim, first):  # type: ignore[no-untyped-def]
+    """
+    MAV_CMD_PREFLIGHT_REBOOT_SHUTDOWN with the force code from a second ground station: over ``first`` (a SERIAL1
+    link opened earlier), else fresh links on SERIAL1 and SERIAL2. Under load the SITL has once stopped serving a
+    link left unread for a while, and once a fresh SERIAL1 link too. Returns (the command's result, the link
+    used, to close).
+    """
+    from usvmission.mission.mavenums import MavCmd
+
+    link = first
+    for attempt, port in enumerate((2, 2, 3, 3)):
+        try:
+            if attempt:
+                if link is not None:
+                    link.close()
+                time.sleep(2.0)
+                link = _open_when_listening(f"tcp:127.0.0.1:{sim.port + port}")
+                link.connect(timeout_s=20)
+            result, _ = link.command(MavCmd.PREFLIGHT_REBOOT_SHUTDOWN, 1, 0, 0, 0, 0, FORCE_REBOOT)
+            return result, link
+        except LinkError:
+            continue
+    return None, link
+
+
 def test_the_vehicle_killed_mid_upload_ends_in_one_line(tmp_path: Path) -> None:
     """SIGKILL of the SITL during a 655-item upload over TCP (at real speed it takes ~28 s): one line naming what
     was sent and what the vehicle holds now, exit 1, no traceback (it was ConnectionResetError through
@@ -87,7 +112,7 @@ def test_a_reboot_mid_mission_is_said_once_and_monitor_reconnects(tmp_path: Path
     wrote as it went holds the positions from before the reboot.
     """
     ardurover()
-    from usvmission.mission.mavenums import MavCmd, MavResult
+    from usvmission.mission.mavenums import MavResult
     from usvmission.sim import ardupilot
     from usvmission.vehicle.link import MavlinkLink
 
@@ -120,18 +145,7 @@ def test_a_reboot_mid_mission_is_said_once_and_monitor_reconnects(tmp_path: Path
             assert done.returncode == 0, done.stderr
         mon = usvmission("monitor", "--connect", sim.url, "--until-complete", "--track", str(track))
         time.sleep(8.0)
-        result = None
-        for attempt in range(3):  # the link opened earlier, else a fresh one: the SITL may drop an unread link
-            try:  # under load, and once did not serve the fresh one either (no heartbeat in 30 s)
-                if attempt:
-                    second.close()
-                    time.sleep(2.0)
-                    second = _open_when_listening(serial1)
-                    second.connect(timeout_s=20)
-                result, _ = second.command(MavCmd.PREFLIGHT_REBOOT_SHUTDOWN, 1, 0, 0, 0, 0, FORCE_REBOOT)
-                break
-            except LinkError:
-                continue
+        result, second = force_reboot(sim, second)
         assert result == MavResult.ACCEPTED
         before = json.loads(track.read_text())["features"][0]["geometry"]["coordinates"]
         out, err = mon.communicate(timeout=120)

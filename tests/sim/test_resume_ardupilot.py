@@ -19,11 +19,10 @@ import pytest
 from tests.cli.test_resume import at, survey_plan
 from tests.conftest import DEMO_CHART, ROOT, ardurover, sitl_instance
 from tests.sim.test_faults_ardupilot import (
-    FORCE_REBOOT,
     _open_when_listening,
+    force_reboot,
     usvmission,
 )
-from usvmission.errors import LinkError
 
 pytestmark = [pytest.mark.sitl, pytest.mark.ardupilot]
 
@@ -38,7 +37,7 @@ def run(*step: str) -> subprocess.CompletedProcess:  # type: ignore[type-arg]
 def test_a_survey_rebooted_mid_line_resumes_with_no_gap_on_the_real_sitl(tmp_path: Path) -> None:
     ardurover()
     from usvmission.geo import geodesic_distance_m
-    from usvmission.mission.mavenums import MavCmd, MavResult
+    from usvmission.mission.mavenums import MavResult
     from usvmission.mission.resume import read_progress
     from usvmission.sim import ardupilot
 
@@ -64,13 +63,7 @@ def test_a_survey_rebooted_mid_line_resumes_with_no_gap_on_the_real_sitl(tmp_pat
             time.sleep(0.1)
         else:
             pytest.fail("the boat never got down the second line")
-        result = None
-        for _ in range(3):
-            try:
-                result, _ = second.command(MavCmd.PREFLIGHT_REBOOT_SHUTDOWN, 1, 0, 0, 0, 0, FORCE_REBOOT)
-                break
-            except LinkError:
-                time.sleep(1.0)
+        result, second = force_reboot(sim, second)
         assert result == MavResult.ACCEPTED
         _, err = mon.communicate(timeout=180)
         assert mon.returncode == 1 and "rebooted" in err, err
