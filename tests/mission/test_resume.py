@@ -113,3 +113,11 @@ def test_the_progress_record_round_trips_and_a_bad_one_is_named(tmp_path: Path) 
         read_progress(tmp_path / "none.json")
     other = Mission(HOME[0], HOME[1], plan.items[:-1])
     assert mission_digest(other) != mission_digest(plan)
+
+
+def test_a_record_that_cannot_be_written_is_one_error_not_a_traceback(tmp_path: Path) -> None:
+    plan = survey()
+    d = mission_digest(plan)
+    (tmp_path / "file.txt").write_text("a file, not a folder")
+    with pytest.raises(MissionError, match="cannot write the progress record"):
+        write_progress(tmp_path / "file.txt" / "p.json", Progress(d, d, (0,), 0, (), 21.8, 112.6, 0.0))

@@ -84,3 +84,16 @@ def test_no_line_stops_the_watch(line: str) -> None:
     w.feed(line, 0.0)
     w.feed("!AIVDM,2,1,3,A,55P5TL01VIaAL@7WKO@mBplU@<PDhh000000001S;AJ::4A80?4i@E53,0*3E" + line, 0.0)
     assert w.judge(OwnShip(*HOME, 0.0, 0.0, 0.0)) == []
+
+
+def test_a_tag_block_time_from_another_clock_does_not_throw_the_ship_across_the_sea() -> None:
+    """Receivers stamp lines with POSIX time (tag block c:); the watch runs on its own clock: the ship is where it was
+    heard, not dead-reckoned over the decades between the two clocks."""
+    from functools import reduce
+
+    w = watch()
+    for line in encode_position(PositionReport(366000007, None, *at(2000, 150), 5.0, 270.0)):
+        body = "c:1766300000"
+        w.feed(f"\\{body}*{reduce(lambda a, ch: a ^ ord(ch), body, 0):02X}\\{line}", 10.0)
+    (e,) = w.judge(OwnShip(*HOME, 3.0, 0.0, 10.0))
+    assert abs(e.cpa_m - 150) < 3 and abs(e.tcpa_s - 250) < 3

@@ -94,6 +94,7 @@ def cmd_resume(args: argparse.Namespace) -> int:
     from usvmission.mission.formats.qgc_plan import write_plan
     from usvmission.mission.resume import (
         Progress,
+        along_leg,
         leg_ends,
         mission_digest,
         progress_path,
@@ -132,10 +133,9 @@ def cmd_resume(args: argparse.Namespace) -> int:
                               "inside (the vehicle would not sail from there) and resume again")
         stopped = where_stopped(plan, held, record, current, boat, args.rejoin_m)
         leg_to, stop = stopped["leg_to"], stopped["stop"]
-        probe = resume_mission(plan, leg_to, stop, boat, (), args.rejoin_m)
-        transit, how = _transit(args, boat, (probe.rejoin_lat_deg, probe.rejoin_lon_deg))
-        resumed = resume_mission(plan, leg_to, stop, boat, transit, args.rejoin_m)
         _, _, done_m, length_m = stop_on_leg(plan, leg_to, *stop)
+        transit, how = _transit(args, boat, along_leg(plan, leg_to, max(0.0, done_m - args.rejoin_m)))
+        resumed = resume_mission(plan, leg_to, stop, boat, transit, args.rejoin_m)
         wps = [(resumed.mission.home_lat_deg, resumed.mission.home_lon_deg)] + [
             (it.lat_deg, it.lon_deg) for it in resumed.mission.waypoints()]
         left_m = geodesic_length_m([p[1] for p in wps], [p[0] for p in wps])

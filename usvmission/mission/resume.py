@@ -83,8 +83,19 @@ def progress_path(plan: str | Path | None, given: str | Path | None = None) -> P
 
 
 def write_progress(path: str | Path, progress: Progress) -> None:
-    """Write the progress record atomically (a laptop that reboots mid-write keeps the previous one)."""
-    write_text(path, json.dumps(asdict(progress), indent=1) + "\n")
+    """
+    Write the progress record atomically (a laptop that reboots mid-write keeps the previous one).
+
+    Raises
+    ------
+    MissionError
+        The record cannot be written there (a read-only folder, a full disk).
+    """
+    try:
+        write_text(path, json.dumps(asdict(progress), indent=1) + "\n")
+    except OSError as exc:
+        raise MissionError(f"{path}: cannot write the progress record ({exc.strerror or exc}); give --progress FILE "
+                           "somewhere writable") from None
 
 
 def read_progress(path: str | Path) -> Progress:

@@ -96,7 +96,7 @@ def live_encounters(own: OwnShip, targets: Sequence[Target], route: Sequence[tup
     out = []
     for tgt in targets:
         rep = tgt.last
-        tx, ty, ve, vn = _where(rep if rep.t_s is not None else _now(rep, own.t_s), own.t_s, own.lon_deg, own.lat_deg)
+        tx, ty, ve, vn = _where(rep, own.t_s, own.lon_deg, own.lat_deg)
         cpa, tcpa = cpa_tcpa(tx, ty, ve - own.ve_mps, vn - own.vn_mps)
         best = Encounter(tgt.mmsi, tgt.label, float(cpa), float(tcpa), own.t_s + float(tcpa), *_lat_lon(
             frame, tx + ve * max(0.0, float(tcpa)), ty + vn * max(0.0, float(tcpa))), "course")
@@ -107,12 +107,6 @@ def live_encounters(own: OwnShip, targets: Sequence[Target], route: Sequence[tup
                                  *_lat_lon(frame, *a.other_xy_m), "route")
         out.append(best)
     return sorted(out, key=lambda e: (e.cpa_m, e.tcpa_s))
-
-
-def _now(report: PositionReport, t_s: float) -> PositionReport:
-    from dataclasses import replace
-
-    return replace(report, t_s=t_s)
 
 
 def _lat_lon(frame: LocalFrame, x: float, y: float) -> tuple[float, float]:

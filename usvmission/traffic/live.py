@@ -7,7 +7,7 @@ much more), and a note when the feed falls silent.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from usvmission.traffic.encounter import Encounter, OwnShip, live_encounters
 from usvmission.traffic.targets import STALE_S, PositionReport, StaticData, TargetTable
@@ -74,8 +74,8 @@ class AisWatch:
             self.stats.bad_lines += 1
         for ev in events:
             self.stats.messages += 1
-            if isinstance(ev, PositionReport):
-                self.table.update(ev, now_s)
+            if isinstance(ev, PositionReport):  # judged from when it was heard, on the watch's own clock: a
+                self.table.update(replace(ev, t_s=now_s), now_s)  # tag block's POSIX time is another clock
             else:
                 self.table.add_static(ev)
 
