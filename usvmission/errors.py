@@ -141,6 +141,11 @@ class ResumeError(MissionError):
     """A mission that cannot be resumed: nothing tells where it stopped, another mission aboard, a boat out of reach."""
 
 
+class AmendError(MissionError):
+    """A running mission that cannot be changed as asked: an item already passed, a point on land or in a no-go
+    area, a rest that the chart finds unsafe."""
+
+
 class MissionLimitError(MissionError, ValueError):
     """The mission has more items than the vehicle accepts."""
 

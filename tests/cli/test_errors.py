@@ -249,7 +249,8 @@ def test_every_error_class_is_exercised() -> None:
               and not any(issubclass(o, c) and o is not c for o in vars(errors).values() if isinstance(o, type))}
     covered = {k for k, _, _ in OFFLINE} | {errors.MissionRejected, errors.MissionVerifyError, errors.VehicleRefused,
                                             errors.MonitorError, errors.StartRefused, errors.VehicleSilent,
-                                            errors.MissionLimitError, errors.LinkLost, errors.VehicleAmbiguous}
+                                            errors.MissionLimitError, errors.LinkLost, errors.VehicleAmbiguous,
+                                            errors.AmendError}  # amend's, each against a sailing boat: test_amend.py
     assert leaves <= covered, sorted(c.__name__ for c in leaves - covered)
 
 

@@ -1,6 +1,6 @@
 """
 `resume` on the real ArduPilot Rover 4.6.2 SITL: a survey forced to reboot mid-line (MAV_CMD_PREFLIGHT_REBOOT_SHUTDOWN
-with the force code) while `monitor --plan` keeps its progress record; `resume` routes back on the chart, rejoins the
+with the force code), or switched to MANUAL mid-line, while `monitor --plan` keeps its progress record; `resume` routes back on the chart, rejoins the
 line before the stop with the relay on again, and the mission runs to its end. The line has no gap, the rejoin is
 clear of danger by `check`, and the waypoints reached over the two runs are the plan's.
 """
@@ -34,10 +34,13 @@ def run(*step: str) -> subprocess.CompletedProcess:  # type: ignore[type-arg]
                           timeout=300)
 
 
-def test_a_survey_rebooted_mid_line_resumes_with_no_gap_on_the_real_sitl(tmp_path: Path) -> None:
+@pytest.mark.parametrize("stop", ["reboot", "manual"])
+def test_a_survey_stopped_mid_line_resumes_with_no_gap_on_the_real_sitl(tmp_path: Path, stop: str) -> None:
+    """Stopped by a forced reboot, or by the operator taking MANUAL control (the boat drifts where it is) and giving
+    it back with `resume`."""
     ardurover()
     from usvmission.geo import geodesic_distance_m
-    from usvmission.mission.mavenums import MavResult
+    from usvmission.mission.mavenums import MavCmd, MavResult, RoverMode
     from usvmission.mission.resume import read_progress
     from usvmission.sim import ardupilot
 
@@ -63,10 +66,14 @@ def test_a_survey_rebooted_mid_line_resumes_with_no_gap_on_the_real_sitl(tmp_pat
             time.sleep(0.1)
         else:
             pytest.fail("the boat never got down the second line")
-        result, second = force_reboot(sim, second)
-        assert result == MavResult.ACCEPTED
+        if stop == "reboot":
+            result, second = force_reboot(sim, second)
+            assert result == MavResult.ACCEPTED
+        else:
+            result, _ = second.command(MavCmd.DO_SET_MODE, 1, float(RoverMode.MANUAL))
+            assert result == MavResult.ACCEPTED
         _, err = mon.communicate(timeout=180)
-        assert mon.returncode == 1 and "rebooted" in err, err
+        assert mon.returncode == 1 and ("rebooted" if stop == "reboot" else "left AUTO (now MANUAL)") in err, err
         first = read_progress(progress)
         assert first.current == 7 and set(first.reached) == {1, 3, 5}
         resumed = run("resume", "--connect", sim.url, "--plan", str(plan), "--chart", str(DEMO_CHART),

@@ -235,3 +235,20 @@ def test_the_bridges_traffic_warning_is_said_by_monitor_and_other_texts_are_not(
     running(w, clock)
     assert w.feed(Text("AIS FERRY ONE CPA 150m in 240s")) == ["traffic: AIS FERRY ONE CPA 150m in 240s"]
     assert w.feed(Text("Field Elevation Set: 0m")) == []
+
+
+def test_an_amended_mission_is_followed_keeping_what_was_reached_before_the_current_item() -> None:
+    clock = Clock()
+    w = watch(clock)
+    running(w, clock)
+    w.feed(Position(10.0, *WP1))
+    w.feed(Reached(1))
+    w.feed(Current(2, MissionState.ACTIVE))
+    wp3 = (21.845, 112.68)
+    w.amended(Legs({1: WP1, 2: wp3, 3: WP2}, {1: HOME, 2: WP1, 3: wp3}, {}, 2.0))  # a task point at item 2
+    assert w.waypoints == 3 and w.state.reached == {1}
+    for k, (t, p) in enumerate([(20.0, wp3), (30.0, WP2)], start=2):
+        w.feed(Position(t, *p))
+        w.feed(Reached(k))
+    w.feed(Current(3, MissionState.COMPLETE))
+    assert w.state.completed and w.state.reached == {1, 2, 3}

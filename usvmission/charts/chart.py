@@ -180,6 +180,20 @@ class Chart:
         warnings.warn("chart has no M_COVR coverage; using the bbox of its features", stacklevel=2)
         return shapely.box(*self.bbox())
 
+    def adding(self, object_class: str, feats: Sequence[tuple[shapely.Geometry, Mapping[str, float | str]]]) -> Chart:
+        """
+        This chart with more features of one class (lon/lat geometries with their attributes): a user's no-go area
+        as an entry-prohibited ``RESARE``. The cells, notes and coverage are this chart's.
+        """
+        if not feats:
+            return self
+        old = self.layer(object_class)
+        new = Chart.from_geometries({object_class: feats}).layer(object_class)
+        attrs = {k: np.concatenate([old.attribute(k), new.attribute(k)]) for k in {*old.attributes, *new.attributes}}
+        text = {k: np.concatenate([old.text_attribute(k), new.text_attribute(k)]) for k in {*old.text, *new.text}}
+        merged = ChartLayer(object_class, np.concatenate([old.geometries, new.geometries]), attrs, text)
+        return Chart({**self.layers, object_class: merged}, self.cells, self.notes, self.regions, self.coverage())
+
     @classmethod
     def from_geometries(
         cls,

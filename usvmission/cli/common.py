@@ -146,6 +146,20 @@ def tide_args(args: argparse.Namespace, spec_file: Any = None, spec_depart_s: fl
     return tide, depart
 
 
+def add_link_options(p: argparse.ArgumentParser, timeout_help: str, transfer: bool = True) -> None:
+    """--connect, --signing-key, --sysid, --timeout-s; with ``transfer`` also --message-timeout-s and --retries."""
+    p.add_argument("--connect", required=True, help="udpin:HOST:PORT, udpout:HOST:PORT, tcp:HOST:PORT or /dev/ttyUSB0,57600")
+    p.add_argument("--signing-key", help="MAVLink 2 signing key: 64 hex digits or a file (default: unsigned)")
+    p.add_argument("--sysid", type=int, default=None, metavar="N",
+                   help="the vehicle's system id (SYSID_THISMAV) where several share the link (default: the only "
+                        "one; a command refuses to go on when it hears another)")
+    p.add_argument("--timeout-s", type=float, default=None, help=timeout_help)
+    if transfer:
+        p.add_argument("--message-timeout-s", type=float, default=0.0,
+                       help="per-message timeout in seconds (default 0: adapted to the measured round trip, 0.1-2 s)")
+        p.add_argument("--retries", type=int, default=10, help="re-sends of one message before giving up (default 10)")
+
+
 def add_vessel_args(p: argparse.ArgumentParser) -> None:
     """--hex-side, the chart options and the vessel options."""
     p.add_argument("--hex-side", default="50 m", help='hex side, "50 m" or "0.002 deg" (default 50 m)')

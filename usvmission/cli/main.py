@@ -12,6 +12,7 @@ import sys
 import warnings
 from collections.abc import Sequence
 
+from usvmission.cli import amend as cli_amend
 from usvmission.cli import bridge as cli_bridge
 from usvmission.cli import chart as cli_chart
 from usvmission.cli import check as cli_check
@@ -64,6 +65,7 @@ def build_parser() -> argparse.ArgumentParser:
     cli_demo.add_commands(sub)
     cli_survey.add_commands(sub)
     cli_resume.add_commands(sub)
+    cli_amend.add_commands(sub)
     return parser
 
 

@@ -6,6 +6,7 @@ import argparse
 from typing import Any
 
 from usvmission.cli.common import (
+    add_link_options,
     add_vessel_args,
     builder_from_args,
     chart_from_args,
@@ -15,6 +16,9 @@ from usvmission.cli.common import (
     vessel_from_args,
 )
 from usvmission.errors import ResumeError
+
+#: How many amendments in a row ``resume`` follows from the plan's record to the latest plan.
+MAX_AMENDS = 50
 
 
 def where_stopped(plan: Any, held: Any, record: Any, current_seq: int, boat: tuple[float, float],
@@ -120,6 +124,12 @@ def cmd_resume(args: argparse.Namespace) -> int:
         if args.progress:  # a record named and not there is an error; the default one may not exist yet
             raise
         record = None
+    for _ in range(MAX_AMENDS):  # amended under way: the amended plan and its own record go on from there
+        if record is None or not record.amended_to:
+            break
+        warn(f"the mission was amended under way: resuming {record.amended_to}")
+        plan, path = read_mission_file(record.amended_to), progress_path(record.amended_to)
+        record = read_progress(path)
     with open_link(args) as link:
         held = stored_mission(link)
         msg = link.recv({"MISSION_CURRENT"}, 5.0)
@@ -197,7 +207,6 @@ def add_commands(sub: Any) -> None:
 
     p = sub.add_parser("resume", help="go on with a mission that stopped (reboot, battery swap, manual control, "
                                       "failsafe), from a little before where it stopped")
-    p.add_argument("--connect", required=True, help="udpin:HOST:PORT, udpout:HOST:PORT, tcp:HOST:PORT or /dev/ttyUSB0,57600")
     p.add_argument("--plan", required=True, metavar="FILE", help="the mission as planned (.plan, .waypoints, ...)")
     p.add_argument("--progress", metavar="FILE",
                    help="the progress record monitor kept (default: PLAN.progress.json beside the plan)")
@@ -210,10 +219,7 @@ def add_commands(sub: Any) -> None:
                    help="seconds to wait for a vehicle still booting (default 120)")
     p.add_argument("--start-margin-m", type=float, default=25.0, help="how far from the resumed mission's start the "
                                                                      "boat may be (default 25 m)")
-    p.add_argument("--signing-key", help="MAVLink 2 signing key: 64 hex digits or a file")
-    p.add_argument("--sysid", type=int, default=None, metavar="N", help="the vehicle's system id, where several answer")
-    p.add_argument("--timeout-s", type=float, default=None,
-                   help="seconds to wait for the vehicle's heartbeat (default 10)")
+    add_link_options(p, "seconds to wait for the vehicle's heartbeat (default 10)", transfer=False)
     p.add_argument("--json", action="store_true", help="print the report as JSON on stdout")
     add_vessel_args(p)
     p.set_defaults(handler=cmd_resume)

@@ -10,6 +10,7 @@ from typing import Any
 
 from usvmission.cli.common import (
     LatLon,
+    add_link_options,
     add_vessel_options,
     chart_from_args,
     policy_from_args,
@@ -249,7 +250,7 @@ def cmd_monitor(args: argparse.Namespace) -> int:
         watch = DangerWatch(chart_from_args(args, args.chart), vessel_from_args(args), policy_from_args(args))
     writer = TrackWriter(args.track) if args.track else None
     update, close = bar_callback()
-    recorder = None
+    follows: dict[str, Any] = {"eta": None, "recorder": None}  # what follows the vehicle's mission, changed or not
     shown: dict[str, Any] = {"done": 0, "total": 0, "eta": "", "at": 0.0}
 
     def waypoints(done: int, total: int) -> None:
@@ -275,25 +276,39 @@ def cmd_monitor(args: argparse.Namespace) -> int:
 
                 plan = read_mission_file(args.plan) if args.plan else None
                 path = progress_path(args.plan, args.progress)
-                recorder = ProgressRecorder(path, start_record(path, held, plan))
-            eta = EtaTracker(held, eta_line)
+                follows["recorder"] = ProgressRecorder(path, start_record(path, held, plan))
+            follows["eta"] = EtaTracker(held, eta_line)
 
             def on_event(event: Any, running: bool) -> None:
-                eta(event, running)
-                if recorder is not None:
-                    recorder(event, running)
+                follows["eta"](event, running)
+                if follows["recorder"] is not None:
+                    follows["recorder"](event, running)
+
+            def on_mission(new: Any) -> None:  # amended under way: the bar, the ETA and the record follow it
+                from usvmission.vehicle.record import follow
+
+                shown["total"] = len(new.waypoints())
+                follows["eta"] = EtaTracker(new, eta_line)
+                if follows["recorder"] is not None:
+                    follows["recorder"] = follow(follows["recorder"], new)
+                    if follows["recorder"] is None:
+                        warn("no progress record follows the vehicle's new mission (not changed by usvmission "
+                             "amend): resume will not know where it stops")
+                    else:
+                        warn(f"progress kept in {follows['recorder'].path}")
 
             result = monitor_mission(link, timeout_s=args.timeout_s or 600.0, until_complete=args.until_complete,
                                      progress=waypoints, stall_s=args.stall_s,
                                      watch=watch, warn=warn, depth_at=watch.charted_depth if watch else None,
                                      track=writer.update if writer else None, silent_s=args.silent_s,
-                                     reconnect_s=args.reconnect_s, mission=held, on_event=on_event)
+                                     reconnect_s=args.reconnect_s, mission=held, on_event=on_event,
+                                     on_mission=on_mission)
     finally:
         close()
         if writer is not None:
             writer.flush()
-        if recorder is not None:
-            recorder.flush()
+        if follows["recorder"] is not None:
+            follows["recorder"].flush()
     state = "complete" if result.completed else "not complete"
     extra = f", {len(result.warnings)} safety warnings" if watch is not None else ""
     print(f"mission {state}: {len(result.reached)} of {result.waypoints} waypoints reached in {result.mission_s:.0f} s "
@@ -370,16 +385,7 @@ def cmd_sitl_ardupilot(args: argparse.Namespace) -> int:
 
 def add_commands(sub: Any) -> None:
     """Register the vehicle subcommands."""
-    def link_args(p: argparse.ArgumentParser, timeout_help: str) -> None:
-        p.add_argument("--connect", required=True, help="udpin:HOST:PORT, udpout:HOST:PORT, tcp:HOST:PORT or /dev/ttyUSB0,57600")
-        p.add_argument("--signing-key", help="MAVLink 2 signing key: 64 hex digits or a file")
-        p.add_argument("--sysid", type=int, default=None, metavar="N",
-                       help="the vehicle's system id (SYSID_THISMAV) where several share the link (default: the only "
-                            "one; a command refuses to go on when it hears another)")
-        p.add_argument("--timeout-s", type=float, default=None, help=timeout_help)
-        p.add_argument("--message-timeout-s", type=float, default=0.0,
-                       help="per-message timeout in seconds (default 0: adapted to the measured round trip, 0.1-2 s)")
-        p.add_argument("--retries", type=int, default=10, help="re-sends of one message before giving up (default 10)")
+    link_args = add_link_options
 
     up = sub.add_parser("upload", help="upload a mission (with fence and rally), read it back and verify")
     up.add_argument("source", help="FILE.plan, FILE.waypoints or SPEC.toml")

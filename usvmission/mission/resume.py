@@ -51,7 +51,8 @@ class Progress:
     plan (identity for the plan itself; a resumed mission's rejoin items map to -1). ``current`` is the item being
     sailed to (vehicle seq), ``reached`` the plan's waypoints reached so far (plan seqs, over every run),
     ``lat``/``lon`` the last position while the mission was under way, and ``rejoin_m_along`` (a resumed mission)
-    where along the interrupted leg it rejoins the plan.
+    where along the interrupted leg it rejoins the plan. ``amended_to`` names the plan that replaced this one
+    under way (``amend``): its own record goes on from there.
     """
 
     plan_digest: str
@@ -64,6 +65,7 @@ class Progress:
     t_s: float
     runs: int = 1
     rejoin_m_along: float = -1.0
+    amended_to: str = ""
     version: int = PROGRESS_VERSION
 
     def current_in_plan(self) -> int:
@@ -113,7 +115,7 @@ def read_progress(path: str | Path) -> Progress:
         return Progress(str(data["plan_digest"]), str(data["mission_digest"]), tuple(int(s) for s in data["plan_seq"]),
                         int(data["current"]), tuple(int(s) for s in data["reached"]), float(data["lat_deg"]),
                         float(data["lon_deg"]), float(data["t_s"]), int(data.get("runs", 1)),
-                        float(data.get("rejoin_m_along", -1.0)))
+                        float(data.get("rejoin_m_along", -1.0)), str(data.get("amended_to", "")))
     except FileNotFoundError:
         raise MissionError(f"{p}: no progress record (monitor --progress writes one as the mission goes)") from None
     except (OSError, ValueError, KeyError, TypeError) as exc:

@@ -14,6 +14,8 @@ Behaviour follows ``../shared/reference/mavlink-facts.md`` (ArduPilot Rover 4.6.
   every item requested, then MAV_MISSION_ERROR and, just after that ACK, "Fence exceeds storage size"; a fence
   of *exactly* the storage (ArduPilot's check forgets its end marker) crashes the autopilot at the last item:
   no ACK, and nothing more is sent, not even a heartbeat ("PANIC: Fence corrupt");
+* a new mission while in AUTO (measured on the SITL): the current index is kept, "Auto mission changed, restarted
+  command", and the boat sails from where it is to the new item at that index;
 * a second mission (7.1): after a mission completes, uploading another leaves MISSION_CURRENT at the
   old last item, state COMPLETE; setting AUTO (already AUTO) or MISSION_START do not restart it;
   setting the current item (DO_SET_MISSION_CURRENT or MISSION_SET_CURRENT) or re-entering AUTO does;
@@ -284,8 +286,9 @@ class SimVehicle:
             self._text("Flight plan received")
             if self.state_mission in (MissionState.NO_MISSION, MissionState.NOT_STARTED):  # a finished mission stays COMPLETE
                 self.state_mission = MissionState.NOT_STARTED if len(self.stored[mtype]) > 1 else MissionState.NO_MISSION
-            if self.mode == RoverMode.AUTO:
+            if self.mode == RoverMode.AUTO:  # Rover keeps the index and sails to the new item there from here
                 self._text("Auto mission changed, restarted command")
+                self.leg_start = (self.state.x_m, self.state.y_m)
         self._ack(sysid, compid, MissionResult.ACCEPTED, mtype)
 
     @staticmethod

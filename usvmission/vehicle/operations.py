@@ -53,6 +53,7 @@ from usvmission.mission.mavenums import (
     MissionType,
     RoverMode,
 )
+from usvmission.mission.resume import mission_digest
 from usvmission.vehicle.link import MavlinkLink
 from usvmission.vehicle.protocol import TransferParams, download
 from usvmission.vehicle.transfer import mission_from_download
@@ -77,6 +78,11 @@ from usvmission.vehicle.watch import (
 )
 
 MAV_MODE_FLAG_SAFETY_ARMED = 128
+#: What Rover says of a new mission: to the uploader's link when an upload completes (any mode), to every link
+#: when it changed in AUTO (measured on the 4.6.2 SITL). The monitor then reads the mission again.
+NEW_MISSION_TEXTS = ("Flight plan received", "Auto mission changed")
+#: Wall seconds after that text before the mission is read again (the uploader reads it back first).
+RELOAD_AFTER_S = 2.0
 Progress = Callable[[int, int], None]
 #: A position check: (lat, lon) -> a warning, or None when all is well.
 Watch = Callable[[float, float], str | None]
@@ -388,7 +394,7 @@ def event_of(msg: Any, component: int) -> Event | None:
     if kind == "MISSION_ITEM_REACHED":
         return Reached(int(msg.seq))
     if kind == "MISSION_CURRENT":
-        return Current(int(msg.seq), int(getattr(msg, "mission_state", 0)))
+        return Current(int(msg.seq), int(getattr(msg, "mission_state", 0)), int(getattr(msg, "total", -1)))
     if kind == "STATUSTEXT":
         return Text(str(msg.text).rstrip("\x00"))
     if kind == "HEARTBEAT" and msg.get_srcComponent() == component:
@@ -413,6 +419,7 @@ def monitor_mission(
     reconnect_s: float = 60.0,
     clock: Callable[[], float] = time.monotonic,
     on_event: Callable[[Event, bool], None] | None = None,
+    on_mission: Callable[[Mission], None] | None = None,
 ) -> MonitorResult:
     """
     Watch the mission until it completes (or, without ``until_complete``, for ``timeout_s`` wall seconds).
@@ -441,6 +448,10 @@ def monitor_mission(
     on_event
         Called with each event the watch took and whether the mission is under way (a
         :class:`~usvmission.vehicle.record.ProgressRecorder` keeps the progress record so).
+    on_mission
+        Called with the vehicle's new mission when it changed under way: a new upload ("Flight plan received",
+        from ``amend`` or another ground station) is read back :data:`RELOAD_AFTER_S` later and, where it differs,
+        followed from then on.
 
     Raises
     ------
@@ -466,6 +477,7 @@ def monitor_mission(
     warned: str | None = None
     others_said = False
     types = {"MISSION_CURRENT", "MISSION_ITEM_REACHED", "GLOBAL_POSITION_INT", "HEARTBEAT", "STATUSTEXT"}
+    reload_at = math.inf
 
     def say(notes: list[str]) -> None:
         for note in notes:
@@ -489,6 +501,19 @@ def monitor_mission(
                 say(w.feed(Back()))
                 continue
             now = clock()
+            if now >= reload_at:
+                again, changed = _reload(link, held)
+                reload_at = now + RELOAD_AFTER_S if again else math.inf
+                if changed is not None:
+                    held = changed
+                    w.amended(legs_of(held, wp_speed))
+                    out.waypoints = w.waypoints
+                    say([f"the vehicle's mission changed under way ({len(held.items)} items, {w.waypoints} waypoints): "
+                         "following the new one"])
+                    if on_mission is not None:
+                        on_mission(held)
+                    if progress:
+                        progress(len(w.state.reached), w.waypoints)
             if msg is None:
                 if now - heard > silent_s:
                     w.feed(Quiet(now - heard, link.last_text()))
@@ -502,6 +527,8 @@ def monitor_mission(
             event = event_of(msg, link.target.component)
             if event is None:
                 continue
+            if reload_at == math.inf and _changed(event, held):
+                reload_at = now + RELOAD_AFTER_S
             before = len(w.state.reached)
             say(w.feed(event))
             if on_event is not None:
@@ -527,6 +554,23 @@ def monitor_mission(
         out.mission_s = st.mission_s + (st.last_t_s - w.run_from_t if w.run_from_t >= 0 else 0.0)
         out.wall_s = clock() - t0
     return out
+
+
+def _changed(event: Event, held: Mission) -> bool:
+    """Whether ``event`` says the vehicle's mission changed: Rover's texts of a new upload (the uploader's link
+    hears "Flight plan received", every link "Auto mission changed" in AUTO) or a MISSION_CURRENT of another count."""
+    if isinstance(event, Text):
+        return event.text.startswith(NEW_MISSION_TEXTS)
+    return isinstance(event, Current) and event.total >= 0 and event.total != len(held.items) - 1
+
+
+def _reload(link: MavlinkLink, held: Mission) -> tuple[bool, Mission | None]:
+    """Read the vehicle's mission again: (whether to try again later, the new mission or None when it is the same)."""
+    try:
+        new = stored_mission(link)
+    except (LinkTimeout, MissionRejected):  # the uploader's own read-back may hold the vehicle: later
+        return True, None
+    return False, (new if mission_digest(new) != mission_digest(held) else None)
 
 
 def _drain(link: MavlinkLink, max_s: float = 1.0) -> None:

@@ -16,6 +16,7 @@ from usvmission.mission.items import Mission
 from usvmission.mission.resume import (
     Progress,
     mission_digest,
+    progress_path,
     read_progress,
     write_progress,
 )
@@ -56,7 +57,21 @@ class ProgressRecorder:
         self.record = record
         self.clock = clock
         self.written_s = -1e9
-        write_progress(self.path, record)
+        self.amended_to = ""  # set once the record on disk names the plan that replaced this one: writing stops
+        write_progress(self.path, record)  # a fresh start overrides what an earlier run left
+
+    def _write(self) -> None:
+        """Write the record, unless ``amend`` has marked the one on disk as replaced (it is then left as it is)."""
+        if self.amended_to:
+            return
+        try:
+            on_disk = read_progress(self.path)
+        except MissionError:
+            on_disk = None
+        if on_disk is not None and on_disk.amended_to and on_disk.mission_digest == self.record.mission_digest:
+            self.amended_to = on_disk.amended_to
+            return
+        write_progress(self.path, self.record)
 
     def __call__(self, event: Event, running: bool) -> None:
         """One event of the monitor; ``running`` while the mission is under way."""
@@ -77,9 +92,32 @@ class ProgressRecorder:
             return
         self.record = r
         if urgent or now - self.written_s >= WRITE_EVERY_S:
-            write_progress(self.path, r)
+            self._write()
             self.written_s = now
 
     def flush(self) -> None:
         """Write the record as it is now."""
-        write_progress(self.path, self.record)
+        self._write()
+
+
+def follow(recorder: ProgressRecorder, held: Mission, wait_s: float = 5.0,
+           clock: Callable[[], float] = time.monotonic) -> ProgressRecorder | None:
+    """
+    The recorder for the vehicle's new mission, changed under way: the record ``amend`` started for it (the old
+    record names its plan in ``amended_to``), or the record at the same place when it is of the new mission; None
+    when none is found within ``wait_s`` (another ground station changed the mission: no record follows it).
+    """
+    digest = mission_digest(held)
+    end = clock() + wait_s
+    while True:
+        try:
+            old = read_progress(recorder.path)
+            path = progress_path(old.amended_to) if old.amended_to else recorder.path
+            new = read_progress(path)
+            if new.mission_digest == digest:
+                return ProgressRecorder(path, new, recorder.clock)
+        except MissionError:
+            pass
+        if clock() >= end:
+            return None
+        time.sleep(0.2)

@@ -75,10 +75,11 @@ class Position:
 
 @dataclass(frozen=True)
 class Current:
-    """MISSION_CURRENT."""
+    """MISSION_CURRENT (``total``: its item count less home, -1 where not sent)."""
 
     seq: int
     state: int
+    total: int = -1
 
 
 @dataclass(frozen=True)
@@ -295,6 +296,16 @@ class MissionWatch:
         self.first_t = self.progress_t = self.leg_t = self.confirm_t = -1.0
         self.samples = 0
         self.best_d = math.inf
+
+    def amended(self, legs: Legs) -> None:
+        """
+        The vehicle's mission changed under way (``amend``, or another ground station): follow ``legs`` from now on.
+        The waypoints reached stay reached where the new mission keeps them (its items before the current one are
+        the old ones); the leg being sailed starts again.
+        """
+        self.legs = legs
+        self.state.reached = {k for k in self.state.reached if k in legs.targets and k < max(self.seq, 0)}
+        self._reset_leg()
 
     # ------------------------------------------------------------------ the transitions
     def feed(self, event: Event) -> list[str]:

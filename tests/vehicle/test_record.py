@@ -1,0 +1,57 @@
+"""The progress record monitor keeps: written as the mission goes, left alone once `amend` points it on."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+from usvmission.mission.resume import Progress, read_progress, write_progress
+from usvmission.vehicle.record import ProgressRecorder, follow
+from usvmission.vehicle.watch import Current, Position, Reached
+
+
+class Clock:
+    def __init__(self) -> None:
+        self.t = 0.0
+
+    def __call__(self) -> float:
+        return self.t
+
+
+def record(digest: str = "a" * 16, n: int = 5) -> Progress:
+    return Progress(digest, digest, tuple(range(n)), 0, (), 21.83, 112.663, 0.0)
+
+
+def test_the_record_follows_the_mission_and_stops_where_amend_pointed_it_on(tmp_path: Path) -> None:
+    path = tmp_path / "line.progress.json"
+    clock = Clock()
+    rec = ProgressRecorder(path, record(), clock)
+    rec(Current(2, 1), True)
+    rec(Reached(1), True)
+    assert read_progress(path).current == 2 and read_progress(path).reached == (1,)
+    write_progress(path, replace(read_progress(path), amended_to=str(tmp_path / "line-amended.plan")))  # amend's
+    clock.t += 5
+    rec(Position(9.0, 21.84, 112.67), True)
+    rec(Reached(2), True)
+    rec.flush()
+    on_disk = read_progress(path)
+    assert on_disk.amended_to and on_disk.reached == (1,)  # the pointer is never overwritten
+    assert rec.amended_to == str(tmp_path / "line-amended.plan")
+
+
+def test_follow_finds_the_amended_plans_record_or_none(tmp_path: Path) -> None:
+    from usvmission.mission.items import Mission, MissionItem, renumber
+    from usvmission.mission.mavenums import MavCmd, MavFrame, MissionType
+    from usvmission.mission.resume import mission_digest
+
+    path = tmp_path / "line.progress.json"
+    rec = ProgressRecorder(path, record())
+    home = MissionItem(0, MavFrame.GLOBAL_INT, MavCmd.NAV_WAYPOINT, x=218300000, y=1126630000)
+    new = Mission(21.83, 112.663, renumber([home, replace(home, x=218310000)], MissionType.MISSION))
+    ticks = iter(range(100))
+    assert follow(rec, new, wait_s=2.0, clock=lambda: float(next(ticks))) is None  # nobody wrote one for it
+    d = mission_digest(new)
+    write_progress(tmp_path / "line-amended.progress.json", replace(record(d, 2), current=1))
+    write_progress(path, replace(read_progress(path), amended_to=str(tmp_path / "line-amended.plan")))
+    got = follow(rec, new, wait_s=0.0)
+    assert got is not None and got.path == tmp_path / "line-amended.progress.json" and got.record.current == 1
