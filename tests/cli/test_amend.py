@@ -72,7 +72,7 @@ def sailing_line(tmp_path: Path, speedup: float) -> Iterator[tuple[Path, SimVehi
 
 
 def test_a_task_point_and_a_no_go_area_are_amended_in_while_the_boat_sails_on(tmp_path: Path) -> None:
-    with sailing_line(tmp_path, 10) as (plan, vehicle, url):
+    with sailing_line(tmp_path, 20) as (plan, vehicle, url):
         mon = subprocess.Popen([sys.executable, "-m", "usvmission", "monitor", "--connect", url, "--until-complete",
                                 "--plan", str(plan), "--track", str(tmp_path / "track.geojson")], cwd=ROOT,
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)

@@ -16,8 +16,8 @@ import pytest
 
 from tests.cli.test_amend import NO_GO, TASK, amend_args, line_plan, nearest_m, track_of
 from tests.cli.test_resume import HOME
-from tests.conftest import ROOT, ardurover, sitl_instance
-from tests.sim.test_faults_ardupilot import usvmission
+from tests.conftest import ROOT, ardurover
+from tests.sim.test_faults_ardupilot import start_with_udp_serial1, usvmission
 
 pytestmark = [pytest.mark.sitl, pytest.mark.ardupilot]
 
@@ -32,11 +32,9 @@ def test_a_task_point_and_a_no_go_area_amended_in_mid_mission_on_the_real_sitl(t
     import time
 
     from usvmission.mission.resume import read_progress
-    from usvmission.sim import ardupilot
 
     plan = line_plan(tmp_path / "line.plan")
-    sim = ardupilot.start(*HOME, speedup=10, instance=sitl_instance(), workdir=tmp_path / "sitl")
-    serial1 = f"tcp:127.0.0.1:{sim.port + 2}"
+    sim, serial1 = start_with_udp_serial1(HOME, 10, tmp_path / "sitl")  # amend's own link, as a radio's
     try:
         for step in (["upload", "--connect", sim.url, str(plan)], ["start", "--connect", sim.url, "--plan", str(plan)]):
             done = run(*step)

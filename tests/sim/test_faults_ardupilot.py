@@ -14,6 +14,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -57,22 +58,35 @@ def _open_when_listening(url: str, within_s: float = 30.0):  # type: ignore[no-u
             time.sleep(0.5)
 
 
+def start_with_udp_serial1(home: tuple[float, float], speedup: float, workdir: Path) -> tuple[Any, str]:
+    """
+    A SITL whose SERIAL1 sends UDP to a port of ours (as a telemetry radio's bridge does), and the ``udpin:`` URL a
+    second ground station listens on there. Over TCP the SITL twice stopped serving SERIAL1 (a link opened early and
+    left unread for a minute, then fresh SERIAL1 and SERIAL2 links too): UDP has no connection to stall.
+    """
+    from usvmission.sim import ardupilot
+    from usvmission.sim.demo import free_udp_port
+
+    port = free_udp_port()
+    sim = ardupilot.start(*home, speedup=speedup, instance=sitl_instance(), workdir=workdir,
+                          serial1=f"udpclient:127.0.0.1:{port}")
+    return sim, f"udpin:127.0.0.1:{port}"
+
+
 def force_reboot(sim, first):  # type: ignore[no-untyped-def]
     """
-    MAV_CMD_PREFLIGHT_REBOOT_SHUTDOWN with the force code from a second ground station: over ``first`` (a SERIAL1
-    link opened earlier), else fresh links on SERIAL1 and SERIAL2. Under load the SITL has once stopped serving a
-    link left unread for a while, and once a fresh SERIAL1 link too. Returns (the command's result, the link
-    used, to close).
+    MAV_CMD_PREFLIGHT_REBOOT_SHUTDOWN with the force code from a second ground station: over ``first`` (the UDP
+    SERIAL1 link of :func:`start_with_udp_serial1`), twice, else over a fresh TCP link on SERIAL2. Returns (the
+    command's result, the link used, to close).
     """
     from usvmission.mission.mavenums import MavCmd
 
     link = first
-    for attempt, port in enumerate((2, 2, 3, 3)):
+    for port in (None, None, 3):
         try:
-            if attempt:
+            if port is not None:
                 if link is not None:
                     link.close()
-                time.sleep(2.0)
                 link = _open_when_listening(f"tcp:127.0.0.1:{sim.port + port}")
                 link.connect(timeout_s=20)
             result, _ = link.command(MavCmd.PREFLIGHT_REBOOT_SHUTDOWN, 1, 0, 0, 0, 0, FORCE_REBOOT)
@@ -113,11 +127,9 @@ def test_a_reboot_mid_mission_is_said_once_and_monitor_reconnects(tmp_path: Path
     """
     ardurover()
     from usvmission.mission.mavenums import MavResult
-    from usvmission.sim import ardupilot
     from usvmission.vehicle.link import MavlinkLink
 
-    sim = ardupilot.start(*HOME, speedup=20, instance=sitl_instance(), workdir=Path(tempfile.mkdtemp()))
-    serial1 = f"tcp:127.0.0.1:{sim.port + 2}"
+    sim, serial1 = start_with_udp_serial1(HOME, 20, Path(tempfile.mkdtemp()))
     plan = ROOT / "missions" / "paper" / "paper.plan"
     track = tmp_path / "track.geojson"
     def run(*step: str) -> subprocess.CompletedProcess:  # type: ignore[type-arg]
@@ -128,7 +140,7 @@ def test_a_reboot_mid_mission_is_said_once_and_monitor_reconnects(tmp_path: Path
     try:
         # FENCE_ENABLE 1 from the .param without the fence itself: the vehicle refuses to arm, and says why
         assert run("upload", "--connect", sim.url, str(plan), "--no-fence", "--set-params").returncode == 0
-        second = _open_when_listening(serial1)  # SERIAL1 listens once the simulation runs (SERIAL0 had a client)
+        second = MavlinkLink(serial1)  # SERIAL1 sends once the simulation runs (SERIAL0 had a client)
         second.connect(timeout_s=30)
         refused = run("start", "--connect", sim.url, "--plan", str(plan), "--ready-timeout-s", "40")
         assert refused.returncode == 1

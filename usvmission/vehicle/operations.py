@@ -78,9 +78,10 @@ from usvmission.vehicle.watch import (
 )
 
 MAV_MODE_FLAG_SAFETY_ARMED = 128
-#: What Rover says of a new mission: to the uploader's link when an upload completes (any mode), to every link
-#: when it changed in AUTO (measured on the 4.6.2 SITL). The monitor then reads the mission again.
-NEW_MISSION_TEXTS = ("Flight plan received", "Auto mission changed")
+#: What Rover says to every link when its mission changed in AUTO (measured on the 4.6.2 SITL; "Flight plan
+#: received" goes only to the uploader's link, the monitor's own after its own upload). The monitor then reads the
+#: mission again.
+NEW_MISSION_TEXTS = ("Auto mission changed",)
 #: Wall seconds after that text before the mission is read again (the uploader reads it back first).
 RELOAD_AFTER_S = 2.0
 Progress = Callable[[int, int], None]
@@ -449,9 +450,9 @@ def monitor_mission(
         Called with each event the watch took and whether the mission is under way (a
         :class:`~usvmission.vehicle.record.ProgressRecorder` keeps the progress record so).
     on_mission
-        Called with the vehicle's new mission when it changed under way: a new upload ("Flight plan received",
-        from ``amend`` or another ground station) is read back :data:`RELOAD_AFTER_S` later and, where it differs,
-        followed from then on.
+        Called with the vehicle's new mission when it changed under way (``amend``, or another ground station):
+        on Rover's "Auto mission changed", or a MISSION_CURRENT of another count, the mission is read again
+        :data:`RELOAD_AFTER_S` later and, where it differs, followed from then on.
 
     Raises
     ------
@@ -501,7 +502,7 @@ def monitor_mission(
                 say(w.feed(Back()))
                 continue
             now = clock()
-            if now >= reload_at:
+            if now >= reload_at and w.phase == "running":
                 again, changed = _reload(link, held)
                 reload_at = now + RELOAD_AFTER_S if again else math.inf
                 if changed is not None:
@@ -527,7 +528,7 @@ def monitor_mission(
             event = event_of(msg, link.target.component)
             if event is None:
                 continue
-            if reload_at == math.inf and _changed(event, held):
+            if reload_at == math.inf and w.phase == "running" and _changed(event, held):  # not while it reboots
                 reload_at = now + RELOAD_AFTER_S
             before = len(w.state.reached)
             say(w.feed(event))
@@ -557,8 +558,8 @@ def monitor_mission(
 
 
 def _changed(event: Event, held: Mission) -> bool:
-    """Whether ``event`` says the vehicle's mission changed: Rover's texts of a new upload (the uploader's link
-    hears "Flight plan received", every link "Auto mission changed" in AUTO) or a MISSION_CURRENT of another count."""
+    """Whether ``event`` says the vehicle's mission changed: Rover's text of a new mission in AUTO, or a
+    MISSION_CURRENT of another count."""
     if isinstance(event, Text):
         return event.text.startswith(NEW_MISSION_TEXTS)
     return isinstance(event, Current) and event.total >= 0 and event.total != len(held.items) - 1
@@ -568,7 +569,7 @@ def _reload(link: MavlinkLink, held: Mission) -> tuple[bool, Mission | None]:
     """Read the vehicle's mission again: (whether to try again later, the new mission or None when it is the same)."""
     try:
         new = stored_mission(link)
-    except (LinkTimeout, MissionRejected):  # the uploader's own read-back may hold the vehicle: later
+    except (LinkTimeout, MissionRejected, LinkLost):  # the uploader's read-back may hold the vehicle: later
         return True, None
     return False, (new if mission_digest(new) != mission_digest(held) else None)
 
