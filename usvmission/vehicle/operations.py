@@ -451,8 +451,8 @@ def monitor_mission(
         :class:`~usvmission.vehicle.record.ProgressRecorder` keeps the progress record so).
     on_mission
         Called with the vehicle's new mission when it changed under way (``amend``, or another ground station):
-        on Rover's "Auto mission changed", or a MISSION_CURRENT of another count, the mission is read again
-        :data:`RELOAD_AFTER_S` later and, where it differs, followed from then on.
+        on Rover's "Auto mission changed" the mission is read again :data:`RELOAD_AFTER_S` later and, where it
+        differs, followed from then on.
 
     Raises
     ------
@@ -491,6 +491,7 @@ def monitor_mission(
             try:
                 msg = link.recv(types, min(1.0, max(0.0, end - clock())))
             except LinkLost as exc:
+                reload_at = math.inf  # a vehicle that went away is read again only when it says its mission changed
                 say(w.feed(Lost(exc.reason)))
                 try:
                     link.reconnect(reconnect_s)
@@ -528,7 +529,7 @@ def monitor_mission(
             event = event_of(msg, link.target.component)
             if event is None:
                 continue
-            if reload_at == math.inf and w.phase == "running" and _changed(event, held):  # not while it reboots
+            if reload_at == math.inf and w.phase == "running" and _changed(event):  # not while it reboots
                 reload_at = now + RELOAD_AFTER_S
             before = len(w.state.reached)
             say(w.feed(event))
@@ -557,12 +558,13 @@ def monitor_mission(
     return out
 
 
-def _changed(event: Event, held: Mission) -> bool:
-    """Whether ``event`` says the vehicle's mission changed: Rover's text of a new mission in AUTO, or a
-    MISSION_CURRENT of another count."""
-    if isinstance(event, Text):
-        return event.text.startswith(NEW_MISSION_TEXTS)
-    return isinstance(event, Current) and event.total >= 0 and event.total != len(held.items) - 1
+def _changed(event: Event) -> bool:
+    """
+    Whether ``event`` says the vehicle's mission changed under way: Rover's text of a new mission in AUTO. (Not a
+    MISSION_CURRENT of another count: a rebooting vehicle sends those too, and reading its mission then cost a CI
+    rehearsal a second lost link.)
+    """
+    return isinstance(event, Text) and event.text.startswith(NEW_MISSION_TEXTS)
 
 
 def _reload(link: MavlinkLink, held: Mission) -> tuple[bool, Mission | None]:
