@@ -55,3 +55,16 @@ def test_follow_finds_the_amended_plans_record_or_none(tmp_path: Path) -> None:
     write_progress(path, replace(read_progress(path), amended_to=str(tmp_path / "line-amended.plan")))
     got = follow(rec, new, wait_s=0.0)
     assert got is not None and got.path == tmp_path / "line-amended.progress.json" and got.record.current == 1
+
+
+def test_a_fresh_record_counts_the_waypoints_passed_before_the_monitor_started(tmp_path: Path) -> None:
+    path = tmp_path / "line.progress.json"
+    rec = ProgressRecorder(path, record(n=6), waypoints=frozenset({1, 3, 4, 5}))  # item 2 a command
+    rec(Current(4, 1), True)  # first seen under way on the leg to item 4
+    assert read_progress(path).reached == (1, 3)
+    rec(Reached(4), True)
+    rec(Current(5, 1), True)
+    assert read_progress(path).reached == (1, 3, 4)
+    again = ProgressRecorder(path, read_progress(path), waypoints=frozenset({1, 3, 4, 5}))  # a record carried on
+    again(Current(5, 1), True)
+    assert read_progress(path).reached == (1, 3, 4)

@@ -276,7 +276,8 @@ def cmd_monitor(args: argparse.Namespace) -> int:
 
                 plan = read_mission_file(args.plan) if args.plan else None
                 path = progress_path(args.plan, args.progress)
-                follows["recorder"] = ProgressRecorder(path, start_record(path, held, plan))
+                follows["recorder"] = ProgressRecorder(path, start_record(path, held, plan),
+                                                       waypoints=frozenset(it.seq for it in held.waypoints()))
             follows["eta"] = EtaTracker(held, eta_line)
 
             def on_event(event: Any, running: bool) -> None:

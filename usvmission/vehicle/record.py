@@ -52,10 +52,15 @@ def start_record(path: str | Path, held: Mission, plan: Mission | None = None) -
 class ProgressRecorder:
     """Feeds on the monitor's events and keeps ``path`` current."""
 
-    def __init__(self, path: str | Path, record: Progress, clock: Callable[[], float] = time.monotonic) -> None:
+    def __init__(self, path: str | Path, record: Progress, clock: Callable[[], float] = time.monotonic,
+                 waypoints: frozenset[int] = frozenset()) -> None:
         self.path = Path(path)
         self.record = record
         self.clock = clock
+        #: The held mission's waypoints (vehicle seqs): those before the item first seen under way count as reached
+        #: when the record is fresh (a monitor started after the boat passed its first waypoints).
+        self.waypoints = waypoints
+        self.fresh = record.current == 0 and not record.reached
         self.written_s = -1e9
         self.amended_to = ""  # set once the record on disk names the plan that replaced this one: writing stops
         write_progress(self.path, record)  # a fresh start overrides what an earlier run left
@@ -80,6 +85,10 @@ class ProgressRecorder:
         urgent = False
         if isinstance(event, Current) and running and event.seq != r.current and event.seq > 0:
             r = replace(r, current=event.seq)
+            if self.fresh:  # the mission is sequential: what lies before its first item seen was sailed
+                passed = {r.plan_seq[k] for k in self.waypoints if k < event.seq and k < len(r.plan_seq)}
+                r = replace(r, reached=tuple(sorted({*r.reached, *(s for s in passed if s > 0)})))
+            self.fresh = False
             urgent = True
         elif isinstance(event, Reached) and 0 <= event.seq < len(r.plan_seq):
             seq = r.plan_seq[event.seq]
