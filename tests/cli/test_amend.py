@@ -95,7 +95,7 @@ def test_a_task_point_and_a_no_go_area_are_amended_in_while_the_boat_sails_on(tm
     assert nearest_m(track, NO_GO[:2]) > NO_GO[2]  # round the no-go area, never in it
     assert nearest_m(track, TASK) < 6.0  # and by the new task point (WP_RADIUS 5 m)
     old, new = read_progress(tmp_path / "line.progress.json"), read_progress(tmp_path / "line-amended.progress.json")
-    assert old.amended_to == str(amended)
+    assert old.amended_to == str(amended.resolve())
     from usvmission.mission.files import read_mission_file
 
     assert new.plan_digest == mission_digest(read_mission_file(str(amended)))
@@ -119,7 +119,7 @@ def test_bad_amendments_are_one_line_each_and_leave_the_vehicle_mission_as_it_wa
                 (["--add", "21.8,112.7,-5"], "the hold must be 0 s or more"),
                 (["--avoid-circle", f"{boat[1]},{boat[0]},80"], "the boat"),  # drawn round the boat itself
                 (["--add", f"{NO_GO[0]},{NO_GO[1]}", "--avoid-circle", ",".join(map(str, NO_GO))], "no-go area"),
-                (["--avoid", str(tmp_path / "missing.geojson")], "cannot read"),
+                (["--avoid", str(tmp_path / "missing.geojson")], "no-go area 'missing': cannot read"),
         ):
             code = main(amend_args(url, plan, *more))
             err = capsys.readouterr().err.strip().splitlines()
@@ -127,6 +127,12 @@ def test_bad_amendments_are_one_line_each_and_leave_the_vehicle_mission_as_it_wa
         with MavlinkLink(url) as link:
             link.connect(timeout_s=10)
             assert mission_digest(stored_mission(link)) == before
+        silent = ["amend", "--connect", "udpout:127.0.0.1:9", "--timeout-s", "2", "--plan", str(plan), "--chart",
+                  str(DEMO_CHART), "--add", f"{TASK[0]},{TASK[1]}"]  # nothing answers there
+        code = main(silent)
+        err = capsys.readouterr().err.strip().splitlines()
+        assert code == 1 and len(err) == 1 and "no answer from the vehicle at autopilot HEARTBEAT" in err[0], err
+    assert not (tmp_path / "line-amended.plan").exists()  # nothing written for a change not sent
     assert not (tmp_path / "line-amended.progress.json").exists()
 
 

@@ -55,7 +55,7 @@ def no_go_areas(args: argparse.Namespace) -> list[tuple[Any, str]]:
 
     out: list[tuple[Any, str]] = []
     for path in args.avoid or []:
-        for k, rings in enumerate(read_area(Path(path), Path(path).stem), 1):
+        for k, rings in enumerate(read_area(Path(path), Path(path).stem, kind="no-go area"), 1):
             poly = shapely.Polygon([(lon, lat) for lat, lon in rings[0]], [[(lo, la) for la, lo in r] for r in rings[1:]])
             out.append((shapely.make_valid(poly), f"{Path(path).stem} {k}"))
     for k, text in enumerate(args.avoid_circle or [], 1):
@@ -107,10 +107,12 @@ def _speed(link: Any) -> tuple[tuple[float, float] | None, float]:
 
 
 def _current(link: Any) -> int:
-    msg = link.recv({"MISSION_CURRENT"}, 5.0)
-    if msg is None:
+    from usvmission.vehicle.operations import mission_current
+
+    found = mission_current(link, 5.0)
+    if found is None:
         raise AmendError("the vehicle sends no MISSION_CURRENT: cannot tell which item it sails to")
-    return int(msg.seq)
+    return found[0]
 
 
 def _mode(link: Any) -> int:
@@ -259,12 +261,14 @@ def cmd_amend(args: argparse.Namespace) -> int:
             "left_m": {"before": round(left[0], 1), "after": round(left[1], 1)},
             "left_s": round(left[1] / cruise, 1) if cruise > 0 else None, "notes": list(amended.notes),
             "file": str(output)}
-        write_plan(amended.mission, output)
-        if not args.dry_run:
+        if args.dry_run:
+            write_plan(amended.mission, output)
+        else:
             mode = _mode(link)
             t0 = time.perf_counter()
             report = upload_and_verify(link.port(), amended.mission, fence=False, rally=False, readiness=link)
             upload_s = time.perf_counter() - t0
+            write_plan(amended.mission, output)  # what is aboard now, whatever follows
             after = _current(link)
             if after != current and mode == RoverMode.AUTO:
                 result, _ = link.command(MavCmd.DO_SET_MISSION_CURRENT, float(current))
@@ -288,7 +292,7 @@ def cmd_amend(args: argparse.Namespace) -> int:
                                 "mode": RoverMode(mode).name if mode in set(RoverMode) else f"mode {mode}",
                                 "speed_before_mps": round(speed_mps, 2),
                                 "lowest_speed_after_mps": round(lowest, 2) if lowest < math.inf else None,
-                                "held_s": round(held_s + (upload_s if speed_mps < HOLD_BELOW_MPS else 0.0), 2)}
+                                "held_s": round(held_s, 2)}
             digest = mission_digest(amended.mission)
             reached = tuple(it.seq for it in amended.mission.items[1:current] if it.command == MavCmd.NAV_WAYPOINT)
             new_path = progress_path(output)
@@ -306,7 +310,8 @@ def cmd_amend(args: argparse.Namespace) -> int:
                     old = Progress(held_d, held_d, tuple(range(len(held.items))), current, (), boat[0], boat[1], 0.0)
                 from dataclasses import replace
 
-                write_progress(old_path, replace(old, amended_to=str(output), mission_digest=mission_digest(held)))
+                write_progress(old_path, replace(old, amended_to=str(output.resolve()),
+                                                 mission_digest=mission_digest(held)))
     if args.json:
         print_json(data)
         return 0

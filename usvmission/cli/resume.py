@@ -108,6 +108,7 @@ def cmd_resume(args: argparse.Namespace) -> int:
     )
     from usvmission.vehicle.operations import (
         StartCheck,
+        mission_current,
         start_mission,
         stored_mission,
         vehicle_position,
@@ -132,8 +133,8 @@ def cmd_resume(args: argparse.Namespace) -> int:
         record = read_progress(path)
     with open_link(args) as link:
         held = stored_mission(link)
-        msg = link.recv({"MISSION_CURRENT"}, 5.0)
-        current = int(msg.seq) if msg is not None else 0
+        found = mission_current(link, 5.0)
+        current = found[0] if found is not None else 0
         boat = vehicle_position(link, 30.0)
         if boat is None:
             raise ResumeError("the vehicle reports no position (no GPS fix?): cannot plan the way back to the track")

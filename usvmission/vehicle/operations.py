@@ -92,7 +92,7 @@ LegCheck = Callable[[tuple[float, float], tuple[float, float]], str | None]
 GLOBAL_POSITION_INT_ID = MavMsgId.GLOBAL_POSITION_INT
 
 
-def _mission_current(link: MavlinkLink, timeout_s: float) -> tuple[int, int] | None:
+def mission_current(link: MavlinkLink, timeout_s: float) -> tuple[int, int] | None:
     """The next MISSION_CURRENT: (seq, mission_state), or None."""
     msg = link.recv({"MISSION_CURRENT"}, timeout_s)
     if msg is None:
@@ -324,7 +324,7 @@ def start_mission(link: MavlinkLink, ready_timeout_s: float = 120.0, confirm_tim
         end = time.monotonic() + confirm_timeout_s
         last: tuple[int, int] | None = None
         while time.monotonic() < end:
-            last = _mission_current(link, max(0.0, end - time.monotonic())) or last
+            last = mission_current(link, max(0.0, end - time.monotonic())) or last
             if last and last[0] >= 1 and last[1] in (MissionState.ACTIVE, MissionState.UNKNOWN):
                 return texts
         state = f"item {last[0]}, {MissionState(last[1]).name}" if last else "no MISSION_CURRENT"
@@ -395,7 +395,7 @@ def event_of(msg: Any, component: int) -> Event | None:
     if kind == "MISSION_ITEM_REACHED":
         return Reached(int(msg.seq))
     if kind == "MISSION_CURRENT":
-        return Current(int(msg.seq), int(getattr(msg, "mission_state", 0)), int(getattr(msg, "total", -1)))
+        return Current(int(msg.seq), int(getattr(msg, "mission_state", 0)))
     if kind == "STATUSTEXT":
         return Text(str(msg.text).rstrip("\x00"))
     if kind == "HEARTBEAT" and msg.get_srcComponent() == component:

@@ -75,11 +75,10 @@ class Position:
 
 @dataclass(frozen=True)
 class Current:
-    """MISSION_CURRENT (``total``: its item count less home, -1 where not sent)."""
+    """MISSION_CURRENT."""
 
     seq: int
     state: int
-    total: int = -1
 
 
 @dataclass(frozen=True)

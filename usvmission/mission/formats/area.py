@@ -13,7 +13,7 @@ from usvmission.errors import InputError
 Rings = list[list[tuple[float, float]]]
 
 
-def read_area(path: Path, name: str) -> list[Rings]:
+def read_area(path: Path, name: str, kind: str = "survey") -> list[Rings]:
     """
     Every polygon of an area file, each with its holes, as (lat, lon) rings, closed: GeoJSON (every Polygon and
     MultiPolygon part, of the geometry or of every feature, inner rings as holes), KML (every ``<Polygon>``,
@@ -27,7 +27,7 @@ def read_area(path: Path, name: str) -> list[Rings]:
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
-        raise InputError(f"survey {name!r}: cannot read {path}: {exc.strerror or exc}") from None
+        raise InputError(f"{kind} {name!r}: cannot read {path}: {exc.strerror or exc}") from None
     suffix = path.suffix.lower()
     try:
         if suffix in (".geojson", ".json"):
@@ -37,13 +37,13 @@ def read_area(path: Path, name: str) -> list[Rings]:
         elif suffix == ".gpx":
             parts = _gpx_parts(ET.fromstring(text))
         else:
-            raise InputError(f"survey {name!r}: {path}: an area file is .geojson, .kml or .gpx")
+            raise InputError(f"{kind} {name!r}: {path}: an area file is .geojson, .kml or .gpx")
     except (ValueError, ET.ParseError, KeyError, TypeError, IndexError, AttributeError) as exc:
-        raise InputError(f"survey {name!r}: {path} is not a readable {suffix[1:]} file ({exc})") from None
+        raise InputError(f"{kind} {name!r}: {path} is not a readable {suffix[1:]} file ({exc})") from None
     parts = [[closed(r) for r in rings if len(r) >= 3] for rings in parts]
     parts = [rings for rings in parts if rings]
     if not parts:
-        raise InputError(f"survey {name!r}: {path} holds no polygon")
+        raise InputError(f"{kind} {name!r}: {path} holds no polygon")
     return parts
 
 
