@@ -212,3 +212,69 @@ def test_a_tcp_vehicle_that_accepts_but_never_answers_is_opened_again() -> None:
         for conn in accepted:
             conn.close()
         server.close()
+
+
+def test_a_tcp_vehicle_that_refuses_is_tried_again_until_it_listens_or_the_timeout(capsys) -> None:  # type: ignore[no-untyped-def]
+    """
+    ArduPilot's SITL closes its TCP listener while a ground station is connected and opens it again once it notices
+    that one left: `monitor` run right after `start` was refused ("Connection refused") and gave up at once under
+    load. A vehicle that starts listening 1.5 s later is reached; one that never listens gets one line naming the
+    refusal and how long it was tried.
+    """
+    import argparse
+    import socket
+    import threading
+    import time
+
+    from pymavlink.dialects.v20 import ardupilotmega as mavlink2
+
+    from usvmission.cli import vehicle as cli_vehicle
+
+    probe = socket.socket()
+    probe.bind(("127.0.0.1", 0))
+    port = probe.getsockname()[1]
+    probe.close()  # nothing listens there now
+    stop = threading.Event()
+    served: list[socket.socket] = []
+
+    def listen_later() -> None:
+        time.sleep(1.5)
+        server = socket.create_server(("127.0.0.1", port))
+        served.append(server)
+        server.settimeout(0.2)
+        mav = mavlink2.MAVLink(None, srcSystem=1, srcComponent=1)
+        beat = mav.heartbeat_encode(mavlink2.MAV_TYPE_SURFACE_BOAT, mavlink2.MAV_AUTOPILOT_ARDUPILOTMEGA, 0, 0,
+                                    mavlink2.MAV_STATE_STANDBY).pack(mav)
+        conn = None
+        while not stop.is_set():
+            if conn is None:
+                try:
+                    conn, _ = server.accept()
+                    served.append(conn)
+                except OSError:
+                    continue
+            try:
+                conn.sendall(beat)
+            except OSError:
+                return
+            time.sleep(0.2)
+
+    thread = threading.Thread(target=listen_later, daemon=True)
+    thread.start()
+    t0 = time.monotonic()
+    try:
+        link = cli_vehicle.open_link(argparse.Namespace(connect=f"tcp:127.0.0.1:{port}", timeout_s=10.0, sysid=None,
+                                                        signing_key=None))
+        try:
+            assert link.vehicle is not None and link.vehicle.system == 1 and time.monotonic() - t0 >= 1.4
+        finally:
+            link.close()
+    finally:
+        stop.set()
+        thread.join(timeout=5)
+        for sock in served:
+            sock.close()
+    # never listening: one line, after the timeout
+    assert main(["download", "--connect", f"tcp:127.0.0.1:{port}", "--timeout-s", "1.5", "-o", "/dev/null"]) == 1
+    line = capsys.readouterr().err.strip()
+    assert line.startswith(f"error: LinkError: cannot open tcp:127.0.0.1:{port}: Connection refused (tried for 1.5 s)"), line

@@ -73,48 +73,150 @@ def start_with_udp_serial1(home: tuple[float, float], speedup: float, workdir: P
     return sim, f"udpin:127.0.0.1:{port}"
 
 
+def _boot_ms(link: Any, within_s: float) -> int | None:
+    """The vehicle's time since boot (GLOBAL_POSITION_INT.time_boot_ms) heard within ``within_s``, or None."""
+    end = time.monotonic() + within_s
+    while time.monotonic() < end:
+        try:
+            msg = link.recv({"GLOBAL_POSITION_INT"}, min(1.0, end - time.monotonic()))
+        except LinkError:
+            return None
+        if msg is not None:
+            return int(msg.time_boot_ms)
+    return None
+
+
+def _rebooted_since(link: Any, boot_ms: int, within_s: float) -> bool:
+    """Whether the vehicle's clock since boot went back below ``boot_ms`` (it restarted) within ``within_s``."""
+    end = time.monotonic() + within_s
+    while time.monotonic() < end:
+        now = _boot_ms(link, end - time.monotonic())
+        if now is not None and now < boot_ms:
+            return True
+    return False
+
+
 def force_reboot(sim, first):  # type: ignore[no-untyped-def]
     """
     MAV_CMD_PREFLIGHT_REBOOT_SHUTDOWN with the force code from a second ground station: over ``first`` (the UDP
-    SERIAL1 link of :func:`start_with_udp_serial1`), twice, else over a fresh TCP link on SERIAL2. Returns (the
-    command's result, the link used, to close).
+    SERIAL1 link of :func:`start_with_udp_serial1`), else over a fresh TCP link on SERIAL2. Returns (the command's
+    result, the link used, to close).
+
+    Sent once a link, never re-sent on a lost COMMAND_ACK: a vehicle that rebooted before its ACK got out would
+    take the re-sent command after its boot and reboot twice (a CI rehearsal under load: the monitor lost its link
+    twice). A missing ACK counts as ACCEPTED when the vehicle's clock since boot went back.
     """
-    from usvmission.mission.mavenums import MavCmd
+    from usvmission.mission.mavenums import MavCmd, MavResult
 
     link = first
-    for port in (None, None, 3):
+    for port in (None, 3):
         try:
             if port is not None:
                 if link is not None:
                     link.close()
                 link = _open_when_listening(f"tcp:127.0.0.1:{sim.port + port}")
                 link.connect(timeout_s=20)
-            result, _ = link.command(MavCmd.PREFLIGHT_REBOOT_SHUTDOWN, 1, 0, 0, 0, 0, FORCE_REBOOT)
-            return result, link
+            before = _boot_ms(link, 10.0)
+            try:
+                result, _ = link.command(MavCmd.PREFLIGHT_REBOOT_SHUTDOWN, 1, 0, 0, 0, 0, FORCE_REBOOT,
+                                         timeout_s=5.0, retries=0)
+                return result, link
+            except LinkError:
+                if before is not None and _rebooted_since(link, before, 40.0):
+                    return MavResult.ACCEPTED, link
         except LinkError:
             continue
     return None, link
 
 
+class CountingTap:
+    """
+    A TCP pass-through between a ground station and the SITL's SERIAL0 that counts the MISSION_REQUEST_INT the
+    vehicle sends: the test kills the vehicle a number of items into the upload, whenever that comes (a fixed sleep
+    fell before the upload began when the command's start took seconds under load).
+    """
+
+    def __init__(self, vehicle_port: int) -> None:
+        import socket
+        import threading
+
+        from pymavlink.dialects.v20 import ardupilotmega as mavlink
+
+        self.vehicle_port = vehicle_port
+        self.requests = 0
+        self._parser = mavlink.MAVLink(None)
+        self._parser.robust_parsing = True  # the SITL says a text line before MAVLink on a new connection
+        self._server = socket.create_server(("127.0.0.1", 0))
+        self.url = f"tcp:127.0.0.1:{self._server.getsockname()[1]}"
+        self._sockets: list[Any] = []
+        threading.Thread(target=self._serve, daemon=True).start()
+
+    def _serve(self) -> None:
+        import socket
+        import threading
+
+        try:
+            client, _ = self._server.accept()
+        except OSError:
+            return
+        vehicle = socket.create_connection(("127.0.0.1", self.vehicle_port))
+        self._sockets += [client, vehicle]
+        threading.Thread(target=self._pump, args=(client, vehicle, False), daemon=True).start()
+        self._pump(vehicle, client, True)
+
+    def _pump(self, src: Any, dst: Any, count: bool) -> None:
+        import socket
+
+        while True:
+            try:
+                data = src.recv(65536)
+            except OSError:
+                data = b""
+            if not data:
+                for sock in (dst, src):
+                    try:
+                        sock.shutdown(socket.SHUT_RDWR)
+                    except OSError:
+                        pass
+                return
+            if count:
+                for msg in self._parser.parse_buffer(data) or []:
+                    if msg.get_type() in ("MISSION_REQUEST", "MISSION_REQUEST_INT"):  # Rover 4.6.2: 40 only
+                        self.requests += 1
+            try:
+                dst.sendall(data)
+            except OSError:
+                return
+
+    def close(self) -> None:
+        for sock in [self._server, *self._sockets]:
+            sock.close()
+
+
 def test_the_vehicle_killed_mid_upload_ends_in_one_line(tmp_path: Path) -> None:
-    """SIGKILL of the SITL during a 655-item upload over TCP (at real speed it takes ~28 s): one line naming what
-    was sent and what the vehicle holds now, exit 1, no traceback (it was ConnectionResetError through
-    protocol.py)."""
+    """SIGKILL of the SITL during a 655-item upload over TCP (at real speed it takes ~28 s), once the vehicle has
+    asked for 100 items: one line naming what was sent and what the vehicle holds now, exit 1, no traceback (it was
+    ConnectionResetError through protocol.py)."""
     ardurover()
     from usvmission.sim import ardupilot
 
     sim = ardupilot.start(*HOME, speedup=1, instance=sitl_instance(), workdir=Path(tempfile.mkdtemp()))
+    tap = CountingTap(sim.port)
     try:
-        proc = usvmission("upload", "--connect", sim.url, str(big_plan(tmp_path / "big.plan")))
-        time.sleep(4.0)
+        proc = usvmission("upload", "--connect", tap.url, str(big_plan(tmp_path / "big.plan")))
+        end = time.monotonic() + 120
+        while tap.requests < 100 and time.monotonic() < end and proc.poll() is None:
+            time.sleep(0.05)
+        assert tap.requests >= 100, (tap.requests, proc.poll())
         sim.process.send_signal(signal.SIGKILL)
         out, err = proc.communicate(timeout=60)
     finally:
+        tap.close()
         sim.stop()
     assert proc.returncode == 1, (out, err)
     lines = err.strip().splitlines()
     assert len(lines) == 1 and "Traceback" not in err, err
-    assert lines[0].startswith(f"error: LinkLost: the link to {sim.url} was lost during the mission upload, after ")
+    assert lines[0].startswith(f"error: LinkLost: the link to {tap.url} was lost during the mission upload, after ")
     assert "of 655 items were sent (its stored mission is now partial" in lines[0]
 
 
@@ -239,8 +341,10 @@ def test_a_vehicle_killed_mid_monitor_ends_after_the_reconnect_window_with_its_t
             done = subprocess.run([sys.executable, "-m", "usvmission", *step], cwd=ROOT, capture_output=True,
                                   text=True, timeout=240)
             assert done.returncode == 0, done.stderr
+        # 30 s to hear the first heartbeat (with --until-complete, --timeout-s bounds only that): under load (four
+        # busy processes on two cores) a fresh TCP monitor heard none in the default 10 s once in four runs
         mon = usvmission("monitor", "--connect", sim.url, "--until-complete", "--track", str(track),
-                         "--reconnect-s", "5")
+                         "--reconnect-s", "5", "--timeout-s", "30")
         end = time.monotonic() + 60
         while not track.exists() and time.monotonic() < end:  # the monitor is watching once it writes its track
             time.sleep(0.2)

@@ -10,10 +10,11 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
+from typing import Any
 
-import numpy as np
 import pytest
 
 from tests.cli.test_resume import at, survey_plan
@@ -27,6 +28,35 @@ from tests.sim.test_faults_ardupilot import (
 pytestmark = [pytest.mark.sitl, pytest.mark.ardupilot]
 
 HOME = (21.83, 112.663)
+
+
+class TrackRecorder(threading.Thread):
+    """
+    The positions a link hears (GLOBAL_POSITION_INT), from now until :meth:`stop`. The test's own record of where
+    the boat went: a `monitor` started after `resume` missed the way back to the rejoin point when its start took a
+    few seconds under load (at speedup 10 the boat covered 50 m a second).
+    """
+
+    def __init__(self, link: Any) -> None:
+        super().__init__(daemon=True)
+        self.link, self.track, self._halt = link, [], threading.Event()
+
+    def run(self) -> None:
+        from usvmission.errors import LinkError
+
+        while not self._halt.is_set():
+            try:
+                msg = self.link.recv({"GLOBAL_POSITION_INT"}, 0.5)
+            except LinkError:
+                time.sleep(0.2)
+                continue
+            if msg is not None:
+                self.track.append((msg.lat / 1e7, msg.lon / 1e7))
+
+    def stop(self) -> list[tuple[float, float]]:
+        self._halt.set()
+        self.join(timeout=5)
+        return list(self.track)
 
 
 def run(*step: str) -> subprocess.CompletedProcess:  # type: ignore[type-arg]
@@ -46,8 +76,9 @@ def test_a_survey_stopped_mid_line_resumes_with_no_gap_on_the_real_sitl(tmp_path
 
     plan = survey_plan(tmp_path / "survey.plan")
     progress = tmp_path / "survey.progress.json"
-    sim, serial1 = start_with_udp_serial1(HOME, 10, tmp_path / "sitl")
+    sim, serial1 = start_with_udp_serial1(HOME, 5, tmp_path / "sitl")
     second = None
+    recorder: TrackRecorder | None = None
     try:
         for step in (["upload", "--connect", sim.url, str(plan)], ["start", "--connect", sim.url, "--plan", str(plan)]):
             done = run(*step)
@@ -75,17 +106,24 @@ def test_a_survey_stopped_mid_line_resumes_with_no_gap_on_the_real_sitl(tmp_path
         assert mon.returncode == 1 and ("rebooted" if stop == "reboot" else "left AUTO (now MANUAL)") in err, err
         first = read_progress(progress)
         assert first.current == 7 and set(first.reached) == {1, 3, 5}
+        recorder = TrackRecorder(second)  # before `resume` sends the boat back
+        recorder.start()
         resumed = run("resume", "--connect", sim.url, "--plan", str(plan), "--chart", str(DEMO_CHART),
                       "-o", str(tmp_path / "resumed.plan"), "--json", "--timeout-s", "60")
         assert resumed.returncode == 0, resumed.stderr
         report = json.loads(resumed.stdout)
         assert report["uploaded"]["verified"] and report["sensors_on_at_rejoin"] == ["DO_SET_RELAY,0,1"]
+        # watched at once (the rest takes ~10 s at speedup 5: a `check` run first under load outlasted it at 10)
+        second_run = usvmission("monitor", "--connect", sim.url, "--until-complete", "--plan", str(plan),
+                                "--track", str(tmp_path / "second.geojson"))
         checked = run("check", str(tmp_path / "resumed.plan"), str(DEMO_CHART))
         assert checked.returncode == 0, checked.stdout  # the way back and the rest: no alarm
-        second_run = run("monitor", "--connect", sim.url, "--until-complete", "--plan", str(plan),
-                         "--track", str(tmp_path / "second.geojson"))
-        assert second_run.returncode == 0, second_run.stderr
+        _, err = second_run.communicate(timeout=240)
+        assert second_run.returncode == 0, err
+        sailed = recorder.stop()
     finally:
+        if recorder is not None:
+            recorder.stop()
         if second is not None:
             second.close()
         sim.stop()
@@ -99,8 +137,8 @@ def test_a_survey_stopped_mid_line_resumes_with_no_gap_on_the_real_sitl(tmp_path
     line_start, line_end = at(300, -100), at(0, -100)
     sensed = d(line_start, stop) + d(rejoin, line_end) - d(rejoin, stop)
     assert sensed == pytest.approx(300, rel=0.02)  # the gap along the interrupted line: none
-    track = np.array(json.loads((tmp_path / "second.geojson").read_text())["features"][0]["geometry"]["coordinates"])
-    near = min(d(rejoin, (lat, lon)) for lon, lat in track[:, :2])
+    assert len(sailed) > 10
+    near = min(d(rejoin, p) for p in sailed)
     # the boat did sail back to the rejoin point before going on down the line (after MANUAL it was still making way
     # past the stop, so Rover turned back to the point and took it as passed: 11.5 m off once)
     assert near < (10 if stop == "reboot" else 20)

@@ -68,3 +68,19 @@ def test_a_fresh_record_counts_the_waypoints_passed_before_the_monitor_started(t
     again = ProgressRecorder(path, read_progress(path), waypoints=frozenset({1, 3, 4, 5}))  # a record carried on
     again(Current(5, 1), True)
     assert read_progress(path).reached == (1, 3, 4)
+
+
+def test_the_record_resume_wrote_counts_what_its_rest_passed_before_the_monitor_started(tmp_path: Path) -> None:
+    """
+    `resume` writes the record of the rest it uploads (item 0 current, the first run's waypoints reached); a monitor
+    started once the boat had passed the rejoin point lost it from the count (a CI rehearsal under load: {1, 3, 5, 9}
+    of {1, 3, 5, 7, 9}).
+    """
+    path = tmp_path / "survey.progress.json"
+    # the rest: home, the way back (plan seq 0: not the plan's), the rejoin on the leg to plan item 7, then 9
+    resumed = Progress("p" * 16, "r" * 16, (0, 0, 7, 8, 9), 0, (1, 3, 5), 21.83, 112.663, 0.0, 2)
+    rec = ProgressRecorder(path, resumed, waypoints=frozenset({1, 2, 4}))
+    rec(Current(4, 1), True)  # first seen under way on the leg to its item 4 (plan 9)
+    assert read_progress(path).reached == (1, 3, 5, 7)
+    rec(Reached(4), True)
+    assert read_progress(path).reached == (1, 3, 5, 7, 9) and read_progress(path).runs == 2

@@ -22,18 +22,36 @@ from usvmission.mission.files import read_mission_file
 #: A TCP link that brings no heartbeat this long is opened again, until the connect timeout (a fresh TCP link to
 #: the SITL twice got no heartbeat in 10-30 s on a loaded machine, cause not found).
 TCP_REOPEN_S = 4.0
+#: How often a TCP vehicle that refused the connection is tried again, within the connect timeout.
+TCP_RETRY_S = 0.5
 
 
 def open_link(args: argparse.Namespace) -> Any:
     """The vehicle's link of ``--connect`` (``--signing-key``, ``--sysid``, ``--timeout-s``), connected; a TCP vehicle
     that sends no heartbeat within a few seconds is opened again."""
-    from usvmission.errors import LinkTimeout
-    from usvmission.vehicle.link import MavlinkLink, parse_signing_key
+    from usvmission.errors import LinkError, LinkTimeout
+    from usvmission.vehicle.link import CONNECTION, MavlinkLink, parse_signing_key
 
     key = parse_signing_key(args.signing_key) if getattr(args, "signing_key", None) else None
     tcp = args.connect.startswith(("tcp:", "tcpin:"))
-    end = time.monotonic() + (getattr(args, "timeout_s", None) or 10.0)
-    link = MavlinkLink(args.connect, signing_key=key)
+    wait_s = getattr(args, "timeout_s", None) or 10.0
+    end = time.monotonic() + wait_s
+
+    def opened() -> Any:
+        """The link, opened. A TCP vehicle that refuses the connection is tried again until the timeout: ArduPilot's
+        SITL listens again only once it notices the previous ground station left (`monitor` run right after
+        `start` was refused)."""
+        while True:
+            try:
+                return MavlinkLink(args.connect, signing_key=key)
+            except LinkError as exc:
+                if not args.connect.startswith("tcp:") or not CONNECTION.match(args.connect):
+                    raise
+                if time.monotonic() + TCP_RETRY_S > end:
+                    raise LinkError(f"{exc} (tried for {wait_s:g} s)") from None
+                time.sleep(TCP_RETRY_S)
+
+    link = opened()
     while True:
         left = end - time.monotonic()
         try:
@@ -43,7 +61,7 @@ def open_link(args: argparse.Namespace) -> Any:
             link.close()
             if not tcp or end - time.monotonic() < 0.5:
                 raise
-            link = MavlinkLink(args.connect, signing_key=key)
+            link = opened()
         except UsvMissionError:
             link.close()
             raise
@@ -426,7 +444,8 @@ def add_commands(sub: Any) -> None:
 
     mon = sub.add_parser("monitor", help="follow the mission; exit 0 when it completes")
     link_args(mon, "without --until-complete: wall-clock seconds to watch (default 600); with it there is no "
-                   "deadline, only the stall checks")
+                   "deadline, only the stall checks. Either way it also bounds the wait for the vehicle's first "
+                   "heartbeat (default 10 s)")
     mon.add_argument("--track", help="write the track as GeoJSON")
     mon.add_argument("--plan", metavar="FILE", help="the mission as planned: keep a progress record for `resume` "
                                                     "(PLAN.progress.json beside it unless --progress)")

@@ -58,9 +58,10 @@ class ProgressRecorder:
         self.record = record
         self.clock = clock
         #: The held mission's waypoints (vehicle seqs): those before the item first seen under way count as reached
-        #: when the record is fresh (a monitor started after the boat passed its first waypoints).
+        #: while no monitor has seen this mission under way (a monitor started after the boat passed its first
+        #: waypoints, of a fresh mission or of the rest ``resume`` uploaded).
         self.waypoints = waypoints
-        self.fresh = record.current == 0 and not record.reached
+        self.fresh = record.current == 0
         self.written_s = -1e9
         self.amended_to = ""  # set once the record on disk names the plan that replaced this one: writing stops
         write_progress(self.path, record)  # a fresh start overrides what an earlier run left
