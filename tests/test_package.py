@@ -22,12 +22,13 @@ EDGES = {
     "pyais": {"traffic/aivdm.py"},
     "serial": {"traffic/feed.py"},
     "utide": {"tide/harmonic.py"},
+    "ortools": {"tour/vrp.py"},
     "argparse": {f"cli/{p.name}" for p in (PKG / "cli").glob("*.py")},
 }
 SUBPACKAGES = {"charts", "grid", "routing", "tour", "mission", "mission/formats", "vehicle", "sim", "output", "cli", "tide",
                "traffic"}
 TOP_LEVEL = {"__init__.py", "__main__.py", "errors.py", "units.py", "geo.py", "vessel.py", "atomic.py", "spec.py", "planner.py",
-             "cache.py", "once.py", "kernels.py"}
+             "cache.py", "once.py", "kernels.py", "fleet.py"}
 
 
 def modules() -> dict[str, Path]:

@@ -75,3 +75,42 @@ def test_areas_and_new_vessel_keys_load(tmp_path: Path) -> None:
     assert spec.vessel.air_draft_m == 4.5 and spec.vessel.zoc is True
     assert spec.areas.military == "closed" and spec.areas.caution_factor == 3.0
     assert spec.areas.entry_prohibited == "closed"  # the rest keep their defaults
+
+
+FLEET = (ROOT / "missions" / "fleet.toml").read_text().replace('"../charts/demo"', f'"{ROOT / "charts" / "demo"}"') \
+    .replace('"survey-demo.geojson"', f'"{ROOT / "missions" / "survey-demo.geojson"}"')
+
+
+def test_the_fleet_spec_loads_each_boat_with_its_own_vessel_keys() -> None:
+    spec = load_spec(ROOT / "missions" / "fleet.toml")
+    assert [b.name for b in spec.boats] == ["alpha", "bravo", "charlie"] and [b.sysid for b in spec.boats] == [1, 2, 3]
+    assert [b.vessel.cruise_speed_mps for b in spec.boats] == [2.5, 2.5, 3.0]
+    assert all(b.vessel.draft_m == 1.2 for b in spec.boats) and spec.separation_m == 40.0
+    assert spec.goal is None and (spec.start.lat_deg, spec.start.lon_deg) == (21.83, 112.663)
+
+
+@pytest.mark.parametrize("old, new, needle", [
+    ("sysid = 2", "sysid = 1", "boats 'alpha' and 'bravo' both have sysid 1: each boat on one link needs its own"),
+    ('name = "bravo"', 'name = "alpha"', "boat names must be unique"),
+    ("sysid = 3", "sysid = 300", "[boat 'charlie'] `sysid` must be a whole number in 1..255"),
+    ("cruise_speed_mps = 3.0", "cruise_sped_mps = 3.0", "unknown key `cruise_sped_mps` (did you mean `cruise_speed_mps`?)"),
+    ("cruise_speed_mps = 3.0", "draft_m = -2", "[boat 'charlie'] draft_m must be a finite length >= 0"),
+    ("[fleet]", "[start]\nlat = 21.83\nlon = 112.663\n[fleet]", "leave out [start] and [goal]"),
+    ("separation_m = 40", "separation_m = -1", "[fleet] `separation_m` must be >= 0"),
+    ('lat = 21.8262', 'lat = 121.8262', "[boat 'bravo'] position (121.8262, 112.662) is not a latitude"),
+])
+def test_bad_fleet_tables_name_the_boat_and_key(tmp_path: Path, old: str, new: str, needle: str) -> None:
+    assert old in FLEET, old
+    path = tmp_path / "f.toml"
+    path.write_text(FLEET.replace(old, new, 1))
+    with pytest.raises(SpecError) as info:
+        load_spec(path)
+    text = str(info.value)
+    assert str(path) in text and needle in text, text
+    assert not any(w in text for w in PYTHON_WORDS)
+
+
+def test_a_fleet_table_without_boats_is_refused(tmp_path: Path) -> None:
+    path = edited(tmp_path, "[tour]", "[fleet]\nseparation_m = 30\n[tour]")
+    with pytest.raises(SpecError, match=r"\[fleet\] is for a fleet: give the boats as \[\[boat\]\] tables"):
+        load_spec(path)

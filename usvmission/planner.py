@@ -193,10 +193,14 @@ def plan(spec: MissionSpec, progress: Callable[[str, int, int], None] | None = N
     ------
     ChartError, BlockedPointError, NoPathError, TourError
     SpecError
-        The start is ``from_vehicle`` and its position was not read (``MissionSpec.from_position``).
+        The start is ``from_vehicle`` and its position was not read (``MissionSpec.from_position``), or the spec is
+        a fleet's (``[[boat]]`` tables: :func:`usvmission.fleet.plan_fleet`).
     TideError
         The tide file is unreadable, on another datum than the chart's, or does not cover the voyage.
     """
+    if spec.boats:
+        raise SpecError(f"{spec.source}: a fleet spec ([[boat]] tables) is planned a boat at a time by `usvmission plan` "
+                        "(usvmission.fleet.plan_fleet), which writes each boat's NAME-BOAT.plan: upload those")
     if not spec.start_known and not spec.start_at_survey:
         raise SpecError(f"{spec.source}: [start] is from_vehicle ({spec.start_from_vehicle}): plan it with "
                         "`usvmission plan SPEC`, which reads the vehicle's position first")
@@ -220,7 +224,7 @@ def plan(spec: MissionSpec, progress: Callable[[str, int, int], None] | None = N
     return replace(result, tide=voyage_tide(clock, depart, span, result.duration_s, vessel))
 
 
-def _lay(model: Model, sv: SurveySpec, hint: tuple[float, float] | None, spec: MissionSpec) -> Survey:
+def lay_survey(model: Model, sv: SurveySpec, hint: tuple[float, float] | None, spec: MissionSpec) -> Survey:
     """
     One survey's lines; with a current and the heading left to the planner, laid both at the heading of fewest
     lines and across the current, and the one sailed sooner over the ground kept (``current_choice`` says both).
@@ -282,7 +286,7 @@ def _plan(spec: MissionSpec, progress: Callable[[str, int, int], None] | None, c
 
     def attempt(model: Model) -> CostNetwork:
         stage["network"] = time.perf_counter()
-        surveys = tuple(_lay(model, sv, hint, spec).from_entry()  # the way there is the network's to route
+        surveys = tuple(lay_survey(model, sv, hint, spec).from_entry()  # the way there is the network's to route
                         for sv in spec.surveys)
         laid["surveys"] = surveys
         # each survey is entered where its first line starts and left where its last one ends

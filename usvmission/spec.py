@@ -57,7 +57,8 @@ from usvmission.tide.current import Current
 from usvmission.units import HexSide, parse_hex_side
 from usvmission.vessel import VesselProfile
 
-_TOP_KEYS = ("name", "charts", "vessel", "grid", "start", "goal", "task", "survey", "tour", "mission", "areas", "tide", "current")
+_TOP_KEYS = ("name", "charts", "vessel", "grid", "start", "goal", "task", "survey", "tour", "mission", "areas", "tide", "current",
+             "boat", "fleet")
 _SURVEY_KEYS = ("name", "polygon", "area", "line_spacing_m", "swath_angle_deg", "overlap", "heading_deg", "lead_in_m",
                 "run_out_m", "cross_spacing_m", "line_start", "line_end")
 _POINT_KEYS = ("name", "lat", "lon", "dwell_s")
@@ -87,6 +88,22 @@ class SurveySpec:
     def polygon_latlon(self) -> tuple[tuple[float, float], ...]:
         """Every corner of the area's outer rings (what the model's box must hold)."""
         return tuple(p for rings in self.area_latlon for p in rings[0])
+
+
+@dataclass(frozen=True)
+class BoatSpec:
+    """A ``[[boat]]`` table: one boat of a fleet, where it starts and its vessel (the spec's with its own keys)."""
+
+    name: str
+    lat_deg: float
+    lon_deg: float
+    vessel: VesselProfile
+    #: Its SYSID_THISMAV, where the boats share one link (``usvmission bridge``).
+    sysid: int | None = None
+
+
+#: ``[fleet] separation_m`` when it is not given: no two boats nearer than this at one time.
+DEFAULT_SEPARATION_M = 50.0
 
 
 @dataclass(frozen=True)
@@ -120,6 +137,10 @@ class MissionSpec:
     depart_s: float | None = None
     #: ``[current]``: the water's motion (:mod:`usvmission.tide.current`): times are over the ground through it.
     current: Current | None = None
+    #: ``[[boat]]``: a fleet sharing the tasks and survey lines (:mod:`usvmission.fleet`); ``start`` is the first's.
+    boats: tuple[BoatSpec, ...] = ()
+    #: ``[fleet] separation_m``: the nearest two boats may come at one time.
+    separation_m: float = DEFAULT_SEPARATION_M
 
     def from_position(self, lat: float, lon: float) -> MissionSpec:
         """The same spec starting at a position (the vehicle's, read by the CLI)."""
@@ -182,6 +203,41 @@ class _Reader:
         if dwell < 0:
             raise self.fail(f"[{name}] ", f"`dwell_s` must be >= 0, got {dwell:g}")
         return Point(str(table.get("name", default_name)), lat, lon, dwell)
+
+    def boat(self, data: Any, k: int, vessel: VesselProfile, vessel_keys: tuple[str, ...]) -> BoatSpec:
+        """A ``[[boat]]`` table: name, lat, lon, sysid and any [vessel] key of its own."""
+        table = self.table(data, f"boat {k + 1}", ("name", "lat", "lon", "sysid", *vessel_keys), required=True)
+        name = str(table.get("name", f"boat {k + 1}"))
+        where = f"boat {name!r}"
+        at = self.point({key: table[key] for key in ("lat", "lon") if key in table}, where, name)
+        sysid = table.get("sysid")
+        if sysid is not None and (isinstance(sysid, bool) or not isinstance(sysid, int) or not 1 <= sysid <= 255):
+            raise self.fail(f"[{where}] ", f"`sysid` must be a whole number in 1..255, got {sysid!r}")
+        own: dict[str, Any] = {key: table[key] if key == "zoc" else self.number(table, where, key) for key in table
+               if key in vessel_keys}
+        try:
+            boat_vessel = replace(vessel, **own)
+        except ValueError as exc:
+            raise self.fail(f"[{where}] ", str(exc)) from None
+        return BoatSpec(name, at.lat_deg, at.lon_deg, boat_vessel, sysid)
+
+    def fleet(self, data: Any, boats: tuple[BoatSpec, ...]) -> float:
+        """``[fleet]``: ``separation_m``; checked against the boats (names and sysids each their own)."""
+        table = self.table(data, "fleet", ("separation_m",))
+        if table and not boats:
+            raise self.fail("[fleet] ", "is for a fleet: give the boats as [[boat]] tables (name, lat, lon)")
+        separation = self.number(table, "fleet", "separation_m", DEFAULT_SEPARATION_M)
+        if separation < 0:
+            raise self.fail("[fleet] ", f"`separation_m` must be >= 0, got {separation:g}")
+        names = [b.name for b in boats]
+        if len(set(names)) != len(names):
+            raise self.fail("", f"boat names must be unique, got {names}")
+        ids = [b.sysid for b in boats if b.sysid is not None]
+        for sysid in sorted({i for i in ids if ids.count(i) > 1}):
+            both = [b.name for b in boats if b.sysid == sysid]
+            raise self.fail("", f"boats {' and '.join(repr(n) for n in both)} both have sysid {sysid}: each boat on "
+                                "one link needs its own SYSID_THISMAV")
+        return separation
 
     def survey(self, data: Any, k: int) -> SurveySpec:
         """A ``[[survey]]`` table: its polygon (inline or an area file beside the spec) and its spacing."""
@@ -315,7 +371,15 @@ def load_spec(path: str | Path) -> MissionSpec:
     if from_vehicle is not None and not isinstance(from_vehicle, str):
         raise r.fail("[start] ", f"`from_vehicle` must be a connection string such as \"udpout:127.0.0.1:14550\", "
                                  f"got {from_vehicle!r}")
-    at_survey = bool(surveys) and data.get("start") is None  # it starts at the first survey's first line
+    boats_raw = data.get("boat", [])
+    if not isinstance(boats_raw, list):
+        raise r.fail("", "boats are given as [[boat]] tables")
+    boats = tuple(r.boat(b, k, vessel, vessel_keys) for k, b in enumerate(boats_raw))
+    separation = r.fleet(data.get("fleet"), boats)
+    if boats and (data.get("start") is not None or data.get("goal") is not None):
+        raise r.fail("", "with [[boat]] tables each boat starts at its own lat, lon and ends where its last task or "
+                         "line does: leave out [start] and [goal]")
+    at_survey = bool(surveys) and data.get("start") is None and not boats  # it starts at the first line
     tide = r.table(data.get("tide"), "tide", ("file", "depart"))
     if tide and not ("file" in tide and "depart" in tide):
         raise r.fail("[tide] ", "needs both `file` (a tide station's JSON or a CSV of heights) and `depart` (ISO 8601 "
@@ -340,9 +404,10 @@ def load_spec(path: str | Path) -> MissionSpec:
         charts=tuple(src.parent / str(c) for c in charts),
         vessel=vessel,
         hex_side=side,
-        start=(Point("start", math.nan, math.nan) if at_survey else
+        start=(Point(boats[0].name, boats[0].lat_deg, boats[0].lon_deg) if boats else
+               Point("start", math.nan, math.nan) if at_survey else
                r.point(data.get("start"), "start", "start", _START_KEYS)),
-        goal=None if surveys and data.get("goal") is None else r.point(data.get("goal"), "goal", "goal"),
+        goal=None if boats or (surveys and data.get("goal") is None) else r.point(data.get("goal"), "goal", "goal"),
         start_at_survey=at_survey,
         tide_file=src.parent / str(tide["file"]) if tide else None,
         depart_s=depart_s,
@@ -357,6 +422,8 @@ def load_spec(path: str | Path) -> MissionSpec:
         areas=areas,
         start_from_vehicle=from_vehicle,
         surveys=surveys,
+        boats=boats,
+        separation_m=separation,
     )
 
 

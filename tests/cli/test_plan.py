@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tests.conftest import DEMO_CHART, shared_cell
+from tests.conftest import DEMO_CHART, ROOT, shared_cell
 from usvmission.cli.main import main
 
 PAPER_PAIR = ["--from", "21.83,112.663", "--to", "21.664787,112.753098"]
@@ -150,3 +150,24 @@ def test_a_route_can_be_checked_exported_and_flown(capsys, tmp_path: Path) -> No
     assert main(["upload", "--connect", "udpout:127.0.0.1:9", str(bad)]) == 1
     line = capsys.readouterr().err.strip()
     assert line.startswith("error: PlanFormatError:") and "malformed" in line and "\n" not in line
+
+
+def test_a_fleet_spec_writes_a_mission_for_each_boat_and_the_fleet_report(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    """`plan missions/fleet.toml`: NAME-BOAT.plan etc. for each boat, each its own fence and speed; NAME.json's
+    fleet section with the makespan, every pair's nearest approach (none under the separation) and each boat's share."""
+    from usvmission.mission.formats.qgc_plan import read_plan
+
+    out = tmp_path / "fleet"
+    assert main(["plan", str(ROOT / "missions" / "fleet.toml"), "-o", str(out), "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    fleet = report["fleet"]
+    assert [b["name"] for b in fleet["boats"]] == ["alpha", "bravo", "charlie"]
+    assert fleet["nearest_approach_m"] >= fleet["separation_m"] == 40.0 and len(fleet["pairs"]) == 3
+    assert fleet["makespan_s"] == pytest.approx(max(b["duration_s"] + b["wait_s"] for b in fleet["boats"]), abs=0.2)
+    lines = [(ln["survey"], ln["line"]) for b in fleet["boats"] for ln in b["survey_lines"]]
+    assert len(lines) == len(set(lines)) > 10
+    for b in fleet["boats"]:
+        mission = read_plan(out / f"fleet-{b['name']}.plan")
+        assert mission.fence and mission.cruise_speed_mps == b["speed_mps"] and b["alarms"] == 0
+        assert (out / f"fleet-{b['name']}.waypoints").exists() and (out / f"fleet-{b['name']}.param").exists()
+    assert json.loads((out / "fleet.json").read_text())["fleet"]["makespan_s"] == fleet["makespan_s"]

@@ -191,3 +191,21 @@ def test_route_and_check_on_the_command_line_with_a_berth_clearance(capsys, tmp_
     report = json.loads(out)
     assert report["alarms"] == [] and any("berth" in f["rule"] for f in report["warnings"])
 
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.tuples(st.floats(25, 975), st.floats(25, 975)), min_size=2, max_size=6))
+def test_the_corridor_lengths_of_one_search_are_the_corridors_own(pts) -> None:  # type: ignore[no-untyped-def]
+    """One Dijkstra over the triangles for every goal, each channel pulled taut: within a metre of corridor_path's
+    length (its A* may pick another channel of equal midpoint cost), never shorter than the straight line."""
+    from usvmission.routing.exact import corridor_lengths
+
+    xy = np.array([p for p in pts if SERPENT.point_ok(np.array(p))])
+    if len(xy) < 2:
+        return
+    got = corridor_lengths(SERPENT, xy[0], xy[1:])
+    for goal, length in zip(xy[1:], got):
+        path = corridor_path(SERPENT, xy[0], goal)
+        assert path is not None and np.isfinite(length)
+        assert length == pytest.approx(float(np.hypot(*np.diff(path, axis=0).T).sum()), abs=1.0)
+        assert length >= float(np.hypot(*(goal - xy[0]))) - 1e-6

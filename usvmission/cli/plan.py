@@ -243,6 +243,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
         print(f"start: the vehicle's position {lat:.7f}, {lon:.7f} (read from {url})", flush=True,
               file=sys.stderr if args.json else sys.stdout)
     chart = chart_from_args(args, spec.charts)
+    if spec.boats:
+        return _plan_fleet(args, spec, chart)
     update, close = bar_callback()
     try:
         result = plan(spec, progress=update, chart=chart, builder=builder_from_args(args))
@@ -278,6 +280,59 @@ def cmd_plan(args: argparse.Namespace) -> int:
                 print(f"warning: check found {finding.line()}", file=sys.stderr)
         for path in report["files"].values():
             print(f"wrote {path}")
+    return 0
+
+
+def _plan_fleet(args: argparse.Namespace, spec: Any, chart: Any) -> int:
+    """`plan` of a spec with [[boat]] tables: the split, each boat's mission files (NAME-BOAT.*) and NAME.json."""
+    import json
+
+    from usvmission.atomic import write_text
+    from usvmission.cli.progress import bar_callback
+    from usvmission.fleet import boat_result, plan_fleet
+
+    update, close = bar_callback()
+    try:
+        fleet = plan_fleet(spec, progress=update, chart=chart, builder=builder_from_args(args))
+    finally:
+        close()
+    out_dir = Path(args.output) if args.output else Path("out") / spec.name
+    storage = mission_params(spec).fence_storage_bytes
+    report: dict[str, Any] = {"name": spec.name, "fleet": fleet.report(), "timings_s": fleet.timings_s, "files": {}}
+    with file_set(out_dir) as stage:
+        for k, boat in enumerate(fleet.boats):
+            result = boat_result(fleet, k)
+            missions, fences = build_missions(result)
+            for n, part in enumerate(missions, 1):
+                tag = f"{boat.boat.name}" + ("" if len(missions) == 1 else f"-{n}")
+                written = write_mission_files(part, stage / f"{spec.name}-{tag}", MISSION_FORMATS,
+                                              result.route.waypoints_latlon if len(missions) == 1 else (),
+                                              boat.boat.vessel.hazard_clearance_m, storage)
+                report["files"].update({f"{fmt}-{tag}": str(out_dir / path.name) for fmt, path in written.items()})
+            report["fleet"]["boats"][k]["mission"] = mission_summary(missions[0], fences)
+        write_text(stage / f"{spec.name}.json", json.dumps(report, indent=1))
+    report["files"]["report"] = str(out_dir / f"{spec.name}.json")
+    if args.json:
+        print_json(report)
+        return 0
+    f = report["fleet"]
+    for b in fleet.boats:
+        wait = (f", waits {b.wait_s:.0f} s first" if b.wait_s else "") + (", then back to its start (else it would "
+                                                                         "hold too near another boat)"
+                                                                         if b.returns_to_start else "")
+        print(f"boat {b.boat.name}: {len(b.tasks)} tasks, {len(b.lines)} survey lines ({b.line_length_m / 1000:.2f} km), "
+              f"about {b.duration_s / 3600:.2f} h at {b.boat.vessel.cruise_speed_mps:g} m/s{wait}")
+    near = f"{f['nearest_approach_m']:.0f} m" if f["nearest_approach_m"] is not None else "-"
+    print(f"makespan {fleet.makespan_s / 3600:.2f} h; nearest approach of two boats {near} (separation "
+          f"{spec.separation_m:g} m); split in {fleet.split.time_s:.1f} s")
+    for p in fleet.parted.conflicts:
+        print(f"warning: boats {p.a} and {p.b} come {p.distance_m:.0f} m apart {p.t_s / 60:.0f} min after the start, "
+              f"nearer than the separation {spec.separation_m:g} m: no wait at the start parts them", file=sys.stderr)
+    for b in fleet.boats:
+        for finding in (b.check.alarms if b.check is not None else ()):
+            print(f"warning: boat {b.boat.name}: check found {finding.line()}", file=sys.stderr)
+    for path in report["files"].values():
+        print(f"wrote {path}")
     return 0
 
 

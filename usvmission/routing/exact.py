@@ -20,6 +20,7 @@ import heapq
 import math
 from dataclasses import dataclass, field, replace
 
+import numba
 import numpy as np
 import numpy.typing as npt
 import shapely
@@ -167,25 +168,31 @@ def _neighbours(corners: FloatArray) -> npt.NDArray[np.int64]:
     return out.reshape(n, 3)
 
 
-def _cross(o: FloatArray, a: FloatArray, b: FloatArray) -> float:
-    return float((a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]))
+Pt = tuple[float, float]
 
 
-def funnel(start: FloatArray, goal: FloatArray, portals: list[tuple[FloatArray, FloatArray]]) -> FloatArray:
+def _cross(o: Pt, a: Pt, b: Pt) -> float:
+    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+
+def funnel(start: FloatArray, goal: FloatArray, portals: list[tuple[Pt, Pt]]) -> FloatArray:
     """
     The taut path through a sequence of portals ``(left, right)`` as seen travelling, start to goal.
 
-    The "simple stupid funnel" of Mononen (Recast's string pulling), with ``x`` east and ``y`` north.
+    The "simple stupid funnel" of Mononen (Recast's string pulling), with ``x`` east and ``y`` north; on plain
+    floats (on numpy points it spent 12 minutes on the 17,000 channels of one harbour survey's line ends).
     """
-    pts = [(start, start), *portals, (goal, goal)]
-    path = [start]
-    apex = left = right = start
+    s: Pt = (float(start[0]), float(start[1]))
+    g: Pt = (float(goal[0]), float(goal[1]))
+    pts: list[tuple[Pt, Pt]] = [(s, s), *portals, (g, g)]
+    path = [s]
+    apex = left = right = s
     apex_i = left_i = right_i = 0
     i = 1
     while i < len(pts):
         pl, pr = pts[i]
         if _cross(apex, right, pr) >= 0.0:  # the new right is not outside the funnel's right side
-            if np.array_equal(apex, right) or _cross(apex, left, pr) < 0.0:
+            if apex == right or _cross(apex, left, pr) < 0.0:
                 right, right_i = pr, i
             else:  # it crosses over the left side: the left corner is a waypoint
                 path.append(left)
@@ -195,7 +202,7 @@ def funnel(start: FloatArray, goal: FloatArray, portals: list[tuple[FloatArray, 
                 i = apex_i + 1
                 continue
         if _cross(apex, left, pl) <= 0.0:  # the new left is not outside the funnel's left side
-            if np.array_equal(apex, left) or _cross(apex, right, pl) > 0.0:
+            if apex == left or _cross(apex, right, pl) > 0.0:
                 left, left_i = pl, i
             else:
                 path.append(right)
@@ -205,9 +212,47 @@ def funnel(start: FloatArray, goal: FloatArray, portals: list[tuple[FloatArray, 
                 i = apex_i + 1
                 continue
         i += 1
-    if len(path) == 1 or not np.array_equal(path[-1], goal):
-        path.append(goal)
+    if len(path) == 1 or path[-1] != g:
+        path.append(g)
     return np.array(path, dtype=np.float64)
+
+
+@numba.njit(cache=True)
+def funnel_length_kernel(pts: FloatArray) -> float:
+    """
+    The length of :func:`funnel`'s taut path through ``pts`` ((m, 2, 2): left and right of each portal, the start
+    and the goal as portals of one point), compiled: a harbour survey's line ends need 17,000 channels pulled taut.
+    """
+    n = pts.shape[0]
+    ax, ay = pts[0, 0, 0], pts[0, 0, 1]
+    lx, ly, rx, ry = ax, ay, ax, ay
+    apex_i = left_i = right_i = 0
+    total = 0.0
+    i = 1
+    while i < n:
+        plx, ply, prx, pry = pts[i, 0, 0], pts[i, 0, 1], pts[i, 1, 0], pts[i, 1, 1]
+        if (rx - ax) * (pry - ay) - (ry - ay) * (prx - ax) >= 0.0:
+            if (ax == rx and ay == ry) or (lx - ax) * (pry - ay) - (ly - ay) * (prx - ax) < 0.0:
+                rx, ry, right_i = prx, pry, i
+            else:
+                total += math.hypot(lx - ax, ly - ay)
+                ax, ay, apex_i = lx, ly, left_i
+                lx, ly, rx, ry = ax, ay, ax, ay
+                left_i = right_i = apex_i
+                i = apex_i + 1
+                continue
+        if (lx - ax) * (ply - ay) - (ly - ay) * (plx - ax) <= 0.0:
+            if (ax == lx and ay == ly) or (rx - ax) * (ply - ay) - (ry - ay) * (plx - ax) > 0.0:
+                lx, ly, left_i = plx, ply, i
+            else:
+                total += math.hypot(rx - ax, ry - ay)
+                ax, ay, apex_i = rx, ry, right_i
+                lx, ly, rx, ry = ax, ay, ax, ay
+                left_i = right_i = apex_i
+                i = apex_i + 1
+                continue
+        i += 1
+    return total + math.hypot(pts[n - 1, 0, 0] - ax, pts[n - 1, 0, 1] - ay)
 
 
 def corridor_path(water: ExactWater, start: FloatArray, goal: FloatArray) -> FloatArray | None:
@@ -229,6 +274,93 @@ def corridor_path(water: ExactWater, start: FloatArray, goal: FloatArray) -> Flo
     head = [start] if not np.array_equal(s_in, start) else []
     tail = [goal] if not np.array_equal(g_in, goal) else []
     return np.array([*head, *core, *tail])
+
+
+def corridor_lengths(water: ExactWater, start: FloatArray, goals: FloatArray) -> FloatArray:
+    """
+    The lengths of the taut way through the water from ``start`` to each of ``goals`` (``inf`` where there is
+    none), with one search over the triangles for all of them: the channels of a Dijkstra from the start's
+    triangle (edge midpoint to edge midpoint, as :func:`corridor_path`'s A*), each pulled taut by the funnel.
+    """
+    start = np.asarray(start, dtype=np.float64)
+    out = np.full(len(goals), np.inf)
+    s_in = _into_water(water, start)
+    if s_in is None:
+        return out
+    part = water.part_of(s_in)
+    tree, corners, nbr = water.triangulation(part)
+    s_tri = _triangle_at(tree, s_in)
+    if s_tri < 0:
+        return out
+    want: dict[int, list[tuple[int, FloatArray, FloatArray]]] = {}
+    for k, goal in enumerate(np.asarray(goals, dtype=np.float64)):
+        g_in = _into_water(water, goal)
+        if g_in is None or water.part_of(g_in) != part:
+            continue
+        g_tri = _triangle_at(tree, g_in)
+        if g_tri >= 0:
+            want.setdefault(g_tri, []).append((k, g_in, goal))
+    mids = (corners + np.roll(corners, -1, axis=1)) / 2
+    came: dict[tuple[int, int], tuple[int, int] | None] = {}
+    arrive: dict[int, tuple[int, int] | None] = {s_tri: None}  # goal triangle -> the state that entered it
+    best: dict[tuple[int, int], float] = {}
+    heap: list[tuple[float, int, int]] = []
+    for k in range(3):
+        if nbr[s_tri, k] >= 0:
+            m = mids[s_tri, k]
+            best[(s_tri, k)] = math.hypot(m[0] - s_in[0], m[1] - s_in[1])
+            came[(s_tri, k)] = None
+            heapq.heappush(heap, (best[(s_tri, k)], s_tri, k))
+    left = set(want) - {s_tri}
+    while heap and left:
+        d, t, k = heapq.heappop(heap)
+        if d > best.get((t, k), math.inf) + 1e-9:
+            continue
+        u = int(nbr[t, k])
+        if u in left:
+            arrive[u] = (t, k)
+            left.discard(u)
+        m = mids[t, k]
+        for j in range(3):
+            v = int(nbr[u, j])
+            if v < 0 or v == t:
+                continue
+            nd = d + math.hypot(mids[u, j][0] - m[0], mids[u, j][1] - m[1])
+            if nd < best.get((u, j), math.inf) - 1e-9:
+                best[(u, j)], came[(u, j)] = nd, (t, k)
+                heapq.heappush(heap, (nd, u, j))
+    for g_tri, targets in want.items():
+        if g_tri not in arrive:
+            continue
+        chain = [g_tri]
+        node = arrive[g_tri]
+        while node is not None:
+            chain.append(node[0])
+            node = came[node]
+        chain.reverse()
+        middle = np.array(_portals(corners, nbr, chain), dtype=np.float64).reshape(-1, 2, 2)
+        for k, g_in, goal in targets:
+            ends = float(np.hypot(*(s_in - start))) + float(np.hypot(*(goal - g_in)))
+            pts = np.concatenate([np.stack([s_in, s_in])[None], middle, np.stack([g_in, g_in])[None]])
+            out[k] = funnel_length_kernel(pts) + ends
+    return out
+
+
+def _portals(corners: FloatArray, nbr: npt.NDArray[np.int64], chain: list[int]) -> list[tuple[Pt, Pt]]:
+    """The shared edges along a chain of triangles, each as (left, right) seen travelling."""
+    portals: list[tuple[Pt, Pt]] = []
+    for t, u in zip(chain[:-1], chain[1:]):
+        tri = corners[t].tolist()
+        across = nbr[t].tolist()
+        k = across.index(u)
+        a, b = (tri[k][0], tri[k][1]), (tri[(k + 1) % 3][0], tri[(k + 1) % 3][1])
+        c = ((tri[0][0] + tri[1][0] + tri[2][0]) / 3, (tri[0][1] + tri[1][1] + tri[2][1]) / 3)
+        # the triangle's corners run one way round; seen from inside it, edge a -> b has a on one side
+        if _cross(c, a, b) > 0:  # counter-clockwise: a is on the right going out
+            portals.append((b, a))
+        else:
+            portals.append((a, b))
+    return portals
 
 
 def _into_water(water: ExactWater, xy: FloatArray) -> FloatArray | None:
@@ -253,15 +385,7 @@ def _through(water: ExactWater, part: int, start: FloatArray, goal: FloatArray) 
     seq = _triangle_chain(corners, nbr, s_tri, g_tri, start, goal)
     if seq is None:
         return None
-    portals = []
-    for t, u in zip(seq[:-1], seq[1:]):
-        k = int(np.nonzero(nbr[t] == u)[0][0])
-        a, b = corners[t, k], corners[t, (k + 1) % 3]
-        # the triangle's corners run one way round; seen from inside it, edge a -> b has a on one side
-        if _cross(corners[t].mean(axis=0), a, b) > 0:  # counter-clockwise: a is on the right going out
-            portals.append((b, a))
-        else:
-            portals.append((a, b))
+    portals = _portals(corners, nbr, seq)
     return funnel(np.asarray(start, dtype=np.float64), np.asarray(goal, dtype=np.float64), portals)
 
 
