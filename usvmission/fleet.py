@@ -159,13 +159,14 @@ def plan_fleet(spec: MissionSpec, progress: Callable[[str, int, int], None] | No
             jobs.append(Job(f"{sv.name} line {k + 1}", (len(xy) - 2, len(xy) - 1), length_m=length))
             line_of.append((s, k))
     places = np.array(xy)
-    d = leg_distances_m(model, places, progress=(lambda k, n: progress("legs", k, n)) if progress else None)
+    ok = straight_ok(water, places)  # the matrix's straight legs, and the boats' legs sailed straight
+    d = leg_distances_m(model, places, progress=(lambda k, n: progress("legs", k, n)) if progress else None,
+                        straight=ok)
     t2 = time.perf_counter()
     speeds = [b.vessel.cruise_speed_mps for b in spec.boats]
     order = None if spec.tasks else list(range(len(jobs)))  # a survey alone: its lines in the order laid
     split = split_jobs(d, list(range(len(starts))), speeds, jobs, params, order=order)
     t3 = time.perf_counter()
-    ok = straight_ok(water, places)
     routes, holds_at, named = [], [], []
     for b, visits in enumerate(split.visits):
         path: list[FloatArray] = []

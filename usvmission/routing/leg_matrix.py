@@ -46,8 +46,8 @@ def straight_ok(water: ExactWater, xy: FloatArray) -> npt.NDArray[np.bool_]:
     return out
 
 
-def leg_distances_m(model: Model, xy: FloatArray,
-                    progress: Callable[[int, int], None] | None = None) -> FloatArray:
+def leg_distances_m(model: Model, xy: FloatArray, progress: Callable[[int, int], None] | None = None,
+                    straight: npt.NDArray[np.bool_] | None = None) -> FloatArray:
     """
     (n, n) metres between the points ``xy`` (the model's plane): straight where that keeps the clearance, else the
     length of the grid's shortest path between the points' cells (one Dijkstra a point, on all cores), from each
@@ -56,7 +56,8 @@ def leg_distances_m(model: Model, xy: FloatArray,
 
     The grid's way is what the split needs to rank the pairs (a hex path is a few per cent longer than the shortest
     way through the water; the legs a boat sails are routed exactly afterwards). One exact corridor a pair was
-    tried first: 45,000 pairs among the line ends of a harbour survey took minutes.
+    tried first: 45,000 pairs among the line ends of a harbour survey took minutes. ``straight`` is
+    :func:`straight_ok` of the points where the caller has it already.
     """
     water = model.exact
     if water is None:
@@ -64,7 +65,7 @@ def leg_distances_m(model: Model, xy: FloatArray,
     pts = np.asarray(xy, dtype=np.float64)
     n = len(pts)
     d = np.hypot(*(pts[:, None, :] - pts[None, :, :]).transpose(2, 0, 1))
-    need = ~straight_ok(water, pts)
+    need = ~(straight if straight is not None else straight_ok(water, pts))
     if not need.any():
         return np.asarray(d, dtype=np.float64)
     lon, lat = model.frame.to_lonlat(pts[:, 0], pts[:, 1])
