@@ -94,6 +94,9 @@ def open_mavfile(url: str, source_system: int, source_component: int) -> Any:
         raise LinkError(f"--connect {url!r} is not a connection string; use {CONNECTION_FORMS}") from None
     conn.mav = v20.MAVLink(conn, srcSystem=source_system, srcComponent=source_component, use_native=False)
     conn.mav.robust_parsing = True
+    # pymavlink otherwise swaps in a new codec at the first MAVLink 2 frame heard (auto_mavlink_version) in a process
+    # that has not heard one yet: the signing set on this one (the key, unsigned frames refused) silently gone
+    conn.WIRE_PROTOCOL_VERSION = "2.0"
     _raise_on_loss(conn, url)
     return conn
 
