@@ -24,6 +24,7 @@ from usvmission.grid.model import build_model, points_box
 from usvmission.routing.deconflict import TimedTrack, deconflict, nearest_approach
 from usvmission.routing.leg_matrix import leg_distances_m
 from usvmission.routing.survey import SurveyParams, plan_survey
+from usvmission.spec import DEFAULT_SLACK_S, DEFAULT_TRACK_ERROR_M
 from usvmission.tour.jobs import Job, boat_time_s
 from usvmission.tour.route_first import directions
 from usvmission.tour.vrp import SplitParams, split_jobs
@@ -82,16 +83,17 @@ def main() -> None:
             pts.extend(ln if v.entry == 0 else ln[::-1])
         tracks.append(TimedTrack.sailed(f"boat {b + 1}", np.array(pts), SPEED_MPS))
     before = [nearest_approach(tracks[i], tracks[j]) for i in range(3) for j in range(i + 1, 3)]
-    t0 = time.perf_counter()
-    parted = deconflict(tracks, SEPARATION_M)
-    took = time.perf_counter() - t0
     print("nearest approach as split: " + ", ".join(f"{p.a}-{p.b} {p.distance_m:.0f} m at {p.t_s / 60:.0f} min"
                                                    for p in before))
-    print(f"with waits {[round(w) for w in parted.waits_s]} s (found in {took:.2f} s): "
-          + ", ".join(f"{p.a}-{p.b} {p.distance_m:.0f} m" for p in parted.pairs)
-          + f"; makespan {max(t.end_s + w for t, w in zip(tracks, parted.waits_s)) / 3600:.2f} h (the tracks drawn "
-          "straight from line to line, not round the piers); "
-          f"{len(parted.conflicts)} pairs under {SEPARATION_M:g} m")
+    for slack, off in ((0.0, 0.0), (DEFAULT_SLACK_S, DEFAULT_TRACK_ERROR_M)):
+        t0 = time.perf_counter()
+        parted = deconflict(tracks, SEPARATION_M + 2 * off, slack_s=slack)
+        took = time.perf_counter() - t0
+        print(f"slack {slack:g} s, track error {off:g} m: waits {[round(w) for w in parted.waits_s]} s (found in "
+              f"{took:.2f} s): " + ", ".join(f"{p.a}-{p.b} {p.distance_m:.0f} m" for p in parted.pairs)
+              + f"; makespan {max(t.end_s + w for t, w in zip(tracks, parted.waits_s)) / 3600:.2f} h (the tracks drawn "
+              "straight from line to line, not round the piers); "
+              f"{len(parted.conflicts)} pairs under {SEPARATION_M + 2 * off:g} m")
 
 
 if __name__ == "__main__":

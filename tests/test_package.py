@@ -23,6 +23,7 @@ EDGES = {
     "serial": {"traffic/feed.py"},
     "utide": {"tide/harmonic.py"},
     "ortools": {"tour/vrp.py"},
+    "xarray": {"tide/netcdf.py"},
     "argparse": {f"cli/{p.name}" for p in (PKG / "cli").glob("*.py")},
 }
 SUBPACKAGES = {"charts", "grid", "routing", "tour", "mission", "mission/formats", "vehicle", "sim", "output", "cli", "tide",

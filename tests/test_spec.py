@@ -85,7 +85,7 @@ def test_the_fleet_spec_loads_each_boat_with_its_own_vessel_keys() -> None:
     spec = load_spec(ROOT / "missions" / "fleet.toml")
     assert [b.name for b in spec.boats] == ["alpha", "bravo", "charlie"] and [b.sysid for b in spec.boats] == [1, 2, 3]
     assert [b.vessel.cruise_speed_mps for b in spec.boats] == [2.5, 2.5, 3.0]
-    assert all(b.vessel.draft_m == 1.2 for b in spec.boats) and spec.separation_m == 40.0
+    assert all(b.vessel.draft_m == 1.2 for b in spec.boats) and spec.separation_m == 30.0 and spec.slack_s == 30.0 and spec.track_error_m == 3.0
     assert spec.goal is None and (spec.start.lat_deg, spec.start.lon_deg) == (21.83, 112.663)
 
 
@@ -96,7 +96,9 @@ def test_the_fleet_spec_loads_each_boat_with_its_own_vessel_keys() -> None:
     ("cruise_speed_mps = 3.0", "cruise_sped_mps = 3.0", "unknown key `cruise_sped_mps` (did you mean `cruise_speed_mps`?)"),
     ("cruise_speed_mps = 3.0", "draft_m = -2", "[boat 'charlie'] draft_m must be a finite length >= 0"),
     ("[fleet]", "[start]\nlat = 21.83\nlon = 112.663\n[fleet]", "leave out [start] and [goal]"),
-    ("separation_m = 40", "separation_m = -1", "[fleet] `separation_m` must be >= 0"),
+    ("separation_m = 30", "separation_m = -1", "[fleet] `separation_m` must be >= 0"),
+    ("separation_m = 30", "separation_m = 30\nslack_s = 900", "[fleet] `slack_s` must be 0 to 600 s, got 900"),
+    ("separation_m = 30", "separation_m = 30\ntrack_error_m = -1", "[fleet] `track_error_m` must be 0 to 100 m"),
     ('lat = 21.8262', 'lat = 121.8262', "[boat 'bravo'] position (121.8262, 112.662) is not a latitude"),
 ])
 def test_bad_fleet_tables_name_the_boat_and_key(tmp_path: Path, old: str, new: str, needle: str) -> None:

@@ -35,9 +35,10 @@ from usvmission.routing.route import route_turns
 from usvmission.routing.sailed import SailParams
 from usvmission.routing.survey import Survey
 from usvmission.spec import BoatSpec, MissionSpec
-from usvmission.tour.jobs import Job, Split
+from usvmission.tour.jobs import Job, Split, Visit, boat_time_s
+from usvmission.tour.route_first import directions, split_sequence
 from usvmission.tour.solve import Tour
-from usvmission.tour.vrp import SplitParams, split_jobs
+from usvmission.tour.vrp import SplitParams, split_candidates
 from usvmission.vessel import VesselProfile
 
 FloatArray = npt.NDArray[np.float64]
@@ -91,6 +92,8 @@ class FleetPlan:
         return {
             "makespan_s": round(self.makespan_s, 1),
             "separation_m": self.spec.separation_m,
+            "slack_s": self.spec.slack_s,
+            "track_error_m": self.spec.track_error_m,
             "nearest_approach_m": round(self.parted.nearest_m, 1) if self.parted.pairs else None,
             "pairs": [{"boats": [p.a, p.b], "nearest_m": round(p.distance_m, 1), "at_s": round(p.t_s, 1)}
                       for p in self.parted.pairs],
@@ -165,63 +168,20 @@ def plan_fleet(spec: MissionSpec, progress: Callable[[str, int, int], None] | No
     t2 = time.perf_counter()
     speeds = [b.vessel.cruise_speed_mps for b in spec.boats]
     order = None if spec.tasks else list(range(len(jobs)))  # a survey alone: its lines in the order laid
-    split = split_jobs(d, list(range(len(starts))), speeds, jobs, params, order=order)
+    candidates = split_candidates(d, list(range(len(starts))), speeds, jobs, params, order=order)
+    if line_of:  # and the survey in bands side by side, one a boat: boats that keep apart without waiting
+        candidates = (*candidates, banded_split(d, speeds, jobs, surveys, line_of, len(spec.tasks)))
     t3 = time.perf_counter()
-    routes, holds_at, named = [], [], []
-    for b, visits in enumerate(split.visits):
-        path: list[FloatArray] = []
-
-        def add(p: FloatArray) -> int:
-            """Append a point (not one repeated straight after itself); its index."""
-            if not path or float(np.hypot(*(p - path[-1]))) > 1e-6:
-                path.append(np.asarray(p, dtype=np.float64))
-            return len(path) - 1
-
-        add(places[b])
-        stops: dict[int, Point] = {0: starts[b]}
-        lines: list[tuple[int, int, int]] = []
-        here = b
-        for v in visits:
-            entry, exit_ = v.places(jobs)
-            if not ok[here, entry]:
-                way = corridor_path(water, places[here], places[entry])
-                if way is None:
-                    raise TourError(f"boat {spec.boats[b].name!r}: no way through the water to {jobs[v.job].name!r}")
-                for p in way[1:-1]:
-                    add(p)
-            if jobs[v.job].is_line:
-                s, k = line_of[v.job - len(spec.tasks)]
-                line = np.asarray(surveys[s].lines[k], dtype=np.float64)
-                line = line if v.entry == 0 else line[::-1]
-                first = add(line[0])
-                for p in line[1:]:
-                    last = add(p)
-                lines.append((first, last, s))
-            else:
-                stops[add(places[entry])] = spec.tasks[v.job]
-            here = exit_
-        pts = np.array(path)
-        routes.append((pts, stops, lines))
-        holds_at.append({k: p.dwell_s for k, p in stops.items() if k > 0 and p.dwell_s > 0})
-        named.append(visits)
-    home = [False] * len(routes)
-    while True:
-        tracks = [TimedTrack.sailed(boat.name, pts, boat.vessel.cruise_speed_mps, holds)
-                  for boat, (pts, _, _), holds in zip(spec.boats, routes, holds_at)]
-        parted = deconflict(tracks, spec.separation_m)
-        # a boat done near another's way (or its end) goes back to its start instead of holding there
-        names = [b.name for b in spec.boats]
-        done_near = {k for p in parted.conflicts for k in (names.index(p.a), names.index(p.b))
-                     if not home[k] and p.t_s >= tracks[k].end_s + parted.waits_s[k] - 1e-6}
-        if not done_near:
-            break
-        for k in done_near:
-            pts, stops, lines = routes[k]
-            back = [places[k]] if ok_leg(water, pts[-1], places[k]) else corridor_path(water, pts[-1], places[k])
-            if back is None:
-                continue
-            routes[k] = (np.vstack([pts, np.asarray(back, dtype=np.float64)[1 if len(back) > 1 else 0:]]), stops, lines)
-            home[k] = True
+    best: tuple[tuple[bool, float], Split, Ways] | None = None
+    for cand in candidates:  # the split whose boats, parted in time, finish first
+        ways = part_ways(spec, water, places, lay_ways(spec, water, places, ok, jobs, surveys, line_of, cand))
+        key = (bool(ways.parted.conflicts), max(w + t.end_s for w, t in zip(ways.parted.waits_s, ways.tracks)))
+        if best is None or key < best[0]:
+            best = (key, cand, ways)
+    assert best is not None
+    _, split, ways = best
+    split = replace(split, time_s=t3 - t2)  # the whole search's time, whichever candidate won
+    routes, tracks, parted, home, named = ways.routes, ways.tracks, ways.parted, ways.home, ways.named
     t4 = time.perf_counter()
     checker = checker_for(model)
     plans = []
@@ -243,6 +203,124 @@ def plan_fleet(spec: MissionSpec, progress: Callable[[str, int, int], None] | No
     return FleetPlan(spec, model, surveys, tuple(plans), split, parted, timings)
 
 
+def banded_split(d: FloatArray, speeds: list[float], jobs: list[Job], surveys: tuple[Survey, ...],
+                 line_of: list[tuple[int, int]], first_line: int) -> Split:
+    """
+    Each boat a band of neighbouring survey lines (and the task points where the cut puts them): every job in the
+    order of the lines across each survey (tasks first), cut into one stretch a boat by the least latest finish
+    (:func:`~usvmission.tour.route_first.split_sequence`); each boat then sails its band's lines in the order the
+    survey laid them (its turns kept), each line in the direction that sails least. Boats on interleaved lines
+    must wait for each other; boats in bands meet only at a band's edge.
+    """
+    across: dict[int, float] = {}
+    for j, (s, k) in enumerate(line_of):
+        lines = surveys[s].lines
+        first = np.asarray(lines[0], dtype=np.float64)
+        along = first[-1] - first[0]
+        normal = np.array([-along[1], along[0]]) / max(float(np.hypot(*along)), 1e-9)
+        across[first_line + j] = float(np.mean(np.asarray(lines[k], dtype=np.float64), axis=0) @ normal)
+    sequence = list(range(first_line)) + sorted(across, key=lambda j: (line_of[j - first_line][0], across[j]))
+    starts = list(range(len(speeds)))
+    bands = split_sequence(d, starts, speeds, jobs, sequence)
+    visits = tuple(tuple(directions(d, b, jobs, sorted(v.job for v in band))) for b, band in enumerate(bands))
+    timed = [boat_time_s(d, b, v, jobs, sp) for b, v, sp in zip(starts, visits, speeds)]
+    return Split(visits, tuple(t for t, _ in timed), tuple(m for _, m in timed), 0.0)
+
+
+#: One boat's way: its points (metric), its stops (index -> task point) and its lines (first, last index, survey).
+Route = tuple[FloatArray, dict[int, Point], list[tuple[int, int, int]]]
+
+
+@dataclass(frozen=True)
+class Ways:
+    """Each boat's way for one split: its points, stops and lines, its holds, its visits; parted: tracks and waits."""
+
+    routes: tuple[Route, ...]
+    holds_s: tuple[dict[int, float], ...]
+    named: tuple[tuple[Visit, ...], ...]
+    tracks: tuple[TimedTrack, ...] = ()
+    parted: Deconfliction = Deconfliction((), (), 0.0)
+    home: tuple[bool, ...] = ()
+
+
+def lay_ways(spec: MissionSpec, water: ExactWater, places: FloatArray, ok: npt.NDArray[np.bool_], jobs: list[Job],
+             surveys: tuple[Survey, ...], line_of: list[tuple[int, int]], split: Split) -> Ways:
+    """
+    Each boat's way through its visits: the straight leg where it keeps the clearance, else the shortest way
+    through the water; each line sailed whole.
+
+    Raises
+    ------
+    TourError
+        A boat has no way through the water to a job.
+    """
+    routes: list[Route] = []
+    holds: list[dict[int, float]] = []
+    for b, visits in enumerate(split.visits):
+        path: list[FloatArray] = []
+
+        def add(p: FloatArray) -> int:
+            """Append a point (not one repeated straight after itself); its index."""
+            if not path or float(np.hypot(*(p - path[-1]))) > 1e-6:
+                path.append(np.asarray(p, dtype=np.float64))
+            return len(path) - 1
+
+        add(places[b])
+        stops: dict[int, Point] = {0: Point(spec.boats[b].name, spec.boats[b].lat_deg, spec.boats[b].lon_deg)}
+        lines: list[tuple[int, int, int]] = []
+        here = b
+        for v in visits:
+            entry, exit_ = v.places(jobs)
+            if not ok[here, entry]:
+                way = corridor_path(water, places[here], places[entry])
+                if way is None:
+                    raise TourError(f"boat {spec.boats[b].name!r}: no way through the water to {jobs[v.job].name!r}")
+                for p in way[1:-1]:
+                    add(p)
+            if jobs[v.job].is_line:
+                s, k = line_of[v.job - len(spec.tasks)]
+                line = np.asarray(surveys[s].lines[k], dtype=np.float64)
+                line = line if v.entry == 0 else line[::-1]
+                first = add(line[0])
+                for p in line[1:]:
+                    last = add(p)
+                lines.append((first, last, s))
+            else:
+                stops[add(places[entry])] = spec.tasks[v.job]
+            here = exit_
+        routes.append((np.array(path), stops, lines))
+        holds.append({k: p.dwell_s for k, p in stops.items() if k > 0 and p.dwell_s > 0})
+    return Ways(tuple(routes), tuple(holds), split.visits)
+
+
+def part_ways(spec: MissionSpec, water: ExactWater, places: FloatArray, ways: Ways) -> Ways:
+    """
+    The boats' tracks in time parted by waits at their starts (:func:`~usvmission.routing.deconflict.deconflict`);
+    a boat done too near another's way goes back to its start instead of holding there.
+    """
+    routes = list(ways.routes)
+    home = [False] * len(routes)
+    tried: set[int] = set()
+    while True:
+        tracks = tuple(TimedTrack.sailed(boat.name, pts, boat.vessel.cruise_speed_mps, holds)
+                       for boat, (pts, _, _), holds in zip(spec.boats, routes, ways.holds_s))
+        # apart by the separation though each is off its line by the track error and off its time by the slack
+        parted = deconflict(tracks, spec.separation_m + 2 * spec.track_error_m, slack_s=spec.slack_s)
+        names = [b.name for b in spec.boats]
+        done_near = {k for p in parted.conflicts for k in (names.index(p.a), names.index(p.b))
+                     if k not in tried and p.t_s >= tracks[k].end_s + parted.waits_s[k] - 1e-6}
+        if not done_near:
+            return replace(ways, routes=tuple(routes), tracks=tracks, parted=parted, home=tuple(home))
+        for k in done_near:
+            tried.add(k)
+            pts, stops, lines = routes[k]
+            back = [places[k]] if ok_leg(water, pts[-1], places[k]) else corridor_path(water, pts[-1], places[k])
+            if back is None:
+                continue
+            routes[k] = (np.vstack([pts, np.asarray(back, dtype=np.float64)[1 if len(back) > 1 else 0:]]), stops, lines)
+            home[k] = True
+
+
 def ok_leg(water: ExactWater, p: FloatArray, q: FloatArray) -> bool:
     """Whether the straight leg keeps the clearance (a leg of no length always does)."""
     return float(np.hypot(*(q - p))) < 1e-6 or water.leg_ok(p, q)
@@ -255,7 +333,7 @@ def boat_result(fleet: FleetPlan, k: int) -> PlanResult:
     """
     boat = fleet.boats[k]
     tasks = tuple(t for t in fleet.spec.tasks if t.name in set(boat.tasks))
-    start = Point(boat.boat.name, boat.boat.lat_deg, boat.boat.lon_deg)
+    start = Point(boat.boat.name, boat.boat.lat_deg, boat.boat.lon_deg, boat.wait_s)  # its wait: a hold at its start
     spec = replace(fleet.spec, name=f"{fleet.spec.name}-{boat.boat.name}", start=start, vessel=boat.boat.vessel,
                    tasks=tasks, goal=None, boats=(), start_at_survey=False)
     network = build_network(fleet.model, (start, *tasks))

@@ -104,6 +104,12 @@ class BoatSpec:
 
 #: ``[fleet] separation_m`` when it is not given: no two boats nearer than this at one time.
 DEFAULT_SEPARATION_M = 50.0
+#: ``[fleet] slack_s`` when it is not given: how far one boat may run ahead of or behind another's time (starts given
+#: by hand seconds apart, turns and wind) and still be kept ``separation_m`` from it.
+DEFAULT_SLACK_S = 30.0
+#: ``[fleet] track_error_m`` when it is not given: how far a boat may sail off its planned line (Rover held the
+#: demo survey's lines on the SITL to within 3 m), so two boats are planned ``separation_m`` plus twice this apart.
+DEFAULT_TRACK_ERROR_M = 3.0
 
 
 @dataclass(frozen=True)
@@ -141,6 +147,10 @@ class MissionSpec:
     boats: tuple[BoatSpec, ...] = ()
     #: ``[fleet] separation_m``: the nearest two boats may come at one time.
     separation_m: float = DEFAULT_SEPARATION_M
+    #: ``[fleet] slack_s``: how far one boat may run off another's time and still be kept apart.
+    slack_s: float = DEFAULT_SLACK_S
+    #: ``[fleet] track_error_m``: how far a boat may sail off its planned line and still be kept apart.
+    track_error_m: float = DEFAULT_TRACK_ERROR_M
 
     def from_position(self, lat: float, lon: float) -> MissionSpec:
         """The same spec starting at a position (the vehicle's, read by the CLI)."""
@@ -221,14 +231,21 @@ class _Reader:
             raise self.fail(f"[{where}] ", str(exc)) from None
         return BoatSpec(name, at.lat_deg, at.lon_deg, boat_vessel, sysid)
 
-    def fleet(self, data: Any, boats: tuple[BoatSpec, ...]) -> float:
-        """``[fleet]``: ``separation_m``; checked against the boats (names and sysids each their own)."""
-        table = self.table(data, "fleet", ("separation_m",))
+    def fleet(self, data: Any, boats: tuple[BoatSpec, ...]) -> tuple[float, float, float]:
+        """``[fleet]``: ``separation_m``, ``slack_s`` and ``track_error_m``; checked against the boats (names and
+        sysids each their own)."""
+        table = self.table(data, "fleet", ("separation_m", "slack_s", "track_error_m"))
         if table and not boats:
             raise self.fail("[fleet] ", "is for a fleet: give the boats as [[boat]] tables (name, lat, lon)")
         separation = self.number(table, "fleet", "separation_m", DEFAULT_SEPARATION_M)
         if separation < 0:
             raise self.fail("[fleet] ", f"`separation_m` must be >= 0, got {separation:g}")
+        slack = self.number(table, "fleet", "slack_s", DEFAULT_SLACK_S)
+        if not 0 <= slack <= 600:
+            raise self.fail("[fleet] ", f"`slack_s` must be 0 to 600 s, got {slack:g}")
+        off = self.number(table, "fleet", "track_error_m", DEFAULT_TRACK_ERROR_M)
+        if not 0 <= off <= 100:
+            raise self.fail("[fleet] ", f"`track_error_m` must be 0 to 100 m, got {off:g}")
         names = [b.name for b in boats]
         if len(set(names)) != len(names):
             raise self.fail("", f"boat names must be unique, got {names}")
@@ -237,7 +254,7 @@ class _Reader:
             both = [b.name for b in boats if b.sysid == sysid]
             raise self.fail("", f"boats {' and '.join(repr(n) for n in both)} both have sysid {sysid}: each boat on "
                                 "one link needs its own SYSID_THISMAV")
-        return separation
+        return separation, slack, off
 
     def survey(self, data: Any, k: int) -> SurveySpec:
         """A ``[[survey]]`` table: its polygon (inline or an area file beside the spec) and its spacing."""
@@ -375,7 +392,7 @@ def load_spec(path: str | Path) -> MissionSpec:
     if not isinstance(boats_raw, list):
         raise r.fail("", "boats are given as [[boat]] tables")
     boats = tuple(r.boat(b, k, vessel, vessel_keys) for k, b in enumerate(boats_raw))
-    separation = r.fleet(data.get("fleet"), boats)
+    separation, slack, off_track = r.fleet(data.get("fleet"), boats)
     if boats and (data.get("start") is not None or data.get("goal") is not None):
         raise r.fail("", "with [[boat]] tables each boat starts at its own lat, lon and ends where its last task or "
                          "line does: leave out [start] and [goal]")
@@ -424,11 +441,14 @@ def load_spec(path: str | Path) -> MissionSpec:
         surveys=surveys,
         boats=boats,
         separation_m=separation,
+        slack_s=slack,
+        track_error_m=off_track,
     )
 
 
 def _current(r: _Reader, data: Any) -> Current | None:
-    """``[current]``: ``speed_mps`` and ``toward_deg`` (a constant current), or ``file`` (a CSV of points)."""
+    """``[current]``: ``speed_mps`` and ``toward_deg`` (a constant current), or ``file`` (a CSV of points, or an
+    ocean model's NetCDF)."""
     table = r.table(data, "current", ("speed_mps", "toward_deg", "file"))
     if not table:
         return None

@@ -52,3 +52,10 @@ def parse_hex_side(text: str | float) -> HexSide:
     if unit == "nmi":
         return HexSide(value * 1852.0, "m")
     return HexSide(value, "deg" if unit == "deg" else "m")
+
+
+def iso_utc(t_s: float) -> str:
+    """Seconds since 1970 as ISO 8601 UTC to the second: ``2026-12-21T14:30:00Z``."""
+    import datetime as dt
+
+    return dt.datetime.fromtimestamp(round(t_s), dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ")

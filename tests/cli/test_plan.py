@@ -162,7 +162,8 @@ def test_a_fleet_spec_writes_a_mission_for_each_boat_and_the_fleet_report(tmp_pa
     report = json.loads(capsys.readouterr().out)
     fleet = report["fleet"]
     assert [b["name"] for b in fleet["boats"]] == ["alpha", "bravo", "charlie"]
-    assert fleet["nearest_approach_m"] >= fleet["separation_m"] == 40.0 and len(fleet["pairs"]) == 3
+    assert fleet["nearest_approach_m"] >= fleet["separation_m"] + 2 * fleet["track_error_m"] and len(fleet["pairs"]) == 3
+    assert fleet["separation_m"] == 30.0 and fleet["slack_s"] == 30.0
     assert fleet["makespan_s"] == pytest.approx(max(b["duration_s"] + b["wait_s"] for b in fleet["boats"]), abs=0.2)
     lines = [(ln["survey"], ln["line"]) for b in fleet["boats"] for ln in b["survey_lines"]]
     assert len(lines) == len(set(lines)) > 10
@@ -171,3 +172,5 @@ def test_a_fleet_spec_writes_a_mission_for_each_boat_and_the_fleet_report(tmp_pa
         assert mission.fence and mission.cruise_speed_mps == b["speed_mps"] and b["alarms"] == 0
         assert (out / f"fleet-{b['name']}.waypoints").exists() and (out / f"fleet-{b['name']}.param").exists()
     assert json.loads((out / "fleet.json").read_text())["fleet"]["makespan_s"] == fleet["makespan_s"]
+    picture = Path(report["files"]["picture"])  # every boat's route over the chart, and where two come nearest
+    assert picture == out / "fleet.png" and picture.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 import shapely
 
+from tests.conftest import ROOT
 from usvmission.errors import MissionLimitError
 from usvmission.mission.export import mission_from_plan
 from usvmission.mission.items import MissionParams, to_e7
@@ -102,3 +103,51 @@ def test_degE7_rounding_not_truncation() -> None:
     """0.99999999e-7 rounds up; negative coordinates round symmetrically."""
     assert to_e7(21.00000009) == 210000001
     assert to_e7(-122.00000009) == -1220000001
+
+
+def test_every_item_has_its_eta_from_the_plans_own_times(paper_result, paper_mission) -> None:  # type: ignore[no-untyped-def]
+    """Issue 34: home at 0; each route waypoint when the plan's leg times reach it (holds included); arc points
+    between by distance; a command item at the time of the waypoint before it; never going back."""
+    mission, _ = paper_mission
+    etas = mission.etas()
+    assert etas is not None and len(etas) == len(mission.items) and etas[0] == 0.0
+    assert all(b >= a for a, b in zip(etas, etas[1:]))
+    times = paper_result.leg_times_s()
+    assert etas[-1] == pytest.approx(times[-1][1] - times[0][0], abs=0.1)  # the goal when the last leg ends
+    for name, seq in mission.task_items.items():  # a task point when its leg ends (its hold after it)
+        point = next(k for k, p in paper_result.route.stops.items() if p.name == name)
+        assert etas[seq] == pytest.approx(times[point - 1][1] - times[0][0], abs=0.1)
+    for k, it in enumerate(mission.items[1:], 1):
+        if it.command != MavCmd.NAV_WAYPOINT:
+            assert etas[k] == etas[k - 1]
+
+
+def test_etas_go_into_the_plan_and_rtz_and_come_back(paper_mission, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    from lxml import etree
+
+    from usvmission.mission.formats.qgc_plan import read_plan, write_plan
+    from usvmission.mission.formats.rtz import dumps
+    from usvmission.mission.routepoints import route_points
+
+    mission, _ = paper_mission
+    write_plan(mission, tmp_path / "m.plan")
+    back = read_plan(tmp_path / "m.plan")
+    assert back.eta_s == pytest.approx(mission.eta_s, abs=0.05)
+    # with a departure, the RTZ has each waypoint's calculated ETA (RTZ 1.0 spells it sheduleElement)
+    from dataclasses import replace
+    depart = 1797858000.0  # 2026-12-21T13:00:00Z
+    rtz = etree.fromstring(dumps(route_points(replace(mission, depart_s=depart)), "m", 30.0,
+                                 depart_s=depart).encode())
+    ns = {"r": "http://www.cirm.org/RTZ/1/0"}
+    etas = [e.get("eta") for e in rtz.findall("r:schedules/r:schedule/r:calculated/r:sheduleElement", ns)]
+    assert len(etas) == len(route_points(mission)) and etas[0] == "2026-12-21T13:00:00Z"
+    assert all(b >= a for a, b in zip(etas, etas[1:]))
+    schema = etree.XMLSchema(etree.parse(str(ROOT.parent / "shared" / "reference" / "rtz" / "RTZ_Schema_version_1_0.xsd")))
+    assert schema.validate(rtz), schema.error_log
+
+
+def test_a_mission_changed_since_keeps_no_stale_etas(paper_mission) -> None:  # type: ignore[no-untyped-def]
+    from dataclasses import replace
+
+    mission, _ = paper_mission
+    assert replace(mission, items=mission.items[:-1]).etas() is None

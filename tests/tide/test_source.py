@@ -12,10 +12,10 @@ from usvmission.errors import TideError, TideFileError
 from usvmission.tide.source import (
     HeightSeries,
     TideStation,
-    iso_utc,
     parse_time_s,
     read_tide,
 )
+from usvmission.units import iso_utc
 
 TIDES = ROOT / "charts" / "tides"
 

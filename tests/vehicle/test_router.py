@@ -303,3 +303,46 @@ def test_the_bridge_watch_ignores_the_position_before_a_fix() -> None:
     assert seen == []
     bridge._from_vehicle(position(218300000, 1126630000), 0)
     assert seen == [(21.83, 112.663)]
+
+
+def test_two_boats_on_one_link_are_each_served_and_watched_under_their_own_sysid(mission) -> None:  # type: ignore[no-untyped-def]
+    """
+    Issue 33: two simulated boats (SYSID_THISMAV 1 and 2) send to one UDP port of the bridge, as through one
+    multipoint radio. A GCS sees both; usvmission uploads to boat 2 alone by --sysid; each boat's watch speaks under
+    its own system id, with its id in front; the mission-changed notice names boat 2.
+    """
+    from usvmission.sim.vehicle import SimConfig, SimVehicle
+    from usvmission.vehicle.router import BRIDGE_COMPONENT
+
+    radio = free_udp_port()
+    boats = [SimVehicle(SimConfig(21.83, 112.663 + 0.002 * k, connect=f"udpout:127.0.0.1:{radio}", sysid=k + 1)).start()
+             for k in range(2)]
+    qgc = FakeQgc()
+    local = free_udp_port()
+    notes: list[str] = []
+    router = Router(f"udpin:127.0.0.1:{radio}", [f"udpout:127.0.0.1:{qgc.port}"], f"udpin:127.0.0.1:{local}",
+                    notify=notes.append, watches={2: lambda lat, lon: "off its corridor"})
+    stop = threading.Event()
+    thread = threading.Thread(target=router.run, args=(stop.is_set,), daemon=True)
+    thread.start()
+    try:
+        assert wait_for(lambda: {1, 2} <= {m.get_srcSystem() for m in qgc.of("HEARTBEAT")}, 10)
+        with MavlinkLink(f"udpout:127.0.0.1:{local}") as link:
+            link.connect(timeout_s=10, system=2)
+            assert link.vehicle is not None and link.vehicle.system == 2
+            assert upload_and_verify(link.port(), mission, fence=False, rally=False, readiness=link).verified
+        assert len(boats[1].stored[MissionType.MISSION]) == len(mission.items)
+        assert len(boats[0].stored[MissionType.MISSION]) == 1  # boat 1 holds only its home
+        assert set(router.watched) == {1, 2}
+        texts = lambda sysid: [m.text for m in qgc.of("STATUSTEXT", sysid)  # noqa: E731
+                               if m.get_srcComponent() == BRIDGE_COMPONENT]
+        assert wait_for(lambda: "2: off its corridor" in texts(2), 5)
+        assert wait_for(lambda: any("mission changed by GCS" in t for t in texts(2)), 5)
+        assert not any("corridor" in t or "changed" in t for t in texts(1))
+    finally:
+        stop.set()
+        thread.join(timeout=5)
+        router.close()
+        qgc.close()
+        for boat in boats:
+            boat.stop()

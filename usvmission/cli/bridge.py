@@ -16,20 +16,41 @@ from usvmission.cli.common import (
 from usvmission.errors import InputError
 
 
-def _watch(args: argparse.Namespace) -> Any:
-    """The bridge's safety watch from --chart and --plan, or None."""
+def plans_by_sysid(specs: list[str] | None) -> dict[int | None, str]:
+    """``--plan [SYSID:]FILE`` (repeatable): each vehicle's plan by its system id, None for every vehicle."""
+    plans: dict[int | None, str] = {}
+    for text in specs or []:
+        head, sep, rest = text.partition(":")
+        sysid = int(head) if sep and head.isdigit() else None
+        path = rest if sysid is not None else text
+        if sysid is not None and not 1 <= sysid <= 255:
+            raise InputError(f"--plan {text!r}: the system id must be 1 to 255")
+        if sysid in plans:
+            raise InputError(f"--plan {text!r}: {'vehicle ' + str(sysid) if sysid else 'every vehicle'} has a plan "
+                             f"already ({plans[sysid]})")
+        plans[sysid] = path
+    return plans
+
+
+def _corridor(path: str, corridor_m: float) -> Any:
+    """The corridor watch of one plan."""
+    from usvmission.charts.watch import CorridorWatch
+    from usvmission.mission.files import read_mission_file
+
+    mission = read_mission_file(path)
+    points = [(it.lat_deg, it.lon_deg) for it in mission.waypoints()]
+    return CorridorWatch([(mission.home_lat_deg, mission.home_lon_deg), *points], corridor_m)
+
+
+def _watch(args: argparse.Namespace, plans: dict[int | None, str]) -> Any:
+    """The bridge's safety watch for every vehicle from --chart and a --plan without a system id, or None."""
     checks = []
     if args.chart:
         from usvmission.charts.watch import DangerWatch
 
         checks.append(DangerWatch(chart_from_args(args, args.chart), vessel_from_args(args), policy_from_args(args)).short)
-    if args.plan:
-        from usvmission.charts.watch import CorridorWatch
-        from usvmission.mission.files import read_mission_file
-
-        mission = read_mission_file(args.plan)
-        points = [(it.lat_deg, it.lon_deg) for it in mission.waypoints()]
-        checks.append(CorridorWatch([(mission.home_lat_deg, mission.home_lon_deg), *points], args.corridor_m))
+    if plans.get(None):
+        checks.append(_corridor(plans[None], args.corridor_m))
     if not checks:
         return None
 
@@ -77,7 +98,7 @@ def nmea_route(plan_path: str) -> list[tuple[str, float, float]]:
 
 
 def cmd_bridge(args: argparse.Namespace) -> int:
-    """``usvmission bridge --connect URL --out URL [--out URL ...]``."""
+    """``usvmission bridge --connect URL [--connect URL ...] --out URL [--out URL ...]``."""
     from usvmission.cli.progress import warn
     from usvmission.vehicle.router import Router
 
@@ -85,15 +106,22 @@ def cmd_bridge(args: argparse.Namespace) -> int:
     if not args.nmea_rate_hz > 0:
         raise InputError(f"--nmea-rate-hz {args.nmea_rate_hz:g}: must be more than 0 sentences a second (OpenCPN "
                          "expects 1-2)")
+    plans = plans_by_sysid(args.plan)
+    followed = args.nmea_sysid
     if args.nmea_out:
         from usvmission.vehicle.nmea import NmeaFeed
 
-        nmea = NmeaFeed(nmea_route(args.plan) if args.plan else [], rate_hz=args.nmea_rate_hz)
+        shown = plans.get(followed) or plans.get(None)  # the route of the vehicle the NMEA output follows
+        nmea = NmeaFeed(nmea_route(shown) if shown else [], rate_hz=args.nmea_rate_hz)
     ais, feed = _traffic(args)
-    router = Router(args.connect, args.out or [], None if args.no_local else args.local, watch=_watch(args), notify=warn,
-                    nmea_out=args.nmea_out, nmea=nmea, ais=ais, ais_feed=feed, route=_route(args.plan))
+    own = {k: v for k, v in plans.items() if k is not None}
+    router = Router(args.connect, args.out or [], None if args.no_local else args.local, watch=_watch(args, plans),
+                    notify=warn, nmea_out=args.nmea_out, nmea=nmea, ais=ais, ais_feed=feed, route=_route(plans.get(None)),
+                    watches={k: _corridor(v, args.corridor_m) for k, v in own.items()},
+                    routes={k: _route(v) for k, v in own.items()}, nmea_sysid=followed)
     local = "" if args.no_local else f"; usvmission commands: --connect {args.local.replace('udpin:', 'udpout:', 1)}"
-    print(f"bridge: vehicle {args.connect} <-> {', '.join(args.out or []) or 'no GCS'}{local}; Ctrl-C stops", flush=True)
+    print(f"bridge: vehicle {', '.join(args.connect)} <-> {', '.join(args.out or []) or 'no GCS'}{local}; Ctrl-C stops",
+          flush=True)
     stop = threading.Event()
     show = args.stats_s > 0 and (sys.stderr.isatty() or args.stats)
     try:
@@ -112,18 +140,24 @@ def add_commands(sub: Any) -> None:
     from usvmission.vehicle.router import DEFAULT_LOCAL
 
     br = sub.add_parser("bridge", help="own the vehicle link and share it with QGroundControl and usvmission")
-    br.add_argument("--connect", required=True, help="the vehicle: /dev/ttyUSB0,57600, udpin:0.0.0.0:14550, tcp:HOST:PORT")
+    br.add_argument("--connect", required=True, action="append", metavar="URL",
+                    help="the vehicle link: /dev/ttyUSB0,57600, udpin:0.0.0.0:14550, tcp:HOST:PORT; several vehicles may "
+                         "share one link (each its own SYSID_THISMAV), and --connect again adds a link")
     br.add_argument("--out", action="append", metavar="URL",
                     help="a ground station (repeatable): udpout:127.0.0.1:14550 for QGC here, udpin:HOST:PORT, tcpin:HOST:PORT")
     br.add_argument("--local", default=DEFAULT_LOCAL,
                     help=f"where usvmission's own commands connect (default {DEFAULT_LOCAL}; they use udpout:...)")
     br.add_argument("--no-local", action="store_true", help="no endpoint for usvmission's own commands")
     br.add_argument("--chart", nargs="+", help="chart(s): warn every GCS when the vehicle nears a charted danger")
-    br.add_argument("--plan", help="a .plan/.waypoints: warn every GCS when the vehicle leaves its corridor")
+    br.add_argument("--plan", action="append", metavar="[SYSID:]FILE",
+                    help="a .plan/.waypoints: warn every GCS when the vehicle leaves its corridor; SYSID: for one "
+                         "vehicle of several (repeatable, one a vehicle); none: every vehicle")
     br.add_argument("--nmea-out", metavar="udpout:HOST:PORT",
                     help="also send NMEA 0183 (RMC, GGA, VTG, HDT; with --plan the route as WPL/RTE) from the vehicle's "
                          "telemetry to a chart plotter: OpenCPN listens on udpout:127.0.0.1:10110")
     br.add_argument("--nmea-rate-hz", type=float, default=1.0, help="NMEA position sentences per second (default 1)")
+    br.add_argument("--nmea-sysid", type=int, default=None, choices=range(1, 256), metavar="N",
+                    help="the vehicle the NMEA output follows, by its system id (default: the first one heard)")
     br.add_argument("--ais", metavar="SOURCE",
                     help="an AIS receiver or feed (udp:PORT, tcp:HOST:PORT, /dev/ttyUSB0[,BAUD]): every GCS is warned of "
                          "a ship whose CPA is under --cpa-m within --tcpa-s; with --nmea-out its sentences go to OpenCPN")

@@ -125,7 +125,7 @@ def traffic_of(args: argparse.Namespace, mission: Any, points: Any, legs: Any, v
 
 def print_traffic(traffic: Any, path: str) -> None:
     """The traffic part of ``check``'s lines."""
-    from usvmission.tide.source import iso_utc
+    from usvmission.units import iso_utc
 
     span = (f", recorded {iso_utc(traffic.recorded_from_s)} .. {iso_utc(traffic.recorded_to_s)}"
             if traffic.recorded_from_s is not None else "")
@@ -223,7 +223,8 @@ def cmd_window(args: argparse.Namespace) -> int:
     from usvmission.mission.files import read_mission_file
     from usvmission.mission.geometry import sailed_points
     from usvmission.routing.tidal import TidalJudge, spans
-    from usvmission.tide.source import iso_utc, parse_time_s
+    from usvmission.tide.source import parse_time_s
+    from usvmission.units import iso_utc
 
     mission = read_mission_file(args.route)
     points, legs, notes = sailed_points(mission)

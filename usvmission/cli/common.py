@@ -109,8 +109,9 @@ def add_tide_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--depart", metavar="TIME", default=None,
                    help="departure time, ISO 8601 with its zone (e.g. 2026-12-21T14:30Z), for --tide")
     p.add_argument("--current", metavar="SPEED@TOWARD|FILE", default=None,
-                   help="the water's motion: SPEED_MPS@TOWARD_DEG (e.g. 0.8@45, setting toward 045 true) or a CSV of "
-                        "lat, lon, speed_mps, toward_deg (and time): times and ETAs are over the ground through it")
+                   help="the water's motion: SPEED_MPS@TOWARD_DEG (e.g. 0.8@45, setting toward 045 true), a CSV of "
+                        "lat, lon, speed_mps, toward_deg (and time), or an ocean model's NetCDF (.nc: its surface "
+                        "u/v): times and ETAs are over the ground through it (default: still water)")
 
 
 def current_arg(args: argparse.Namespace, base: Any = None) -> Any:

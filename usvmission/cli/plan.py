@@ -283,6 +283,18 @@ def cmd_plan(args: argparse.Namespace) -> int:
     return 0
 
 
+def fleet_png(fleet: Any, path: Path) -> None:
+    """The fleet's picture: every boat's route over the chart, and where the nearest two are when nearest."""
+    from usvmission.output.plot import fleet_picture
+
+    near = min(fleet.parted.pairs, key=lambda p: p.distance_m, default=None)
+    mark = None if near is None else (near.a_xy_m, near.b_xy_m, f"{near.a} and {near.b} {near.distance_m:.0f} m apart "
+                                                                f"{near.t_s / 60:.0f} min in")
+    fleet_picture(fleet.model, path, [(b.boat.name, b.route.xy) for b in fleet.boats], mark,
+                  f"{fleet.spec.name}: {len(fleet.boats)} boats, makespan {fleet.makespan_s / 3600:.2f} h, "
+                  f"separation {fleet.spec.separation_m:g} m")
+
+
 def _plan_fleet(args: argparse.Namespace, spec: Any, chart: Any) -> int:
     """`plan` of a spec with [[boat]] tables: the split, each boat's mission files (NAME-BOAT.*) and NAME.json."""
     import json
@@ -310,6 +322,8 @@ def _plan_fleet(args: argparse.Namespace, spec: Any, chart: Any) -> int:
                                               boat.boat.vessel.hazard_clearance_m, storage)
                 report["files"].update({f"{fmt}-{tag}": str(out_dir / path.name) for fmt, path in written.items()})
             report["fleet"]["boats"][k]["mission"] = mission_summary(missions[0], fences)
+        fleet_png(fleet, stage / f"{spec.name}.png")
+        report["files"]["picture"] = str(out_dir / f"{spec.name}.png")
         write_text(stage / f"{spec.name}.json", json.dumps(report, indent=1))
     report["files"]["report"] = str(out_dir / f"{spec.name}.json")
     if args.json:
@@ -324,10 +338,12 @@ def _plan_fleet(args: argparse.Namespace, spec: Any, chart: Any) -> int:
               f"about {b.duration_s / 3600:.2f} h at {b.boat.vessel.cruise_speed_mps:g} m/s{wait}")
     near = f"{f['nearest_approach_m']:.0f} m" if f["nearest_approach_m"] is not None else "-"
     print(f"makespan {fleet.makespan_s / 3600:.2f} h; nearest approach of two boats {near} (separation "
-          f"{spec.separation_m:g} m); split in {fleet.split.time_s:.1f} s")
+          f"{spec.separation_m:g} m kept with each boat up to {spec.track_error_m:g} m off its line and "
+          f"{spec.slack_s:g} s off its time); split in {fleet.split.time_s:.1f} s")
     for p in fleet.parted.conflicts:
         print(f"warning: boats {p.a} and {p.b} come {p.distance_m:.0f} m apart {p.t_s / 60:.0f} min after the start, "
-              f"nearer than the separation {spec.separation_m:g} m: no wait at the start parts them", file=sys.stderr)
+              f"nearer than the separation {spec.separation_m:g} m and twice the track error {spec.track_error_m:g} m: no "
+              "wait at the start parts them", file=sys.stderr)
     for b in fleet.boats:
         for finding in (b.check.alarms if b.check is not None else ()):
             print(f"warning: boat {b.boat.name}: check found {finding.line()}", file=sys.stderr)

@@ -388,16 +388,28 @@ def cmd_sim(args: argparse.Namespace) -> int:
 
 
 def cmd_sitl_ardupilot(args: argparse.Namespace) -> int:
-    """``usvmission sitl ardupilot --home LAT,LON [--speedup N]``."""
+    """``usvmission sitl ardupilot --home LAT,LON [--speedup N] [--instance I] [--sysid N] [--serial1 URL]``."""
+    from pathlib import Path
+
     from usvmission.sim import ardupilot
 
-    sitl = ardupilot.start(args.home[0], args.home[1], args.speedup)
-    print(f"ArduPilot Rover SITL (motorboat) listening: connect with --connect {sitl.url}", flush=True)
+    if args.instance < 0 or args.instance > 100:
+        raise InputError(f"--instance {args.instance}: must be 0 to 100 (its ports are 5760 + 10 x instance)")
+    sitl = ardupilot.start(args.home[0], args.home[1], args.speedup, instance=args.instance,
+                           workdir=Path.cwd() / (f"sitl-run-{args.instance}" if args.instance else "sitl-run"),
+                           serial1=args.serial1, params={"SYSID_THISMAV": args.sysid} if args.sysid != 1 else None)
+    serial1 = f"; SERIAL1 to {args.serial1}" if args.serial1 else ""
+    # the simulation runs only once SERIAL0 has a client: with SERIAL1 the link, this process is that client
+    drain = sitl.serial0_client() if args.serial1 else None
+    print(f"ArduPilot Rover SITL (motorboat, SYSID_THISMAV {args.sysid}) listening: connect with --connect "
+          f"{sitl.url}{serial1}", flush=True)
     try:
         sitl.process.wait()
     except KeyboardInterrupt:
         pass
     finally:
+        if drain is not None:
+            drain.close()
         sitl.stop()
     return 0
 
@@ -477,4 +489,11 @@ def add_commands(sub: Any) -> None:
     ap = sitl.add_parser("ardupilot", help="start ArduPilot Rover SITL as a motorboat (ardurover on PATH or $ARDUROVER)")
     ap.add_argument("--home", action=LatLon, required=True, metavar="LAT,LON", help="where the boat starts, decimal degrees")
     ap.add_argument("--speedup", type=float, default=1.0, help="ArduPilot SITL speed-up (default 1)")
+    ap.add_argument("--instance", type=int, default=0, metavar="I",
+                    help="SITL's -I: its ports move up by 10 x I, so several boats run side by side (default 0)")
+    ap.add_argument("--sysid", type=int, default=1, choices=range(1, 256), metavar="N",
+                    help="its SYSID_THISMAV (default 1; several boats sharing a link differ by it)")
+    ap.add_argument("--serial1", metavar="URL",
+                    help="SITL's --serial1, such as udpclient:127.0.0.1:14550: SERIAL1 sends there, as a telemetry "
+                         "radio would (several boats to one port: one link for `bridge`) (default: TCP 5762 + 10 x I)")
     ap.set_defaults(handler=cmd_sitl_ardupilot)

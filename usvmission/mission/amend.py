@@ -220,7 +220,7 @@ def amend_mission(held: Mission, current: int, boat: tuple[float, float], change
         sensing = {j + 1 if j >= k else j for j in sensing}
         added_at = [j + 1 if j >= k else j for j in added_at] + [k]
     items, origin, rerouted, added = _items(held, current, stops, areas, frame, route, radius, set(added_at))
-    mission = replace(held, items=renumber(items, MissionType.MISSION),
+    mission = replace(held, items=renumber(items, MissionType.MISSION), eta_s=(),
                       task_items={k: origin.index(v) for k, v in held.task_items.items() if v in origin})
     return Amended(mission, tuple(origin), current, tuple(added), tuple(removed + in_no_go), tuple(in_no_go),
                    rerouted, tuple(notes))

@@ -54,7 +54,8 @@ def rally_items(points: list[tuple[float, float]]) -> tuple[MissionItem, ...]:
 def mission_from_plan(result: PlanResult, params: MissionParams = MissionParams(),
                       split: bool = False) -> tuple[Mission, Fences | None]:
     """
-    Build the mission of a plan: waypoints (turn arcs densified), the hold at each task point, and each survey's
+    Build the mission of a plan: waypoints (turn arcs densified), the hold at each task point (and at the start,
+    a waypoint there, where the start has a ``dwell_s``: a fleet boat's wait), and each survey's
     ``line_start`` / ``line_end`` command after its lines' first and last waypoints (those are never densified).
 
     Raises
@@ -73,13 +74,17 @@ def mission_from_plan(result: PlanResult, params: MissionParams = MissionParams(
                  if t.arc_safe and t.turn.feasible and t.waypoint_index not in stops and t.waypoint_index not in marks]
     index: dict[int, int] = {}
     points = densified_waypoints(route.lonlat, stops, turns, index)
+    spec = result.spec
+    if spec.start_known and spec.start.dwell_s > 0:  # held at the start first (a fleet boat's wait): where it is
+        points.insert(0, (spec.start.lat_deg, spec.start.lon_deg, spec.start.dwell_s, None))
+        index = {k: v + 1 for k, v in index.items()}
     after: dict[int, list[MissionItem]] = {}
     for s, e, k in route.lines:
         survey = result.spec.surveys[k]
         for at, action in ((s, survey.line_start), (e, survey.line_end)):
             if action is not None:
                 after.setdefault(index.get(at, -1), []).append(action.item())
-    spec = result.spec  # home: the start, or where the first survey's first line (or its run-in) begins
+    # home: the start, or where the first survey's first line (or its run-in) begins
     home = (spec.start.lat_deg, spec.start.lon_deg) if spec.start_known else \
         (to_e7(float(route.lonlat[0, 1])) / 1e7, to_e7(float(route.lonlat[0, 0])) / 1e7)
     items, tasks = mission_items(home, points, vessel, params, after, check_limit=not split)
@@ -94,8 +99,42 @@ def mission_from_plan(result: PlanResult, params: MissionParams = MissionParams(
     goal = result.spec.goal  # the rally point: the goal, or with an open end the start
     rally = rally_items([(goal.lat_deg, goal.lon_deg) if goal is not None else home]) if params.rally else ()
     mission = Mission(home[0], home[1], items, fence, rally, tasks, vehicle_parameters(vessel, fence=bool(fence)),
-                      vessel.cruise_speed_mps, params.dialect)
+                      vessel.cruise_speed_mps, params.dialect,
+                      item_etas_s(result, items, points, index, home_first=params.dialect == "ardupilot"), spec.depart_s)
     return mission, fences
+
+
+def item_etas_s(result: PlanResult, items: tuple[MissionItem, ...], points: list[tuple[float, float, float, str | None]],
+                index: dict[int, int], home_first: bool = True) -> tuple[float, ...]:
+    """
+    When the boat reaches each item, seconds after it leaves: each route waypoint at the plan's own time for it
+    (over the ground in its current, holds and the wait at the start included), a turn's arc points between by
+    distance, a command item at the time of the waypoint before it, home at 0.
+    """
+    times = result.leg_times_s()
+    if not times:
+        return ()
+    wait = result.spec.start.dwell_s if result.spec.start_known else 0.0
+    t0 = times[0][0]
+    known = {index[k]: times[k - 1][1] - t0 + wait for k in range(1, len(times) + 1) if k in index}
+    if wait > 0:
+        known[0] = 0.0  # the hold at the start: there at once
+    at = np.array([[lat, lon] for lat, lon, _, _ in points], dtype=float).reshape(-1, 2)
+    metres = (at - at[:1]) * [110_540.0, 111_320.0 * np.cos(np.radians(at[0, 0]))] if len(at) else at
+    along = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(metres, axis=0).T))]) if len(at) else np.zeros(0)
+    pins = sorted(known)
+    eta_points = np.interp(along, along[pins], [known[p] for p in pins]) if pins else np.zeros(len(at))
+    out: list[float] = []
+    nav = 0
+    for k, it in enumerate(items):
+        if k == 0 and home_first:
+            out.append(0.0)
+        elif it.command == MavCmd.NAV_WAYPOINT and nav < len(eta_points):
+            out.append(round(float(eta_points[nav]), 1))
+            nav += 1
+        else:
+            out.append(out[-1] if out else 0.0)
+    return tuple(out)
 
 
 def missions_from_plan(result: PlanResult, params: MissionParams = MissionParams()) -> tuple[tuple[Mission, ...],

@@ -120,7 +120,7 @@ def write_mission_files(mission: Any, stem: Path, formats: tuple[str, ...], trac
 
             out["rtz"] = stem.with_suffix(".rtz")
             write_rtz(route_points(mission), out["rtz"], stem.name,
-                      VesselProfile().hazard_clearance_m if xtd_m is None else xtd_m)
+                      VesselProfile().hazard_clearance_m if xtd_m is None else xtd_m, mission.depart_s)
     if mission.vehicle_params and {"plan", "waypoints"} & set(formats):
         out["param"] = stem.with_suffix(".param")
         write_params(mission.vehicle_params, out["param"],

@@ -143,6 +143,14 @@ class Mission:
     vehicle_params: dict[str, float] = field(default_factory=dict)
     cruise_speed_mps: float = 0.0
     dialect: str = "ardupilot"
+    #: When the boat is at each item, seconds after it leaves (its arrival at a waypoint; a command item the time
+    #: of the waypoint before it), one an item, or none; and the departure (s since 1970 UTC) where the plan had one.
+    eta_s: tuple[float, ...] = ()
+    depart_s: float | None = None
+
+    def etas(self) -> tuple[float, ...] | None:
+        """:attr:`eta_s` where it has one time an item (a mission changed since has none)."""
+        return self.eta_s if self.eta_s and len(self.eta_s) == len(self.items) else None
 
     def waypoints(self) -> list[MissionItem]:
         """The NAV_WAYPOINT items after home."""

@@ -276,7 +276,7 @@ def resume_mission(plan: Mission, leg_to: int, stop: tuple[float, float], boat: 
             items.append(it)
             seqs.append(it.seq)
     numbered = renumber(items, MissionType.MISSION)
-    mission = replace(plan, home_lat_deg=boat[0], home_lon_deg=boat[1], items=numbered,
+    mission = replace(plan, home_lat_deg=boat[0], home_lon_deg=boat[1], items=numbered, eta_s=(),
                       task_items={k: seqs.index(v) for k, v in plan.task_items.items() if v >= leg_to})
     return Resumed(mission, tuple(seqs), rlat, rlon, slat, slon, leg_to, done_m - back,
                    tuple((float(a), float(o)) for a, o in transit), tuple(on))

@@ -23,6 +23,8 @@ class RoutePoint:
     name: str = ""
     hold_s: float = 0.0
     arrived_radius_m: float = 0.0
+    #: When the boat is there, seconds after it leaves (None: not known).
+    eta_s: float | None = None
 
 
 def route_points(mission: Mission) -> list[RoutePoint]:
@@ -32,10 +34,11 @@ def route_points(mission: Mission) -> list[RoutePoint]:
     the bridge's NMEA WPL / RTE alike).
     """
     names = {seq: name for name, seq in mission.task_items.items()}
-    out = [RoutePoint(mission.home_lat_deg, mission.home_lon_deg, "home")]
+    etas = mission.etas()
+    out = [RoutePoint(mission.home_lat_deg, mission.home_lon_deg, "home", eta_s=0.0 if etas else None)]
     for k, it in enumerate(mission.waypoints(), start=1):
         out.append(RoutePoint(it.lat_deg, it.lon_deg, names.get(it.seq) or f"WP{k}", float(it.param1),
-                              float(it.param2)))
+                              float(it.param2), etas[it.seq] if etas else None))
     return out
 
 

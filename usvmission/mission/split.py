@@ -98,5 +98,5 @@ def split_mission(mission: Mission, item_limit: int,
         old_to_new = {old: new for new, old in org.items()}
         tasks = {name: old_to_new[seq] for name, seq in mission.task_items.items() if seq in old_to_new}
         out.append(replace(mission, home_lat_deg=lat, home_lon_deg=lon, items=renumber(part, MissionType.MISSION),
-                           task_items=tasks))
+                           task_items=tasks, eta_s=()))  # a part's times would count from the first part's start
     return tuple(out)

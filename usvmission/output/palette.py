@@ -37,6 +37,10 @@ LANE: RGBA = (0.50, 0.10, 0.60, 1.0)
 SURVEY_AREA: RGBA = (0.45, 0.0, 0.55, 1.0)
 SURVEY_LINE: RGBA = (0.05, 0.25, 0.75, 1.0)
 TRANSIT: RGBA = (0.45, 0.45, 0.45, 1.0)
+#: A fleet's boats, one colour each (in turn; none of them a route's red or a survey line's blue).
+BOATS: tuple[RGBA, ...] = ((0.90, 0.45, 0.0, 1.0), (0.10, 0.60, 0.10, 1.0), (0.55, 0.15, 0.65, 1.0),
+                           (0.0, 0.60, 0.70, 1.0), (0.65, 0.45, 0.20, 1.0), (0.85, 0.20, 0.55, 1.0))
+NEAREST: RGBA = (0.05, 0.05, 0.05, 1.0)
 
 #: Hex cells (grid pictures only): navigable light blue, darker by eq. (2) weight; unnavigable by why.
 CELL_NAVIGABLE: RGBA = (0.82, 0.90, 1.0, 1.0)

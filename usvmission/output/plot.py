@@ -375,6 +375,36 @@ def _finish(fig: Any, ax: Any, model: Model, path: str | Path, title: str, extra
     _save(fig, path)
 
 
+def fleet_picture(model: Model, path: str | Path, boats: Sequence[tuple[str, npt.NDArray[np.float64]]],
+                  nearest: tuple[tuple[float, float], tuple[float, float], str] | None = None, title: str = "") -> None:
+    """
+    A fleet's plan over the chart: each boat's route in its own colour from its labelled start, and the two places
+    where the nearest two boats are at the moment they are nearest, joined and labelled.
+    """
+    from matplotlib.lines import Line2D
+
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(9, 9))
+    extra = _model_base(ax, model, [xy for _, xy in boats])
+    for k, (name, xy) in enumerate(boats):
+        colour = palette.BOATS[k % len(palette.BOATS)]
+        extra.append(Line2D([], [], color=colour, linewidth=1.6, label=f"boat {name}"))
+        ax.plot(xy[:, 0], xy[:, 1], "-", color=colour, linewidth=1.6, zorder=5)
+        ax.plot([xy[0, 0]], [xy[0, 1]], "o", color=colour, markersize=6, zorder=6)
+        label = ax.annotate(name, (xy[0, 0], xy[0, 1]), xytext=(4, 4), textcoords="offset points", fontsize=8,
+                            weight="bold", bbox={"boxstyle": "round,pad=0.15", "fc": (1, 1, 1, 0.75), "ec": "none"},
+                            zorder=7)
+        label._usv_label = True
+    if nearest is not None:
+        (xa, ya), (xb, yb), text = nearest
+        extra.append(Line2D([], [], color=palette.NEAREST, linestyle="--", marker="x", label="nearest two boats come"))
+        ax.plot([xa, xb], [ya, yb], "--x", color=palette.NEAREST, linewidth=1.0, markersize=6, zorder=6)
+        label = ax.annotate(text, ((xa + xb) / 2, (ya + yb) / 2), xytext=(6, -12), textcoords="offset points",
+                            fontsize=7, bbox={"boxstyle": "round,pad=0.15", "fc": (1, 1, 1, 0.8), "ec": "none"}, zorder=7)
+        label._usv_label = True
+    _finish(fig, ax, model, path, title, extra)
+
+
 def grid_picture(model: Model, path: str | Path) -> None:
     """The labelled, weighted hex grid with the chart's land on top (paper Fig. 4)."""
     from matplotlib.patches import Patch

@@ -63,7 +63,7 @@ def _current(result: PlanResult) -> dict[str, Any]:
 
 def _eta(result: PlanResult) -> list[dict[str, Any]]:
     """When the boat reaches each waypoint: seconds after departure (and the time, with a departure)."""
-    from usvmission.tide.source import iso_utc
+    from usvmission.units import iso_utc
 
     depart = result.spec.depart_s
     times = result.leg_times_s()

@@ -23,7 +23,7 @@ from usvmission.routing.check import CheckReport, Finding, check_route, merge_fi
 from usvmission.routing.sailed import SailParams
 from usvmission.tide.clock import TideClock
 from usvmission.tide.current import Current, sail_times_s
-from usvmission.tide.source import iso_utc
+from usvmission.units import iso_utc
 from usvmission.vessel import VesselProfile
 
 #: Tide heights are judged in steps of this (m), rounded down (the lowest water, the deepest requirement).

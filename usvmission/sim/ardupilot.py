@@ -95,13 +95,16 @@ class ArduPilotSitl:
 
 
 def start(home_lat: float, home_lon: float, speedup: float = 1.0, instance: int = 0,
-          workdir: Path | None = None, timeout_s: float = 30.0, serial1: str | None = None) -> ArduPilotSitl:
+          workdir: Path | None = None, timeout_s: float = 30.0, serial1: str | None = None,
+          params: dict[str, float] | None = None) -> ArduPilotSitl:
     """
     Start ``ardurover --model motorboat`` at a home position; wait until it listens on TCP 5760+10*instance.
 
     Every port it opens moves with ``instance`` (TCP 5760/5762/5763 and UDP 5501, plus 10 x instance), so
     instances side by side do not collide. ``serial1`` is SITL's ``--serial1`` (``udpclient:127.0.0.1:PORT``
-    sends SERIAL1 to a GCS there). The autopilot's output goes to ``ardurover.log`` in ``workdir``.
+    sends SERIAL1 to a GCS there). ``params`` are set at boot after the default files (``SYSID_THISMAV`` for
+    one of several boats on a link), from ``usvmission.parm`` in ``workdir``. The autopilot's output goes to
+    ``ardurover.log`` in ``workdir``.
 
     Raises
     ------
@@ -111,12 +114,16 @@ def start(home_lat: float, home_lon: float, speedup: float = 1.0, instance: int 
     binary = find_binary()
     if binary is None:
         raise ArduPilotNotFound("no ardurover binary: put it on PATH or set ARDUROVER (usvmission never downloads ArduPilot)")
-    params = find_params(binary)
     wd = workdir or Path.cwd() / "sitl-run"
     wd.mkdir(parents=True, exist_ok=True)
     port = 5760 + 10 * instance
+    defaults = [str(p) for p in find_params(binary)]
+    if params:
+        own = wd / "usvmission.parm"
+        own.write_text("".join(f"{name} {value:g}\n" for name, value in params.items()))
+        defaults.append(str(own))
     cmd = [str(binary), "-w", "--model", "motorboat", "--home", f"{home_lat},{home_lon},0,0",
-           "--defaults", ",".join(str(p) for p in params), f"-I{instance}", "--speedup", str(speedup)]
+           "--defaults", ",".join(defaults), f"-I{instance}", "--speedup", str(speedup)]
     if serial1:
         cmd += ["--serial1", serial1]
     with open(wd / "ardurover.log", "wb") as log:

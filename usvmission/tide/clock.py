@@ -17,7 +17,8 @@ import numpy.typing as npt
 from usvmission.charts.chart import CellInfo
 from usvmission.errors import TideDatumError, TideError
 from usvmission.tide.datum import datum_label, datum_name
-from usvmission.tide.source import HeightSeries, TideSource, TideStation, iso_utc
+from usvmission.tide.source import HeightSeries, TideSource, TideStation
+from usvmission.units import iso_utc
 
 FloatArray = npt.NDArray[np.float64]
 

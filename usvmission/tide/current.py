@@ -3,7 +3,7 @@ Currents: the water's motion, and the time a boat takes over the ground through 
 
 A current is a constant vector (``--current 0.8@45``: 0.8 m/s setting toward 045 deg true) or a field from a
 CSV of points (``lat,lon,speed_mps,toward_deg`` and, optionally, ``time`` for a field that changes: linear in
-time between its snapshots). Between points the current is the inverse-distance mean of the nearest within
+time between its snapshots) or from an ocean model's NetCDF (:mod:`usvmission.tide.netcdf`). Between points the current is the inverse-distance mean of the nearest within
 :data:`REACH_M`; a place farther than that from every point is not covered, and is refused.
 
 Over the ground a boat steering to hold its track at ``V`` through the water makes ``c_along + sqrt(V^2 -
@@ -24,7 +24,8 @@ import numpy.typing as npt
 
 from usvmission.errors import CurrentError, TideFileError
 from usvmission.geo import geodesic_distance_m, geodesic_distances_m
-from usvmission.tide.source import iso_utc, parse_time_s
+from usvmission.tide.source import parse_time_s
+from usvmission.units import iso_utc
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -122,9 +123,14 @@ def parse_current(text: str) -> Current:
     return read_current(text)
 
 
+#: File endings read as NetCDF (:mod:`usvmission.tide.netcdf`).
+NETCDF_SUFFIXES = (".nc", ".nc4", ".cdf", ".netcdf")
+
+
 def read_current(path: str | Path) -> Current:
     """
-    A CSV of ``lat,lon,speed_mps,toward_deg`` rows (and ``time``, ISO 8601 with its zone, for snapshots).
+    A CSV of ``lat,lon,speed_mps,toward_deg`` rows (and ``time``, ISO 8601 with its zone, for snapshots), or a
+    NetCDF field (``.nc``: :func:`~usvmission.tide.netcdf.read_current_netcdf`).
 
     Raises
     ------
@@ -132,6 +138,10 @@ def read_current(path: str | Path) -> Current:
         Missing, unreadable or malformed (the line named).
     """
     p = Path(path)
+    if p.suffix.lower() in NETCDF_SUFFIXES:
+        from usvmission.tide.netcdf import read_current_netcdf
+
+        return read_current_netcdf(p)
     try:
         rows = list(csv.DictReader(p.read_text(encoding="utf-8").splitlines()))
     except (OSError, UnicodeDecodeError) as exc:

@@ -17,7 +17,8 @@ import numpy as np
 import numpy.typing as npt
 
 from usvmission.errors import TideError
-from usvmission.tide.source import TideStation, iso_utc
+from usvmission.tide.source import TideStation
+from usvmission.units import iso_utc
 
 FloatArray = npt.NDArray[np.float64]
 

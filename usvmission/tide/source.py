@@ -100,11 +100,6 @@ def parse_time_s(text: str, what: str = "time") -> float:
     return t.timestamp()
 
 
-def iso_utc(t_s: float) -> str:
-    """Seconds since 1970 as ``2026-12-21T14:30:00Z``."""
-    return dt.datetime.fromtimestamp(round(t_s), dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
-
-
 def read_tide(path: str | Path) -> TideSource:
     """
     Read a tide station (``.json``) or a height series (``.csv``).

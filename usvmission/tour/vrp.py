@@ -16,7 +16,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import numpy.typing as npt
@@ -59,7 +59,7 @@ def split_jobs(distance_m: FloatArray, starts: Sequence[int], speeds_mps: Sequen
                params: SplitParams = SplitParams(), order: Sequence[int] | None = None) -> Split:
     """
     Share ``jobs`` among boats starting at matrix places ``starts`` with speeds ``speeds_mps``, the latest finish
-    as early as possible.
+    as early as possible: the first of :func:`split_candidates`.
 
     Parameters
     ----------
@@ -75,6 +75,17 @@ def split_jobs(distance_m: FloatArray, starts: Sequence[int], speeds_mps: Sequen
     TourError
         No boat can reach a job (its name is given), or the solver found no solution.
     """
+    return split_candidates(distance_m, starts, speeds_mps, jobs, params, order)[0]
+
+
+def split_candidates(distance_m: FloatArray, starts: Sequence[int], speeds_mps: Sequence[float], jobs: Sequence[Job],
+                     params: SplitParams = SplitParams(), order: Sequence[int] | None = None) -> tuple[Split, ...]:
+    """
+    Every split the search found, the earliest makespan first: tabu search from OR-Tools' own first solution,
+    tabu search from the route-first cut, and the cut itself (each boat one stretch of ``order``, so boats work
+    apart: the one to keep where boats on interleaved lines would have to wait for each other). Parameters and
+    errors as :func:`split_jobs`.
+    """
     t0 = time.perf_counter()
     d = np.asarray(distance_m, dtype=np.float64)
     boats = len(starts)
@@ -87,21 +98,19 @@ def split_jobs(distance_m: FloatArray, starts: Sequence[int], speeds_mps: Sequen
     sequence = list(order) if order is not None else nearest_order(d, int(starts[0]), jobs)
     seed = split_sequence(d, [int(s) for s in starts], list(speeds_mps), jobs, sequence)
     share_s = params.time_limit_s / 2
-    found = [_solve(net, boats, speeds_mps, None, share_s), _solve(net, boats, speeds_mps, seed, share_s)]
-    best: tuple[float, list[tuple[Visit, ...]], list[tuple[float, float]]] | None = None
+    found = [_solve(net, boats, speeds_mps, None, share_s), _solve(net, boats, speeds_mps, seed, share_s),
+             [tuple(v) for v in seed]]
+    splits: list[Split] = []
     for visits in found:
-        if visits is None:
+        if visits is None or any(s.visits == tuple(visits) for s in splits):
             continue
         timed = [boat_time_s(d, int(s), v, jobs, sp) for s, v, sp in zip(starts, visits, speeds_mps)]
-        span = max(t for t, _ in timed)
-        if best is None or span < best[0]:
-            best = (span, visits, timed)
-    if best is None:
+        if all(math.isfinite(t) for t, _ in timed):
+            splits.append(Split(tuple(visits), tuple(t for t, _ in timed), tuple(m for _, m in timed), 0.0))
+    if not splits:
         raise TourError(f"the fleet split found no solution for {len(jobs)} jobs and {boats} boats")
-    _, visits, timed = best
-    if any(not math.isfinite(t) for t, _ in timed):
-        raise TourError("the fleet split left a job no boat of its share can reach")
-    return Split(tuple(visits), tuple(t for t, _ in timed), tuple(m for _, m in timed), time.perf_counter() - t0)
+    took = time.perf_counter() - t0
+    return tuple(replace(s, time_s=took) for s in sorted(splits, key=lambda s: s.makespan_s))
 
 
 @dataclass(frozen=True)

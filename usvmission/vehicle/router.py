@@ -17,6 +17,11 @@ With an NMEA output (``--nmea-out udpout:HOST:PORT``; OpenCPN listens on UDP 101
 GGA, VTG and HDT sentences from the vehicle's telemetry once a second, and, given a plan, the active route as WPL
 and RTE sentences (:mod:`usvmission.vehicle.nmea`).
 
+Several vehicles may share the link (a multipoint radio, or SITL instances sending to one UDP port), each with its
+own SYSID_THISMAV, and the bridge may hold several vehicle links (``--connect`` again): every vehicle is forwarded
+to every GCS, each is watched on its own (its warnings under its own system id, its own plan's corridor and route
+with ``--plan SYSID:FILE``), and the NMEA output follows one of them (``--nmea-sysid``, by default the first heard).
+
 An endpoint that fails (a GCS gone, a serial port unplugged) is counted and reopened; the bridge keeps running.
 """
 
@@ -50,8 +55,23 @@ MAV_SEVERITY_NOTICE = 5
 MISSION_ACK_ACCEPTED = 0
 #: Seconds between two judgements of the AIS traffic (positions may come at 10 Hz and more).
 AIS_JUDGE_S = 1.0
+MAV_TYPE_GCS = 6
 #: A position check: (lat, lon) -> a short warning (at most 50 characters, a STATUSTEXT), or None.
 Watch = Callable[[float, float], str | None]
+#: A mission's waypoints ``(seq, lat, lon)``.
+RoutePoints = list[tuple[int, float, float]]
+
+
+@dataclass
+class Watched:
+    """What the bridge keeps of one vehicle on its link(s)."""
+
+    sysid: int
+    #: The last warning said for it (said again only once it changes).
+    warned: str | None = None
+    #: Its MISSION_CURRENT.
+    mission_seq: int = 0
+    ais_judged_s: float = 0.0
 
 
 @dataclass
@@ -139,14 +159,18 @@ class Router:
     Parameters
     ----------
     vehicle_url
-        The vehicle's link, as pymavlink opens it (serial, UDP, TCP).
+        The vehicle's link, as pymavlink opens it (serial, UDP, TCP), or several links (one vehicle each, or
+        several on one).
     out_urls
         Ground-station endpoints (``udpout:127.0.0.1:14550`` for QGC on this machine, ``udpin:`` for a remote
         GCS, ``tcpin:``).
     local_url
         The endpoint for usvmission's own commands (None: none).
     watch
-        Checked on every vehicle position; its warnings go to every GCS as STATUSTEXT and to ``notify``.
+        Checked on every vehicle's positions; its warnings go to every GCS as STATUSTEXT (under that vehicle's
+        system id) and to ``notify``.
+    watches
+        A check for one vehicle only, by its system id (its plan's corridor), after ``watch``.
     notify
         Called with each line the bridge has to say (warnings, mission changes).
     nmea_out, nmea
@@ -156,26 +180,37 @@ class Router:
         the chart plotter as it came; a target under the CPA limits is warned of to every GCS.
     route
         The mission's waypoints ``(seq, lat, lon)``: the CPA is also judged along the part still to sail.
+    routes
+        A vehicle's own mission waypoints, by its system id (instead of ``route`` for it).
+    nmea_sysid
+        The vehicle the NMEA output follows (None: the first one heard).
     """
 
-    def __init__(self, vehicle_url: str, out_urls: list[str], local_url: str | None = DEFAULT_LOCAL,
+    def __init__(self, vehicle_url: str | list[str], out_urls: list[str], local_url: str | None = DEFAULT_LOCAL,
                  watch: Watch | None = None, notify: Callable[[str], None] | None = None,
                  nmea_out: str | None = None, nmea: NmeaFeed | None = None, ais: AisWatch | None = None,
-                 ais_feed: AisFeed | None = None, route: list[tuple[int, float, float]] | None = None) -> None:
-        self.vehicle = Endpoint("vehicle", vehicle_url)
+                 ais_feed: AisFeed | None = None, route: RoutePoints | None = None,
+                 watches: dict[int, Watch] | None = None, routes: dict[int, RoutePoints] | None = None,
+                 nmea_sysid: int | None = None) -> None:
+        urls = [vehicle_url] if isinstance(vehicle_url, str) else list(vehicle_url)
+        if not urls:
+            raise LinkError("the bridge needs a vehicle link (--connect)")
+        self.vehicles = [Endpoint("vehicle" if len(urls) == 1 else f"vehicle{k + 1}", url) for k, url in enumerate(urls)]
+        self.vehicle = self.vehicles[0]
         self.gcs = [Endpoint(f"out{k + 1}", url) for k, url in enumerate(out_urls)]
         if local_url:
             self.gcs.append(Endpoint("usvmission", local_url))
-        self.endpoints = [self.vehicle, *self.gcs]
+        self.endpoints = [*self.vehicles, *self.gcs]
         for ep in self.endpoints:  # the link's own check: a typo must not open a log file or a wrong socket
             if not CONNECTION.match(ep.url):
                 raise LinkError(f"{ep.name} {ep.url!r} is not a connection string; use {CONNECTION_FORMS}")
         self.seen: dict[int, Endpoint] = {}
-        self.vehicle_system: int | None = None
+        #: The vehicles heard, by system id, in the order first heard.
+        self.watched: dict[int, Watched] = {}
         self.watch = watch
+        self.watches = dict(watches or {})
         self.notify = notify
-        self.warned: str | None = None
-        self.encoder: Any = None
+        self.encoders: dict[int, Any] = {}
         self.beat_at_s = 0.0
         self.beat: Any = None
         self.nmea = nmea or (NmeaFeed() if nmea_out else None)
@@ -185,9 +220,9 @@ class Router:
         self.ais = ais
         self.ais_feed = ais_feed
         self.ais_retry_at_s = 0.0
-        self.ais_judged_s = 0.0
         self.mission_route = route or []
-        self.mission_seq = 0
+        self.routes = dict(routes or {})
+        self.nmea_sysid = nmea_sysid
         if nmea_out:
             host, sep, port = nmea_out.removeprefix("udpout:").rpartition(":")
             if not nmea_out.startswith("udpout:") or not sep or not port.isdigit():
@@ -226,44 +261,60 @@ class Router:
             for ep in self.endpoints:
                 if ep is not src:
                     ep.write(buf)
-        if src is self.vehicle:
+        if src in self.vehicles:
             self._from_vehicle(msg, target)
+
+    @property
+    def vehicle_system(self) -> int | None:
+        """The first vehicle heard (None before any)."""
+        return next(iter(self.watched), None)
 
     def _from_vehicle(self, msg: Any, target: int) -> None:
         kind = msg.get_type()
-        if self.nmea is not None:
+        sysid = int(msg.get_srcSystem()) if hasattr(msg, "get_srcSystem") else 1
+        if kind == "HEARTBEAT" and sysid not in self.watched and msg.type != MAV_TYPE_GCS:
+            self.watched[sysid] = Watched(sysid)
+        me = self.watched.get(sysid) or Watched(sysid)
+        followed = self.nmea_sysid if self.nmea_sysid is not None else self.vehicle_system
+        if self.nmea is not None and (followed is None or sysid == followed):
             self.nmea.update(msg)
             self._send_nmea()
-        if kind == "HEARTBEAT" and self.vehicle_system is None and msg.type != 6:  # 6: MAV_TYPE_GCS
-            self.vehicle_system = msg.get_srcSystem()
-        elif kind == "MISSION_ACK" and msg.type == MISSION_ACK_ACCEPTED and target:
+        if kind == "MISSION_ACK" and msg.type == MISSION_ACK_ACCEPTED and target:
             uploader = self.seen.get(target)
             what = {0: "mission", 1: "fence", 2: "rally points"}.get(int(getattr(msg, "mission_type", 0)), "mission")
             text = f"{what} changed by GCS {target}: re-read it"
-            self.say(text, MAV_SEVERITY_NOTICE, exclude=uploader)
+            self.say(text, MAV_SEVERITY_NOTICE, exclude=uploader, sysid=sysid)
         elif kind == "MISSION_CURRENT":
-            self.mission_seq = int(msg.seq)
+            me.mission_seq = int(msg.seq)
         elif kind == "GLOBAL_POSITION_INT" and (msg.lat or msg.lon):  # 0, 0: no fix yet
-            if self.watch is not None:
-                note = self.watch(msg.lat / 1e7, msg.lon / 1e7)
-                if note and note != self.warned:
-                    self.say(note, MAV_SEVERITY_WARNING)
-                self.warned = note
+            checks = [w for w in (self.watch, self.watches.get(sysid)) if w is not None]
+            if checks:
+                lat, lon = msg.lat / 1e7, msg.lon / 1e7
+                note = next((n for n in (check(lat, lon) for check in checks) if n), None)
+                if note and note != me.warned:
+                    self.say(self._named(sysid, note), MAV_SEVERITY_WARNING, sysid=sysid)
+                me.warned = note
             if self.ais is not None:
-                self._judge_traffic(msg)
+                self._judge_traffic(msg, me)
 
-    def _judge_traffic(self, msg: Any) -> None:
-        """Our boat's CPA with every AIS target, at most once a second."""
+    def _named(self, sysid: int, note: str) -> str:
+        """A warning about one vehicle, its system id in front where the bridge serves several (or watches one
+        vehicle's own plan)."""
+        return f"{sysid}: {note}" if len(self.watched) > 1 or self.watches or self.routes else note
+
+    def _judge_traffic(self, msg: Any, me: Watched) -> None:
+        """A vehicle's CPA with every AIS target, at most once a second."""
         from usvmission.traffic.encounter import OwnShip
 
         now = time.monotonic()
-        if self.ais is None or now - self.ais_judged_s < AIS_JUDGE_S:
+        if self.ais is None or now - me.ais_judged_s < AIS_JUDGE_S:
             return
-        self.ais_judged_s = now
+        me.ais_judged_s = now
         own = OwnShip(msg.lat / 1e7, msg.lon / 1e7, msg.vy / 100.0, msg.vx / 100.0, now)
-        ahead = [(lat, lon) for seq, lat, lon in self.mission_route if seq >= self.mission_seq]
+        route = self.routes.get(me.sysid, self.mission_route)
+        ahead = [(lat, lon) for seq, lat, lon in route if seq >= me.mission_seq]
         for enc in self.ais.judge(own, ahead):
-            self.say(enc.short(), MAV_SEVERITY_WARNING)
+            self.say(self._named(me.sysid, enc.short()), MAV_SEVERITY_WARNING, sysid=me.sysid)
 
     def _read_ais(self) -> None:
         """The feed's waiting lines: judged, and forwarded to the chart plotter as they came."""
@@ -297,15 +348,18 @@ class Router:
             except OSError:
                 pass  # nobody listening yet: a chart plotter may start later
 
-    def say(self, text: str, severity: int, exclude: Endpoint | None = None) -> None:
-        """A STATUSTEXT from the bridge (under the vehicle's system id) to every GCS, and a line to ``notify``."""
+    def say(self, text: str, severity: int, exclude: Endpoint | None = None, sysid: int | None = None) -> None:
+        """A STATUSTEXT from the bridge (under vehicle ``sysid``'s system id, by default the first vehicle's) to
+        every GCS, and a line to ``notify``."""
         from pymavlink.dialects.v20 import ardupilotmega as v20
 
         if self.notify:
             self.notify(text)
-        if self.encoder is None or self.encoder.srcSystem != (self.vehicle_system or 1):
-            self.encoder = v20.MAVLink(None, srcSystem=self.vehicle_system or 1, srcComponent=BRIDGE_COMPONENT)
-        buf = self.encoder.statustext_encode(severity, text.encode("ascii", "replace")[:50]).pack(self.encoder)
+        system = sysid or self.vehicle_system or 1
+        encoder = self.encoders.get(system)
+        if encoder is None:
+            encoder = self.encoders[system] = v20.MAVLink(None, srcSystem=system, srcComponent=BRIDGE_COMPONENT)
+        buf = encoder.statustext_encode(severity, text.encode("ascii", "replace")[:50]).pack(encoder)
         for ep in self.gcs:
             if ep is not exclude:
                 ep.write(buf)
@@ -367,8 +421,9 @@ class Router:
 
         if self.beat is None:
             self.beat = v20.MAVLink(None, srcSystem=BRIDGE_SYSTEM, srcComponent=BRIDGE_COMPONENT)
-        self.vehicle.write(self.beat.heartbeat_encode(MAV_TYPE_ONBOARD_CONTROLLER, MAV_AUTOPILOT_INVALID, 0, 0, 0)
-                           .pack(self.beat))
+        beat = self.beat.heartbeat_encode(MAV_TYPE_ONBOARD_CONTROLLER, MAV_AUTOPILOT_INVALID, 0, 0, 0).pack(self.beat)
+        for vehicle in self.vehicles:
+            vehicle.write(beat)
 
     def _lost(self, ep: Endpoint, exc: BaseException) -> None:
         ep.close()

@@ -21,10 +21,13 @@ from usvmission.atomic import write_text
 from usvmission.errors import MISSING, PlanFormatError
 from usvmission.mission.items import Mission, MissionItem, renumber, to_e7
 from usvmission.mission.mavenums import MavCmd, MavFrame, MissionType
+from usvmission.units import iso_utc
 
 FIRMWARE_ARDUPILOT = 3
 FIRMWARE_PX4 = 12
 VEHICLE_SURFACE_BOAT = 11
+#: Our key in a .plan item: ``{"eta_s": seconds after departure, "eta": ISO time}`` (QGroundControl and MAVSDK skip it).
+ETA_KEY = "usvmission"
 _POSITIONAL = {MavCmd.NAV_WAYPOINT, MavCmd.NAV_LOITER_UNLIM, MavCmd.NAV_LOITER_TIME, MavCmd.NAV_LOITER_TURNS}
 ALT_MODE_RELATIVE = 1
 
@@ -33,7 +36,8 @@ def _num(v: float) -> float | None:
     return None if math.isnan(v) else v
 
 
-def _simple_item(item: MissionItem, jump_id: int) -> dict[str, Any]:
+def _simple_item(item: MissionItem, jump_id: int, eta_s: float | None = None, depart_s: float | None = None
+                 ) -> dict[str, Any]:
     positional = item.command in _POSITIONAL
     lat = item.x / 1e7 if positional else 0
     lon = item.y / 1e7 if positional else 0
@@ -44,6 +48,8 @@ def _simple_item(item: MissionItem, jump_id: int) -> dict[str, Any]:
     }
     if positional:
         out.update({"AltitudeMode": ALT_MODE_RELATIVE, "Altitude": item.z, "AMSLAltAboveTerrain": None})
+    if eta_s is not None:  # ours: when the boat is there (ground stations ignore a key they do not know)
+        out[ETA_KEY] = {"eta_s": eta_s, **({"eta": iso_utc(depart_s + eta_s)} if depart_s is not None else {})}
     return out
 
 
@@ -61,8 +67,11 @@ def _polygons(fence: tuple[MissionItem, ...]) -> list[dict[str, Any]]:
 
 
 def dumps(mission: Mission) -> str:
-    """A mission as ``.plan`` JSON text."""
-    items = mission.items[1:] if mission.dialect == "ardupilot" else mission.items
+    """A mission as ``.plan`` JSON text, each item with its ETA where the mission has them (:data:`ETA_KEY`)."""
+    first = 1 if mission.dialect == "ardupilot" else 0
+    items = mission.items[first:]
+    etas = mission.etas()
+    item_etas = list(etas[first:]) if etas is not None else [None] * len(items)
     circles = [{"version": 1, "inclusion": it.command == MavCmd.NAV_FENCE_CIRCLE_INCLUSION,
                 "circle": {"center": [it.x / 1e7, it.y / 1e7], "radius": it.param1}}
                for it in mission.fence if it.command in (MavCmd.NAV_FENCE_CIRCLE_INCLUSION, MavCmd.NAV_FENCE_CIRCLE_EXCLUSION)]
@@ -80,7 +89,7 @@ def dumps(mission: Mission) -> str:
             "hoverSpeed": mission.cruise_speed_mps,
             "globalPlanAltitudeMode": ALT_MODE_RELATIVE,
             "plannedHomePosition": [to_e7(mission.home_lat_deg) / 1e7, to_e7(mission.home_lon_deg) / 1e7, 0],
-            "items": [_simple_item(it, k + 1) for k, it in enumerate(items)],
+            "items": [_simple_item(it, k + 1, eta, mission.depart_s) for k, (it, eta) in enumerate(zip(items, item_etas))],
         },
         "geoFence": {"version": 2, "circles": circles, "polygons": _polygons(vertices)},
         "rallyPoints": {"version": 2, "points": [[it.x / 1e7, it.y / 1e7, it.z] for it in mission.rally]},
@@ -125,6 +134,13 @@ def _float(v: Any, key: str, path: str) -> float:
     if isinstance(v, bool) or not isinstance(v, (int, float)):
         raise PlanFormatError(path, key, v, "a number or null")
     return float(v)
+
+
+def _eta(raw: Any) -> float | None:
+    """An item's ETA as we write it (:data:`ETA_KEY`), or None (another program's file, or one edited since)."""
+    ours = raw.get(ETA_KEY) if isinstance(raw, dict) else None
+    eta = ours.get("eta_s") if isinstance(ours, dict) else None
+    return float(eta) if isinstance(eta, (int, float)) and not isinstance(eta, bool) and math.isfinite(eta) else None
 
 
 def _read_item(raw: Any, k: int, path: str) -> MissionItem:
@@ -178,9 +194,11 @@ def loads(text: str, path: str = "<string>") -> Mission:
         raise PlanFormatError(path, "mission.plannedHomePosition", home, "[lat, lon, alt]")
     raw_items = _require(mission, "items", "mission.", path, list)
     items = [_read_item(raw, k, path) for k, raw in enumerate(raw_items)]
+    etas = [_eta(raw) for raw in raw_items]
     dialect = "ardupilot" if firmware == FIRMWARE_ARDUPILOT else "px4"
     if dialect == "ardupilot":
         items.insert(0, MissionItem(0, MavFrame.GLOBAL_INT, MavCmd.NAV_WAYPOINT, x=to_e7(home[0]), y=to_e7(home[1])))
+        etas.insert(0, 0.0)
     fence_obj = _require(plan, "geoFence", "", path, dict)
     _version(fence_obj, "geoFence.", path, 2)
     fence: list[MissionItem] = []
@@ -214,7 +232,8 @@ def loads(text: str, path: str = "<string>") -> Mission:
     speed = mission.get("cruiseSpeed", 0.0)
     return Mission(to_e7(home[0]) / 1e7, to_e7(home[1]) / 1e7, renumber(items, MissionType.MISSION),
                    renumber(fence, MissionType.FENCE), renumber(rally, MissionType.RALLY),
-                   cruise_speed_mps=float(speed) if isinstance(speed, (int, float)) else 0.0, dialect=dialect)
+                   cruise_speed_mps=float(speed) if isinstance(speed, (int, float)) else 0.0, dialect=dialect,
+                   eta_s=tuple(e for e in etas if e is not None) if None not in etas else ())
 
 
 def read_plan(path: str | Path) -> Mission:

@@ -24,9 +24,13 @@ USV_NS = "urn:usvmission:rtz:1"
 METRES_PER_NMI = 1852.0
 
 
-def dumps(points: Sequence[RoutePoint], name: str, xtd_m: float, version: str = "1.0") -> str:
-    """RTZ text of a route."""
+def dumps(points: Sequence[RoutePoint], name: str, xtd_m: float, version: str = "1.0",
+          depart_s: float | None = None) -> str:
+    """RTZ text of a route; with the points' ETAs and the departure (s since 1970 UTC) also its calculated
+    schedule (each waypoint's ``eta``)."""
     from lxml import etree
+
+    from usvmission.units import iso_utc
 
     ns = NAMESPACES[version]
     root = etree.Element(f"{{{ns}}}route", nsmap={None: ns, "usv": USV_NS}, version=version)
@@ -39,14 +43,23 @@ def dumps(points: Sequence[RoutePoint], name: str, xtd_m: float, version: str = 
         etree.SubElement(wp, f"{{{ns}}}position", lat=f"{p.lat_deg:.9f}", lon=f"{p.lon_deg:.9f}")
         etree.SubElement(wp, f"{{{ns}}}leg", starboardXTD=xtd, portsideXTD=xtd, geometryType="Loxodrome")
         ext = etree.SubElement(wp, f"{{{ns}}}extensions")
-        etree.SubElement(ext, f"{{{USV_NS}}}waypoint", holdSeconds=f"{p.hold_s:g}",
-                         arrivedRadiusMetres=f"{p.arrived_radius_m:g}")
+        ours = etree.SubElement(ext, f"{{{USV_NS}}}waypoint", holdSeconds=f"{p.hold_s:g}",
+                                arrivedRadiusMetres=f"{p.arrived_radius_m:g}")
+        if p.eta_s is not None:
+            ours.set("etaSeconds", f"{p.eta_s:g}")
+    if depart_s is not None and points and all(p.eta_s is not None for p in points):
+        calc = etree.SubElement(etree.SubElement(etree.SubElement(root, f"{{{ns}}}schedules"), f"{{{ns}}}schedule",
+                                                 id="1", name="usvmission"), f"{{{ns}}}calculated")
+        element = "sheduleElement" if version == "1.0" else "scheduleElement"  # RTZ 1.0's schema spells it so
+        for k, p in enumerate(points, 1):
+            etree.SubElement(calc, f"{{{ns}}}{element}", waypointId=str(k), eta=iso_utc(depart_s + float(p.eta_s or 0.0)))
     return str(etree.tostring(root, xml_declaration=True, encoding="UTF-8", pretty_print=True).decode("utf-8"))
 
 
-def write_rtz(points: Sequence[RoutePoint], path: str | Path, name: str, xtd_m: float) -> None:
-    """Write an ``.rtz`` file atomically."""
-    write_text(path, dumps(points, name, xtd_m))
+def write_rtz(points: Sequence[RoutePoint], path: str | Path, name: str, xtd_m: float,
+              depart_s: float | None = None) -> None:
+    """Write an ``.rtz`` file atomically (with its schedule where the points have ETAs and ``depart_s`` is given)."""
+    write_text(path, dumps(points, name, xtd_m, depart_s=depart_s))
 
 
 def _float(text: str | None) -> float | None:
