@@ -363,8 +363,8 @@ def _save(fig: Any, path: str | Path) -> None:
 
 
 def _finish(fig: Any, ax: Any, model: Model, path: str | Path, title: str, extra: Sequence[Any] = (),
-            cells: bool = False) -> None:
-    b = model.grid.bounds() if cells else model_view(model)
+            cells: bool = False, view: tuple[float, float, float, float] | None = None) -> None:
+    b = view if view is not None else model.grid.bounds() if cells else model_view(model)
     ax.set_xlim(b[0], b[2])
     ax.set_ylim(b[1], b[3])
     ax.set_aspect("equal")
@@ -402,7 +402,14 @@ def fleet_picture(model: Model, path: str | Path, boats: Sequence[tuple[str, npt
         label = ax.annotate(text, ((xa + xb) / 2, (ya + yb) / 2), xytext=(6, -12), textcoords="offset points",
                             fontsize=7, bbox={"boxstyle": "round,pad=0.15", "fc": (1, 1, 1, 0.8), "ec": "none"}, zorder=7)
         label._usv_label = True
-    _finish(fig, ax, model, path, title, extra)
+    xy = np.vstack([p for _, p in boats]) if boats else np.zeros((0, 2))
+    view = None
+    if len(xy):  # the boats' water, a fifth of its size around it (a square at least 400 m)
+        (x0, y0), (x1, y1) = xy.min(axis=0), xy.max(axis=0)
+        half = max(x1 - x0, y1 - y0, 400.0) * 0.6
+        cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
+        view = (cx - half, cy - half, cx + half, cy + half)
+    _finish(fig, ax, model, path, title, extra, view=view)
 
 
 def grid_picture(model: Model, path: str | Path) -> None:
