@@ -141,7 +141,8 @@ def read_current(path: str | Path) -> Current:
     if p.suffix.lower() in NETCDF_SUFFIXES:
         from usvmission.tide.netcdf import read_current_netcdf
 
-        return read_current_netcdf(p)
+        f = read_current_netcdf(p)
+        return Current(f.lat_deg, f.lon_deg, f.east_mps, f.north_mps, f.times_s, str(p), f.reach_m)
     try:
         rows = list(csv.DictReader(p.read_text(encoding="utf-8").splitlines()))
     except (OSError, UnicodeDecodeError) as exc:

@@ -12,14 +12,17 @@ than one and a half grid cells from every wet cell is not covered.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from usvmission.errors import TideFileError
 from usvmission.geo import geodesic_distances_m
-from usvmission.tide.current import Current
+
+FloatArray = npt.NDArray[np.float64]
 
 EAST_STANDARD = ("eastward_sea_water_velocity", "surface_eastward_sea_water_velocity",
                  "eastward_sea_water_velocity_assuming_no_tide", "baroclinic_eastward_sea_water_velocity")
@@ -31,6 +34,19 @@ NORTH_NAMES = ("v", "vo", "water_v", "vcur", "v_surface", "north_mps")
 DEPTH_DIMS = ("depth", "z", "lev", "level", "s_rho", "sigma", "siglay", "deptht")
 #: A place farther than this many grid cells from every wet cell is not covered.
 REACH_CELLS = 1.5
+
+
+@dataclass(frozen=True)
+class CurrentField:
+    """A surface current field as read: the wet cells' positions, ``(east, north)`` m/s at each of ``times_s``
+    (snapshots, cells), and how far from a cell it still holds."""
+
+    lat_deg: FloatArray
+    lon_deg: FloatArray
+    east_mps: FloatArray
+    north_mps: FloatArray
+    times_s: FloatArray
+    reach_m: float
 
 
 def _velocity(ds: Any, standard: tuple[str, ...], names: tuple[str, ...]) -> str | None:
@@ -47,9 +63,9 @@ def _coordinate(ds: Any, var: Any, standard: str, names: tuple[str, ...]) -> Any
     return None
 
 
-def read_current_netcdf(path: str | Path) -> Current:
+def read_current_netcdf(path: str | Path) -> CurrentField:
     """
-    The surface current of a NetCDF file.
+    The surface current of a NetCDF file (:class:`~usvmission.tide.current.Current` is made of it).
 
     Raises
     ------
@@ -106,8 +122,8 @@ def read_current_netcdf(path: str | Path) -> Current:
         raise TideFileError(f"current file {p}: no cell has a current at every time (all land?)")
     flat_lat, flat_lon = la.ravel()[wet], lon180.ravel()[wet]
     order = np.argsort(times)
-    return Current(flat_lat, flat_lon, e[order][:, wet], n[order][:, wet], times[order], str(p),
-                   reach_m=REACH_CELLS * _cell_m(la, lon180))
+    return CurrentField(flat_lat, flat_lon, e[order][:, wet], n[order][:, wet], times[order],
+                        REACH_CELLS * _cell_m(la, lon180))
 
 
 def _cell_m(lat: np.ndarray, lon: np.ndarray) -> float:
