@@ -20,6 +20,13 @@ import numpy as np
 
 from tests.conftest import DEMO_CHART, ROOT, sitl_instance
 
+#: SERIAL1's stream rates (Hz) as an operator sets them for boats sharing one radio: positions twice a second,
+#: status once, sensors and RC not at all (at speed-up 10 the full streams of three boats starved the ground side).
+RADIO_STREAMS = {"SR1_RAW_SENS": 0.0, "SR1_EXT_STAT": 1.0, "SR1_RC_CHAN": 0.0, "SR1_RAW_CTRL": 0.0, "SR1_POSITION": 2.0,
+                 "SR1_EXTRA1": 1.0, "SR1_EXTRA2": 1.0, "SR1_EXTRA3": 1.0, "SR1_ADSB": 0.0}
+#: The monitors' ``--stall-s`` (vehicle seconds): they follow before the boats start, and at speed-up 10 the default
+#: minute of vehicle time is 6 s of wall time while the other monitors come up.
+STALL_S = 600.0
 #: MAV_MISSION_STATE_COMPLETE in MISSION_CURRENT.mission_state.
 MISSION_STATE_COMPLETE = 5
 
@@ -78,6 +85,8 @@ class Flight:
     recorder: FleetRecorder
     bridge_err: str = ""
     failures: list[str] = field(default_factory=list)
+    #: What went other than planned but was recovered as an operator would (a `start` given again).
+    notes: list[str] = field(default_factory=list)
     #: What MAVProxy, a second GCS behind the bridge, printed (with ``mavproxy``).
     mavproxy_text: str = ""
 
@@ -178,7 +187,7 @@ def fly(boats: list[Boat], workdir: Path, speedup: float, flight_timeout_s: floa
         for b in boats:
             sim = ardupilot.start(b.lat_deg, b.lon_deg, speedup=speedup, instance=sitl_instance(),
                                   workdir=workdir / f"sitl-{b.name}", serial1=f"udpclient:127.0.0.1:{radio}",
-                                  params={"SYSID_THISMAV": float(b.sysid)})
+                                  params={"SYSID_THISMAV": float(b.sysid), **RADIO_STREAMS})
             sitls.append(sim)
             drains.append(sim.serial0_client())  # the simulation runs once SERIAL0 has a client
         for b in boats:  # one after another, each by its sysid, read back and verified
@@ -188,11 +197,34 @@ def fly(boats: list[Boat], workdir: Path, speedup: float, flight_timeout_s: floa
         for b in boats:
             monitors.append(usvmission("monitor", "--connect", link, "--sysid", str(b.sysid), "--until-complete",
                                        "--plan", str(b.plan), "--track", str(workdir / f"{b.name}.geojson"),
-                                       "--timeout-s", "60"))
-        time.sleep(2.0)  # the monitors heard their boats
-        starts = [usvmission("start", "--connect", link, "--sysid", str(b.sysid), "--plan", str(b.plan),
-                             "--timeout-s", "60") for b in boats]  # together: the plan's waits count from one moment
-        if not all([step(f"start {b.name}", proc, 180) for b, proc in zip(boats, starts)]):
+                                       "--timeout-s", "60", "--stall-s", str(STALL_S)))
+        # each monitor has read its boat's mission and keeps its record before any boat starts (as an operator
+        # waits for the monitor to follow before starting): a monitor still reading the mission back while its
+        # boat flew began following only after the end, under load in CI
+        records = [b.plan.with_suffix(".progress.json") for b in boats]
+        end = time.monotonic() + 120.0
+        while not all(r.exists() for r in records) and time.monotonic() < end:
+            if any(proc.poll() is not None for proc in monitors):
+                break
+            time.sleep(0.2)
+        for b, proc, r in zip(boats, monitors, records):
+            if not r.exists():
+                flight.failures.append(f"monitor {b.name} kept no record within 120 s (exit {proc.poll()})")
+        if flight.failures:
+            return flight
+        def start(b: Boat) -> Any:
+            return usvmission("start", "--connect", link, "--sysid", str(b.sysid), "--plan", str(b.plan),
+                              "--timeout-s", "60")
+
+        starts = [start(b) for b in boats]  # together: the plan's waits count from one moment
+        for b, proc in zip(boats, starts):
+            rc, out, err = finished(proc, 180)
+            if rc != 0 and "LinkTimeout" in err:  # as an operator would: `start` once more
+                flight.notes.append(f"start {b.name} again after: {err.strip()[-300:]}")
+                rc, out, err = finished(start(b), 180)
+            if rc != 0:
+                flight.failures.append(f"start {b.name}: exit {rc}: {out[-1500:]} {err[-1500:]}")
+        if flight.failures:
             return flight
         for b, proc in zip(boats, monitors):
             step(f"monitor {b.name}", proc, flight_timeout_s)

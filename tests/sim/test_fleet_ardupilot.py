@@ -26,7 +26,7 @@ from tests.sim.test_ardupilot import _assert_in_charted_water
 
 pytestmark = [pytest.mark.sitl, pytest.mark.ardupilot]
 
-SPEEDUP = 10.0
+SPEEDUP = 5.0
 SPEC = ROOT / "missions" / "fleet.toml"
 
 
@@ -54,6 +54,8 @@ def test_three_sitl_boats_on_one_link_fly_a_shared_survey_apart_in_charted_water
     near, (a, b, wall_s) = flight.nearest_m(sysids)
     flown = {bt.name: flight.flown_s(bt.sysid) for bt in boats}
     with capsys.disabled():
+        for note in flight.notes:
+            print(f"\n{note}")
         print(f"\nfleet on three SITL boats through one bridge: nearest approach flown {near:.1f} m (boats {a} and {b}, "
               f"{wall_s * SPEEDUP:.0f} s in), planned {planned['nearest_approach_m']} m, separation "
               f"{planned['separation_m']} m; makespan planned {planned['makespan_s']:.0f} s, flown "

@@ -53,6 +53,8 @@ MAV_AUTOPILOT_INVALID = 8
 MAV_SEVERITY_WARNING = 4
 MAV_SEVERITY_NOTICE = 5
 MISSION_ACK_ACCEPTED = 0
+#: A udpin endpoint's peer not heard for this long (s) is no longer sent to (GCSs and our commands beat at 1 Hz).
+UDP_PEER_S = 10.0
 #: Seconds between two judgements of the AIS traffic (positions may come at 10 Hz and more).
 AIS_JUDGE_S = 1.0
 MAV_TYPE_GCS = 6
@@ -104,7 +106,9 @@ class Endpoint:
         from pymavlink.dialects.v20 import ardupilotmega as v20
 
         self.close()
-        self.conn = mavutil.mavlink_connection(self.url, autoreconnect=False, source_system=0)
+        # a udpin endpoint forgets a peer not heard for UDP_PEER_S (a finished usvmission command, a closed GCS):
+        # else every frame is still sent to every peer it ever had
+        self.conn = mavutil.mavlink_connection(self.url, autoreconnect=False, source_system=0, udp_timeout=UDP_PEER_S)
         self.parser = v20.MAVLink(None)
         self.parser.robust_parsing = True
         self.parser.signing.allow_unsigned_callback = lambda mav, msg_id: True  # forward signed frames untouched
