@@ -80,8 +80,9 @@ def read_current_netcdf(path: str | Path) -> CurrentField:
                             "'usvmission[netcdf]')") from None
     try:
         ds = xr.open_dataset(p)
-    except (OSError, ValueError) as exc:
-        raise TideFileError(f"cannot read current file {p} as NetCDF: {exc}") from None
+    except (OSError, ValueError, KeyError, TypeError, RuntimeError) as exc:  # h5py and the decoders raise all of these
+        why = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise TideFileError(f"cannot read current file {p} as NetCDF: {why}") from None
     with ds:
         east_name = _velocity(ds, EAST_STANDARD, EAST_NAMES)
         north_name = _velocity(ds, NORTH_STANDARD, NORTH_NAMES)
