@@ -157,6 +157,8 @@ def test_a_survey_is_toured_with_the_tasks_and_sailed_line_by_line(tmp_path) -> 
      'heading_deg = "north"', "must be degrees true, \"auto\" or \"contour\""),
     ('name = "s"\npolygon = [[21.8, 112.66], [21.81, 112.66], [21.81, 112.67], [21.8, 112.66]]\nline_spacing_m = 20\n'
      'line_start = "DO_JUMP,1"', "the command is one of DO_SET_RELAY"),
+    ('name = "s"\npolygon = [[21.8, 112.66], [21.81, 112.66], [21.81, 112.67], [21.8, 112.66]]\nline_spacing_m = 20\n'
+     'perimeter = "yes"', "`perimeter` must be true or false"),
 ])
 def test_bad_survey_tables_name_the_survey_and_the_cause(tmp_path, survey: str, why: str) -> None:  # type: ignore[no-untyped-def]
     from usvmission.errors import SpecError

@@ -230,7 +230,7 @@ def lay_survey(model: Model, sv: SurveySpec, hint: tuple[float, float] | None, s
     lines and across the current, and the one sailed sooner over the ground kept (``current_choice`` says both).
     """
     params = SurveyParams(sv.line_spacing_m, sv.heading_deg, sv.swath_angle_deg, sv.overlap, sv.lead_in_m,
-                          sv.run_out_m, sv.cross_spacing_m)
+                          sv.run_out_m, sv.cross_spacing_m, sv.perimeter)
     laid = plan_survey(model, sv.name, sv.area_latlon, params, hint)
     current = spec.current
     if current is None or sv.heading_deg is not None:

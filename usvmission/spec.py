@@ -60,7 +60,7 @@ from usvmission.vessel import VesselProfile
 _TOP_KEYS = ("name", "charts", "vessel", "grid", "start", "goal", "task", "survey", "tour", "mission", "areas", "tide", "current",
              "boat", "fleet")
 _SURVEY_KEYS = ("name", "polygon", "area", "line_spacing_m", "swath_angle_deg", "overlap", "heading_deg", "lead_in_m",
-                "run_out_m", "cross_spacing_m", "line_start", "line_end")
+                "run_out_m", "cross_spacing_m", "perimeter", "line_start", "line_end")
 _POINT_KEYS = ("name", "lat", "lon", "dwell_s")
 _START_KEYS = (*_POINT_KEYS, "from_vehicle")
 _GRID_KEYS = ("hex_side", "bbox")
@@ -83,6 +83,7 @@ class SurveySpec:
     line_end: LineAction | None = None
     run_out_m: float = 0.0
     cross_spacing_m: float = 0.0
+    perimeter: bool = False
 
     @property
     def polygon_latlon(self) -> tuple[tuple[float, float], ...]:
@@ -291,6 +292,9 @@ class _Reader:
         lead = self.number(table, f"survey {name!r}", "lead_in_m", 0.0)
         run_out = self.number(table, f"survey {name!r}", "run_out_m", 0.0)
         cross = self.number(table, f"survey {name!r}", "cross_spacing_m", 0.0)
+        perimeter = table.get("perimeter", False)
+        if not isinstance(perimeter, bool):
+            raise self.fail(where, f"`perimeter` must be true or false, got {perimeter!r}")
         from usvmission.routing.survey import SurveyParams
 
         try:
@@ -301,7 +305,7 @@ class _Reader:
         area = tuple(tuple(tuple(r) for r in rings) for rings in parts)
         return SurveySpec(name, area, spacing, heading if heading == "contour" else (None if heading == "auto" else float(heading)),
                           swath, overlap, lead, line_start=actions[0], line_end=actions[1], run_out_m=run_out,
-                          cross_spacing_m=cross)
+                          cross_spacing_m=cross, perimeter=perimeter)
 
 
 def load_spec(path: str | Path) -> MissionSpec:

@@ -201,31 +201,35 @@ def test_route_wide_findings_name_no_leg_zero() -> None:
 
 def test_survey_line_end_turns_are_judged_as_sailed(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
     """
-    The Tacoma survey of issue 32 (off Ruston, lines 40 m apart): its polyline keeps the clearance, but the U-turns
-    a boat with a 20 m turn radius makes at the line ends near the piers do not. `check` says so, naming the turn;
-    with --polyline-only it judges the legs alone, as before; open-water turns stay clean.
+    The Tacoma survey of issue 32 (off Ruston, lines 40 m apart), laid for a boat that turns in 2 m: its polyline
+    keeps the clearance, but the U-turns a boat with a 20 m turn radius makes at the line ends near the piers do
+    not. `check` says so, naming the turn; with --polyline-only it judges the legs alone, as before; open-water
+    turns stay clean. (Laid for the 20 m boat itself, the survey plans its turns and `check` finds it clean:
+    tests/routing/test_survey.py.)
     """
     cell = shared_cell("US5WA22M.000")
     area = tmp_path / "ruston.geojson"
     ring = [[-122.4620, 47.2740], [-122.4520, 47.2740], [-122.4520, 47.2800], [-122.4620, 47.2800], [-122.4620, 47.2740]]
     area.write_text(json.dumps({"type": "Polygon", "coordinates": [ring]}))
     assert main(["survey", str(area), str(cell), "--line-spacing-m", "40", "--from", "47.28,-122.45",
-                 "-o", str(tmp_path / "s")]) == 0
+                 "--min-turn-radius-m", "2", "-o", str(tmp_path / "s")]) == 0
     plan = tmp_path / "s" / "ruston.plan"
     capsys.readouterr()
     def turns_of(report: dict) -> list[dict]:  # type: ignore[type-arg]
         return [f for f in report["alarms"] + report["warnings"] if f["attributes"].get("as_sailed")]
 
-    assert main(["check", str(plan), str(cell), "--json"]) == 4
+    code = main(["check", str(plan), str(cell), "--json"])
     sailed = json.loads(capsys.readouterr().out)
     turns = turns_of(sailed)
-    assert turns and all(a["rule"].startswith(f"the turn at WP{a['leg']} as sailed (turn radius 20 m") for a in turns)
+    assert len(turns) >= 5 and all(a["rule"].startswith(f"the turn at WP{a['leg']} as sailed (turn radius 20 m")
+                                   for a in turns)
     crossing = [a for a in sailed["alarms"] if a["attributes"].get("as_sailed")]
-    assert crossing and all(a["distance_m"] == 0 for a in crossing)  # a turn that crosses a danger is an alarm
+    assert (code == 4) == bool(sailed["alarms"])
+    assert all(a["distance_m"] == 0 for a in crossing)  # a turn that crosses a danger is an alarm
     assert all(f["distance_m"] > 0 for f in sailed["warnings"] if f["attributes"].get("as_sailed"))  # the margin warns
     assert main(["check", str(plan), str(cell), "--json", "--polyline-only"]) in (0, 4)
     plain = json.loads(capsys.readouterr().out)
-    assert not turns_of(plain) and len(plain["alarms"]) < len(sailed["alarms"])
+    assert not turns_of(plain) and len(plain["alarms"]) + len(plain["warnings"]) < len(sailed["alarms"]) + len(sailed["warnings"])
     assert main(["check", str(plan), str(cell), "--json", "--min-turn-radius-m", "2"]) in (0, 4)
     nimble = json.loads(capsys.readouterr().out)  # a boat that turns in 2 m keeps to the polyline's water
     assert len(turns_of(nimble)) < len(turns)

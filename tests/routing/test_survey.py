@@ -296,7 +296,10 @@ def test_each_line_is_run_into_along_its_own_direction_where_the_water_allows() 
             assert model.exact.leg_ok(before, a)
     assert led >= len(survey.lines) // 2  # most lines have room for the run-in
     plain = plan_survey(model, "plain", ANNAPOLIS, SurveyParams(40.0))
-    assert survey.transit_m > plain.transit_m and survey.line_length_m == pytest.approx(plain.line_length_m)
+    # the run-in is sailed on top of the lines; the turn into a run-in can need a line end pulled back (a turn radius
+    # at most, here and there), never a line given up
+    assert survey.transit_m > plain.transit_m and len(survey.lines) == len(plain.lines)
+    assert survey.line_length_m == pytest.approx(plain.line_length_m, rel=0.01)
 
 
 @pytest.mark.parametrize("lead_m", [0.0, 30.0])
@@ -351,6 +354,9 @@ def test_contour_lines_keep_to_one_charted_depth_and_cover_the_water(capsys, tmp
     for s_idx, e_idx in contour.line_points:  # each line is sailed whole between its marks
         line = contour.path_xy[s_idx:e_idx + 1]
         assert any(line.shape == ln.shape and np.allclose(line, ln) for ln in contour.lines)
+    r = model.vessel.min_turn_radius_m  # no ring a boat turning at its radius cannot sail round
+    rings = [ln for ln in contour.lines if np.allclose(ln[0], ln[-1])]
+    assert all(shapely.area(shapely.Polygon(ln)) >= math.pi * r ** 2 for ln in rings)
     charts = [str(shared_cell("US5MD1MC.000")), str(shared_cell("US4MD81M.000"))]
     area = _geojson(tmp_path / "severn.geojson", ANNAPOLIS)
     out = tmp_path / "out"
@@ -462,3 +468,67 @@ def test_cross_lines_are_square_sailed_after_the_main_lines_and_reported_apart(d
     last_main = max(e for s, e in tied.line_points[:len(tied.lines)])
     assert all(s > last_main for s, _ in tied.line_points[len(tied.lines):])  # after every main line
     assert tied.duration_s > plain.duration_s
+
+
+# Issue 32's own case: off Ruston on US5WA22M at 40 m, a U-turn two turn radii wide; before the turns were planned the
+# simulated boat left safe water at 10 line ends while `check` of the polyline found nothing
+RUSTON = [(47.2740, -122.4620), (47.2740, -122.4520), (47.2800, -122.4520), (47.2800, -122.4620), (47.2740, -122.4620)]
+
+
+def test_turns_are_planned_at_the_turn_radius_so_check_finds_the_survey_clean_as_sailed(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    chart = str(shared_cell("US5WA22M.000"))
+    area = _geojson(tmp_path / "ruston.geojson", RUSTON)
+    out = tmp_path / "o"
+    assert main(["survey", str(area), chart, "--line-spacing-m", "40", "--from", "47.28,-122.45", "-o", str(out),
+                 "--json"]) == 0
+    entry = json.loads(capsys.readouterr().out)["survey"][0]
+    assert entry["turns_planned"] >= entry["lines"] // 2 and entry["turns_leaving_the_water"] == 0
+    assert entry["coverage"] >= 0.985
+    assert main(["check", str(out / "ruston.plan"), chart, "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["alarms"] == []
+    assert [w for w in report["warnings"] if w["attributes"].get("as_sailed")] == []  # no turn even nears a danger
+
+
+def test_a_perimeter_ring_keeps_a_turn_radius_inside_the_water_and_adds_to_the_coverage(demo_model_m) -> None:  # type: ignore[no-untyped-def]
+    from usvmission.routing.survey import area_polygon, perimeter_rings
+
+    model = demo_model_m
+    area = [(21.8265, 112.6635), (21.8265, 112.6670), (21.8295, 112.6670), (21.8295, 112.6635), (21.8265, 112.6635)]
+    plain = plan_survey(model, "plain", area, SurveyParams(60.0))
+    rim = plan_survey(model, "rim", area, SurveyParams(60.0, perimeter=True))
+    assert rim.perimeter_lines and rim.perimeter_m > 0 and rim.coverage > plain.coverage
+    first, last = rim.line_points[0]
+    assert np.allclose(rim.path_xy[first], rim.path_xy[last]) and last - first > 4  # the ring is sailed first
+    region = shapely.intersection(area_polygon(model, "rim", area), model.area.water)
+    r = model.vessel.min_turn_radius_m
+    for ring in perimeter_rings(region, r):
+        assert np.allclose(ring[0], ring[-1])
+        inside = shapely.distance(shapely.boundary(region), shapely.points(ring))
+        assert inside.min() >= r + 0.5  # room to turn either way, round a corner of land as of water
+
+
+def test_contour_rings_a_boat_cannot_sail_round_are_left_out() -> None:
+    """Issue 32: contour mode laid closed rings down to 0.2 m radius. A made-up chart: 10 m water with two 5 m shoals,
+    one 12 m across (its isobath a ring inside the 20 m turn circle), one 400 m across."""
+    from usvmission.charts.chart import Chart
+    from usvmission.routing.survey import area_polygon, lay_contour
+    from usvmission.routing.swath import depth_field
+
+    sea = shapely.box(0.0, 0.0, 0.02, 0.02)
+    small, large = shapely.Point(0.005, 0.005).buffer(0.00006), shapely.Point(0.013, 0.013).buffer(0.0018)
+    chart = Chart.from_geometries({  # type: ignore[arg-type]
+        "M_COVR": [(sea, {"CATCOV": 1})],
+        "DEPARE": [(sea.difference(small).difference(large), {"DRVAL1": 10.0}), (small, {"DRVAL1": 5.0}),
+                   (large, {"DRVAL1": 5.0})]})
+    model = build_model(chart, VESSEL, parse_hex_side("50 m"), (0.0, 0.0, 0.02, 0.02))
+    r = VESSEL.min_turn_radius_m
+    region = shapely.intersection(area_polygon(model, "s", FLAT), model.area.water)
+
+    def tight(lines: list[np.ndarray]) -> list[np.ndarray]:
+        return [ln for ln in lines if np.allclose(ln[0], ln[-1]) and shapely.area(shapely.Polygon(ln)) < math.pi * r ** 2]
+
+    assert tight(lay_contour(region, depth_field(model), 30.0, "s"))  # laid for a boat that turns on the spot
+    survey = plan_survey(model, "s", FLAT, SurveyParams(30.0, "contour"))
+    assert not tight(list(survey.lines)) and survey.coverage > 0.97
+    assert all(shapely.length(shapely.LineString(ln)) >= r for ln in survey.lines if np.allclose(ln[0], ln[-1]))

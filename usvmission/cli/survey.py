@@ -57,11 +57,13 @@ def cmd_survey(args: argparse.Namespace) -> int:
     survey, vessel, own_check = result.surveys[0], spec.vessel, result.check
     spacing = "depth-adaptive spacing" if survey.seafloor_coverage is not None else f"{args.line_spacing_m:g} m"
     along = "along the depth contours" if survey.pattern == CONTOUR else f"heading {survey.heading_deg:.0f} deg"
+    rim = (f", after {len(survey.perimeter_lines)} perimeter ring(s) ({survey.perimeter_m / 1000:.2f} km)"
+           if survey.perimeter_lines else "")
     cross = (f", then {len(survey.cross_lines)} cross lines ({survey.cross_line_m / 1000:.2f} km) at "
              f"{args.cross_spacing_m:g} m") if survey.cross_lines else ""
     print(f"survey {name}: {len(survey.lines)} lines at {spacing}, {along}; "
           f"{survey.line_length_m / 1000:.2f} km of line, {survey.transit_m / 1000:.2f} km of transit between them"
-          f"{cross}")
+          f"{rim}{cross}")
     band = (f" (the band within the {vessel.hazard_clearance_m:g} m clearance is not surveyed)"
             if (survey.coverage_to_contour or 1.0) < 0.9995 else "")
     to_contour = f"; {survey.coverage_to_contour:.1%} of it to the safety contour{band}" \
@@ -97,6 +99,9 @@ def cmd_survey(args: argparse.Namespace) -> int:
             if survey.unfit_turns else ""
         print(f"{'warning' if survey.unfit_turns else 'note'}: {'; '.join(t for t in (fitted, left) if t)}",
               file=sys.stderr)
+    if survey.short_pieces:
+        print(f"note: {survey.short_pieces} piece(s) of line shorter than the turn radius (or the spacing, if less) "
+              "are left out, between reefs or dangers: each would cost two turns for a few metres", file=sys.stderr)
     if len(missions) > 1:
         print(f"note: {report['waypoint_count']} waypoints exceed the {args.item_limit}-item limit: {len(missions)} "
               "missions, each starting where the last ended", file=sys.stderr)
@@ -132,7 +137,7 @@ def survey_spec(args: argparse.Namespace) -> MissionSpec:
     area = read_area(Path(args.area_file), name)
     survey = SurveySpec(name, tuple(tuple(tuple(r) for r in rings) for rings in area), args.line_spacing_m or 0.0,
                         heading, args.swath_angle_deg, args.overlap, args.lead_in_m, args.line_start, args.line_end,
-                        args.run_out_m, args.cross_spacing_m)
+                        args.run_out_m, args.cross_spacing_m, args.perimeter)
     start = Point("start", *args.from_) if args.from_ else Point("start", math.nan, math.nan)
     tide, depart = tide_args(args)
     return MissionSpec(name, tuple(Path(c) for c in args.charts), vessel_from_args(args), side, start, None, (),
@@ -179,6 +184,9 @@ def add_commands(sub: Any) -> None:
     p.add_argument("--cross-spacing-m", type=float, default=0.0,
                    help="cross lines (tie lines for the sonar's quality control) at this spacing, square to the main "
                         "lines, sailed after them and reported apart (default 0: none)")
+    p.add_argument("--perimeter", action="store_true",
+                   help="sail the edge of the area's navigable water first, a turn radius inside the clearance, so "
+                        "the band the lines' ends leave is surveyed too (default: off)")
     p.add_argument("--overlap", type=float, default=0.1,
                    help="share of a swath overlapping its neighbour's, with --swath-angle-deg (default 0.1)")
     p.add_argument("--heading-deg", default="auto",

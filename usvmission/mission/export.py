@@ -51,6 +51,17 @@ def rally_items(points: list[tuple[float, float]]) -> tuple[MissionItem, ...]:
     return renumber(items, MissionType.RALLY)
 
 
+def survey_spans(lines: tuple[tuple[int, int, int], ...]) -> list[tuple[int, int]]:
+    """Per survey, the route's waypoints from its first line's start to its last line's end: its lines and the
+    turns and joins between them, already laid as the boat sails them (:mod:`usvmission.routing.survey`), so they
+    are exported as they are, never densified again."""
+    spans: dict[int, tuple[int, int]] = {}
+    for s, e, k in lines:
+        first, last = spans.get(k, (s, e))
+        spans[k] = (min(first, s), max(last, e))
+    return list(spans.values())
+
+
 def mission_from_plan(result: PlanResult, params: MissionParams = MissionParams(),
                       split: bool = False) -> tuple[Mission, Fences | None]:
     """
@@ -68,10 +79,12 @@ def mission_from_plan(result: PlanResult, params: MissionParams = MissionParams(
     vessel = result.spec.vessel
     stops = {k: (p.name, p.dwell_s) for k, p in route.stops.items() if k > 0}
     marks = {k for s, e, _ in route.lines for k in (s, e)}
+    laid = {k for first, last in survey_spans(route.lines) for k in range(first, last + 1)}  # turns already planned
     turns = []
     if params.densify_turns:
         turns = [(t.waypoint_index, t.arc_lonlat(params.arc_tolerance_m)) for t in route.turns
-                 if t.arc_safe and t.turn.feasible and t.waypoint_index not in stops and t.waypoint_index not in marks]
+                 if t.arc_safe and t.turn.feasible and t.waypoint_index not in stops and t.waypoint_index not in marks
+                 and t.waypoint_index not in laid]
     index: dict[int, int] = {}
     points = densified_waypoints(route.lonlat, stops, turns, index)
     spec = result.spec

@@ -201,16 +201,22 @@ def densified_waypoints(
     """
     arcs = dict(turns)
     out: list[tuple[float, float, float, str | None]] = []
+
+    def add(lat: float, lon: float) -> None:  # a point the last one already is (to 1e-7 degrees) is not added again
+        if not out or (to_e7(lat), to_e7(lon)) != (to_e7(out[-1][0]), to_e7(out[-1][1])) or out[-1][2] > 0:
+            out.append((lat, lon, 0.0, None))
+
     for k in range(1, len(lonlat)):
-        if index is not None:
-            index[k] = len(out) + (len(arcs[k]) - 1 if k in arcs and k not in stops else 0)
         if k in stops:
             name, dwell = stops[k]
             out.append((float(lonlat[k, 1]), float(lonlat[k, 0]), dwell, name))
         elif k in arcs:
-            out.extend((float(lat), float(lon), 0.0, None) for lon, lat in arcs[k])
+            for lon, lat in arcs[k]:
+                add(float(lat), float(lon))
         else:
-            out.append((float(lonlat[k, 1]), float(lonlat[k, 0]), 0.0, None))
+            add(float(lonlat[k, 1]), float(lonlat[k, 0]))
+        if index is not None:
+            index[k] = len(out) - 1
     return out
 
 

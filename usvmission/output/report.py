@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 
 from usvmission.atomic import write_text
+from usvmission.mission.export import survey_spans
 from usvmission.output.route_geojson import route_features
 from usvmission.planner import PlanResult, hazards_near
 from usvmission.routing.passage import passage
@@ -19,6 +20,8 @@ def plan_report(result: PlanResult) -> dict[str, Any]:
     """JSON-ready summary: order, distance, legs, matrix, solver, timings."""
     net = result.network
     names = net.names
+    # a survey's turns are laid as the boat sails them and judged so (routing.survey): not the paper's arcs
+    laid = {k for first, last in survey_spans(result.route.lines) for k in range(first, last + 1)}
     legs = []
     for leg in result.route.legs:
         legs.append({"from": leg.start_name, "to": leg.goal_name, **leg.metrics.as_dict(), "corridor": leg.corridor,
@@ -37,7 +40,8 @@ def plan_report(result: PlanResult) -> dict[str, Any]:
         "waypoint_count": len(result.route.lonlat),
         "potential_hazards": hazards_near(result),
         "turns": [t.as_dict() for t in result.route.turns],
-        "passage": passage(result.model, result.route.xy, result.route.turns).as_dict(),
+        "passage": passage(result.model, result.route.xy, tuple(t for t in result.route.turns
+                                                                if t.waypoint_index not in laid)).as_dict(),
         "check": result.check.as_dict() if result.check is not None else None,
         "legs": legs,
         "matrix": {"names": names, "distance_nmi": _matrix(net.distance_nmi), "sailing_cost": _matrix(net.sailing_cost)},

@@ -231,12 +231,21 @@ def route_turns(model: Model, checker: Checker, xy: FloatArray, lonlat: FloatArr
     return tuple(out)
 
 
-def unsafe_turns(turns: tuple[RouteTurn, ...], min_turn_radius_m: float) -> list[str]:
-    """One line per turn whose arc could not be made safe (the radii tried named: planned down to the minimum)."""
+def unsafe_turns(turns: tuple[RouteTurn, ...], min_turn_radius_m: float, most: int = 3) -> list[str]:
+    """
+    One line per turn whose arc could not be made safe (the radii tried named: planned down to the minimum); more
+    than ``most`` of them are said in one line, the first few named.
+    """
+    bad = [t for t in turns if not t.arc_safe]
+    if len(bad) > most:
+        named = ", ".join(f"{t.waypoint_index} ({t.turn.heading_change_deg:.0f} deg)" for t in bad[:most])
+        return [f"{len(bad)} turns (at waypoints {named}, ...) have no safe arc down to the vessel's minimum turn "
+                f"radius {min_turn_radius_m:g} m: they are not given to the vehicle as turn data (the report's "
+                "turns list them all)"]
     return [f"the turn at waypoint {t.waypoint_index} ({t.lat_deg:.6f}, {t.lon_deg:.6f}, a {t.turn.heading_change_deg:.1f} "
             f"degree bend) has no safe arc from its planned radius {t.turn.turn_radius_m:.1f} m down to the vessel's "
             f"minimum turn radius {min_turn_radius_m:g} m: it is not given to the vehicle as turn data"
-            for t in turns if not t.arc_safe]
+            for t in bad]
 
 
 def plan_route(

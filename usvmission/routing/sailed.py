@@ -77,7 +77,8 @@ def sailed_path(xy: FloatArray, params: SailParams = SailParams(), max_steps: in
         (ax, ay), (bx, by) = pts[leg - 1], pts[leg]
         px, py = state.x_m, state.y_m
         along = (px - bx) * (bx - ax) + (py - by) * (by - ay)
-        if math.hypot(bx - px, by - py) <= p.arrived_radius_m or (along >= 0 and (bx, by) != (ax, ay)):
+        if math.hypot(bx - px, by - py) <= p.arrived_radius_m or along >= 0 or (bx, by) == (ax, ay):
+            # reached, passed, or a waypoint given twice (a leg of no length has no heading to sail)
             if leg == len(pts) - 1:
                 break
             leg += 1

@@ -32,6 +32,7 @@ import shapely.ops
 from usvmission.errors import NoPathError, PlanningError
 from usvmission.grid.model import Model
 from usvmission.routing.anchor import anchor_point
+from usvmission.routing.dubins import dubins_path, pose_at_end, pose_at_start
 from usvmission.routing.route import route_between
 from usvmission.routing.sailed import SailParams, sailed_path
 from usvmission.routing.swath import (
@@ -47,6 +48,10 @@ from usvmission.routing.swath import (
 
 FloatArray = npt.NDArray[np.float64]
 
+
+#: Straight lines are laid this far inside the navigable water's edge (the clearance boundary), so a line end is
+#: never on it: the real Rover SITL, holding at a survey's last line end, drifted 0.1 m across it.
+LINE_INSET_M = 0.5
 
 #: ``heading_deg`` of lines along the depth contours.
 CONTOUR = "contour"
@@ -82,6 +87,10 @@ class SurveyParams:
     cross_spacing_m
         Cross lines (tie lines for the sonar's quality control) at this spacing, square to the main lines and
         sailed after them, reported apart (0: none; not with contour lines).
+    perimeter
+        Sail the edge of the area's navigable water first (:func:`perimeter_rings`): a ring a turn radius inside
+        the clearance, its corners rounded to the turn radius, so the band the parallel lines' ends leave is
+        surveyed too.
     """
 
     line_spacing_m: float = 0.0
@@ -91,6 +100,7 @@ class SurveyParams:
     lead_in_m: float = 0.0
     run_out_m: float = 0.0
     cross_spacing_m: float = 0.0
+    perimeter: bool = False
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.cross_spacing_m) and self.cross_spacing_m >= 0):
@@ -136,7 +146,8 @@ class Survey:
     pattern: str = "parallel"
     #: What inside the area is not covered, by cause (:data:`UNCOVERED_CAUSES`), in the model's plane.
     uncovered_parts: tuple[tuple[str, shapely.Geometry], ...] = ()
-    #: Joins whose line ends were pulled back so the turn, as sailed, stays in the water; joins where no trim did.
+    #: Joins whose line ends were pulled back so the turn, as sailed, stays in the water; joins where no trim, no
+    #: planned turn and none of the nearest pieces did (the nearest is sailed to, and ``check`` names the turn).
     trimmed_turns: int = 0
     unfit_turns: int = 0
     #: The share of the deep water free of dangers, up to the safety contour (no clearance kept), that is covered:
@@ -156,6 +167,13 @@ class Survey:
     #: With a current: the times over the ground of the heading of fewest lines and of the heading across the
     #: current, and which was kept (:func:`usvmission.planner.plan`).
     current_choice: dict[str, object] | None = None
+    #: Turns laid as planned (Dubins) paths at the turn radius, waypoints along their arcs.
+    planned_turns: int = 0
+    #: Pieces of line shorter than the turn radius (or the spacing, if less), left out.
+    short_pieces: int = 0
+    #: The perimeter rings sailed (``perimeter``), first, and their length; the coverage counts them.
+    perimeter_lines: tuple[FloatArray, ...] = ()
+    perimeter_m: float = 0.0
 
     def from_entry(self) -> Survey:
         """
@@ -176,13 +194,17 @@ class Survey:
                 "coverage": round(self.coverage, 4), "area_m2": round(self.area_m2, 1),
                 "navigable_m2": round(self.navigable_m2, 1), "uncovered_m2": round(self.uncovered_m2, 1),
                 "duration_s": round(self.duration_s, 1), "unreachable_lines": self.skipped,
-                "turns_trimmed": self.trimmed_turns, "turns_leaving_the_water": self.unfit_turns,
+                "turns_trimmed": self.trimmed_turns, "turns_planned": self.planned_turns,
+                "short_pieces_left_out": self.short_pieces,
+                "turns_leaving_the_water": self.unfit_turns,
                 **({} if self.coverage_to_contour is None else
                    {"coverage_to_contour": round(self.coverage_to_contour, 4)}),
                 "per_line": [_line_entry(length, lo, hi, self.swath_angle_deg) for length, lo, hi in self.line_depths_m],
                 **({"cross_lines": len(self.cross_lines), "cross_line_m": round(self.cross_line_m, 1)}
                    if self.cross_lines else {}),
                 **({"current_choice": self.current_choice} if self.current_choice else {}),
+                **({"perimeter_lines": len(self.perimeter_lines), "perimeter_m": round(self.perimeter_m, 1)}
+                   if self.perimeter_lines else {}),
                 "uncovered_by_cause_m2": {cause: round(float(shapely.area(g)), 1) for cause, g in self.uncovered_parts},
                 **({} if self.seafloor_coverage is None else {
                     "spacing": "depth-adaptive", "seafloor_coverage": round(self.seafloor_coverage, 4),
@@ -266,12 +288,17 @@ def best_heading(region: shapely.Geometry, spacing_m: float) -> float:
     return best[2] if best is not None else 0.0
 
 
-def lay_contour(region: shapely.Geometry, field: DepthField, spacing_m: float, name: str = "survey") -> list[FloatArray]:
+def lay_contour(region: shapely.Geometry, field: DepthField, spacing_m: float, name: str = "survey",
+                turn_radius_m: float = 0.0) -> list[FloatArray]:
     """
     Lines along the depth contours inside ``region``: the isobath (a ``DEPARE`` boundary between depths) with the
     most length inside the region, and the curves ``k * spacing_m`` from it on either side (the edges of its
     buffers), each cut to the region. Every point of the region lies within half a spacing of one of those
     curves wherever the way to its nearest contour point stays inside the region.
+
+    A closed curve a boat turning at ``turn_radius_m`` cannot sail round (enclosing less than that circle), or a
+    curve shorter than the radius, is left out: what it would cover is the gaps' parallel lines' (issue 32 met
+    rings of 0.2 m radius).
 
     Raises
     ------
@@ -296,7 +323,10 @@ def lay_contour(region: shapely.Geometry, field: DepthField, spacing_m: float, n
     while k * spacing_m < MAX_CONTOUR_REACH_M:
         ring = contour if k == 0 else shapely.boundary(shapely.buffer(contour, k * spacing_m, quad_segs=16))
         for part in shapely.get_parts(shapely.line_merge(shapely.intersection(ring, region))):
-            if shapely.get_type_id(part) == 1 and shapely.length(part) >= MIN_LINE_M:
+            ring_m2 = (float(shapely.area(shapely.polygons(shapely.get_coordinates(part))))
+                       if shapely.get_type_id(part) == 1 and shapely.is_closed(part) else math.inf)
+            if shapely.get_type_id(part) == 1 and shapely.length(part) >= max(MIN_LINE_M, turn_radius_m) and \
+                    ring_m2 >= math.pi * turn_radius_m ** 2:
                 out.append(shapely.get_coordinates(_simplified(part, region, min(CONTOUR_TOLERANCE_M, spacing_m / 40))))
         if shapely.covers(shapely.buffer(contour, (k + 0.5) * spacing_m, quad_segs=16), region):
             break
@@ -376,18 +406,28 @@ def plan_survey(model: Model, name: str, polygon_latlon: AreaLatLon, params: Sur
     else:
         spacing = params.line_spacing_m
     contour = params.heading_deg == CONTOUR
+    # the lines end a little inside the water's edge, never on it: a boat holding at the last one drifts
+    laying = shapely.buffer(region, -LINE_INSET_M)
+    if shapely.is_empty(laying):
+        laying = region
     heading = math.nan if contour else (best_heading(region, spacing) if params.heading_deg is None
                                         else float(params.heading_deg) % 180.0)
     if contour:  # along the depth contours, spaced by the swath at the area's median depth where adaptive
-        pieces = lay_contour(region, adaptive[0] if adaptive is not None else depth_field(model), spacing, name)
+        pieces = lay_contour(region, adaptive[0] if adaptive is not None else depth_field(model), spacing, name,
+                             model.vessel.min_turn_radius_m)
     elif adaptive is not None:
-        pieces = lay_adaptive(region, adaptive[0], heading, params.swath_angle_deg, params.overlap)  # type: ignore[arg-type]
+        pieces = lay_adaptive(laying, adaptive[0], heading, params.swath_angle_deg, params.overlap)  # type: ignore[arg-type]
     else:
-        pieces = lay_lines(region, spacing, heading)
+        pieces = lay_lines(laying, spacing, heading)
     order: list[int] | None = None
     rmin = model.vessel.min_turn_radius_m
+    short = 0
+    if not contour:  # a piece shorter than a turn (between reefs, say) costs two turns for a few metres of line
+        keep = [p for p in pieces if _length(p) >= min(rmin, spacing)]
+        if keep:
+            short, pieces = len(pieces) - len(keep), keep
     if not contour and adaptive is None and 0 < spacing < 2 * rmin:  # a turn to the next line would be a hairpin
-        rows = lay_rows(region, spacing, heading)
+        rows = lay_rows(laying, spacing, heading)
         if len({k for k, _ in rows}) == len(rows) and len(rows) > 2:  # one piece a row: a racetrack fits
             order = racetrack(len(rows), int(math.ceil(2 * rmin / spacing)) + 1)  # steps >= (skip - 1) spacing >= 2 r
     if start_latlon is not None:
@@ -396,15 +436,18 @@ def plan_survey(model: Model, name: str, polygon_latlon: AreaLatLon, params: Sur
         here = pieces[0][0]
     n_main = len(pieces)
     if params.cross_spacing_m > 0 and not contour:  # tie lines square to the main ones, sailed after them
-        pieces = [*pieces, *lay_lines(region, params.cross_spacing_m, (heading + 90.0) % 180.0)]
-    cross_flags: list[bool] = []
+        pieces = [*pieces, *lay_lines(laying, params.cross_spacing_m, (heading + 90.0) % 180.0)]
+    n_cross = len(pieces)
+    if params.perimeter:  # the edge of the water first
+        pieces = [*pieces, *perimeter_rings(region, rmin)]
+    kinds: list[str] = []  # per line laid: "main", "cross" or "perimeter"
     todo = list(range(len(pieces)))
     path: list[FloatArray] = [here]
     lines: list[FloatArray] = []
     line_m = transit_m = 0.0
     skipped = 0
     turns = 0
-    trimmed = unfit = 0
+    trimmed = unfit = laid = 0
     ran_out = False
     v = model.vessel
     sail = SailParams(v.cruise_speed_mps, v.min_turn_radius_m, v.arrived_radius_m)
@@ -415,48 +458,48 @@ def plan_survey(model: Model, name: str, polygon_latlon: AreaLatLon, params: Sur
     entry_index, entry_m = 0, 0.0
     while todo:
         main_left = [k for k in todo if k < n_main]
-        if main_left:
+        rims_left = [k for k in todo if k >= n_cross]
+        if rims_left:
+            candidates = rims_left
+        elif main_left:
             candidates = [order[len(order) - len(main_left)]] if order is not None else main_left
         else:
             candidates = todo
-        ends = [(float(np.hypot(*(pieces[k][e] - here))), k, e) for k in candidates for e in (0, -1)]
-        _, k, e = min(ends)
-        todo.remove(k)
-        piece = pieces[k] if e == 0 else pieces[k][::-1]
-        if lines and fitting and ran_out:  # after a run-out the boat turns at its end: shorten that, not the line
-            fit = _fit_turn(model, np.array(path[-2:]), piece, sail, water)
-            if fit is None:
-                unfit += 1
-            elif fit[0] > 0 or fit[1] > 0:
-                trimmed += 1
-                path[-1] = _trim(np.array(path[-2:]), fit[0], end=True)[-1]
-                here = path[-1]
-                piece = _trim(piece, fit[1], end=False)
-        elif lines and fitting:  # the turn from the last line into this one, as the boat sails it, stays in the water
-            fit = _fit_turn(model, lines[-1], piece, sail, water)
-            if fit is None:
-                unfit += 1
-            elif fit[0] > 0 or fit[1] > 0:
-                trimmed += 1
-                old = lines[-1]
-                lines[-1] = _trim(old, fit[0], end=True)
-                path[len(path) - (len(old) - 1):] = list(lines[-1][1:])  # the line's points after its start
-                marks[-1] = (marks[-1][0], len(path) - 1)
-                here = path[-1]
-                piece = _trim(piece, fit[1], end=False)
-        a, b = piece[0], piece[-1]
-        lead = _lead_in(model, a, piece[1], params.lead_in_m)
-        leg = _transit(model, here, lead if lead is not None else a)
-        if leg is None:
-            skipped += 1
+        ends = sorted((float(np.hypot(*(pieces[k][e] - here))), k, e) for k in candidates
+                      for e in (range(len(pieces[k]) - 1) if k >= n_cross else (0, -1)))
+        prev = (np.array(path[-2:]) if ran_out else lines[-1]) if lines else None
+        join: Join | None = None
+        fallback: tuple[Join, int] | None = None  # the nearest reachable piece, if no turn fits
+        for _, k, e in ends[:2 * JOIN_CANDIDATES] if fitting and lines else ends[:1]:
+            if k not in todo:  # its other end was tried
+                continue
+            piece = _oriented(pieces[k], e, closed=k >= n_cross)
+            tried = join_piece(model, prev if fitting else None, here, piece, sail, params.lead_in_m)
+            if tried is None:  # no way there from here
+                todo.remove(k)
+                skipped += 1
+            elif tried.fits:
+                join = tried
+                break
+            elif fallback is None:
+                fallback = (tried, k)
+        if join is None and fallback is not None:  # no turn into the nearest pieces fits: the nearest, said
+            join, k = fallback
+            unfit += 1
+        if join is None:
             continue
-        if lead is not None:  # run in along the line's own direction before it starts
-            leg = np.vstack([leg, a[None, :]])
-        if fitting and lines and len(leg) > 2:  # a routed join: its turns as sailed, counted where they leave
-            corner = np.vstack([lines[-1][-2:], leg[1:-1], piece[:2]])
-            if not all(_in_water(water, sailed_path(corner, replace(sail, arrived_radius_m=r))[0])
-                       for r in (sail.arrived_radius_m, 0.5)):
-                unfit += 1
+        todo.remove(k)
+        piece, leg, lead = join.piece, join.leg, join.lead
+        if join.cut_end > 0 or join.cut_start > 0:
+            trimmed += 1
+            if ran_out:  # after a run-out the boat turns at its end: shorten that, not the line
+                path[-1] = leg[0]
+            else:
+                lines[-1] = _trim(prev, join.cut_end, end=True)  # type: ignore[arg-type]
+                path[len(path) - (len(prev) - 1):] = list(lines[-1][1:])  # type: ignore[arg-type]
+                marks[-1] = (marks[-1][0], len(path) - 1)
+        laid += join.planned
+        b = piece[-1]
         transit_m += float(np.hypot(*np.diff(leg, axis=0).T).sum()) if len(leg) > 1 else 0.0
         path.extend(leg[1:])
         if not lines and start_latlon is not None:  # the way from the start ends here (at the run-in, if one)
@@ -465,7 +508,7 @@ def plan_survey(model: Model, name: str, polygon_latlon: AreaLatLon, params: Sur
         path.extend(piece[1:])
         marks.append((len(path) - len(piece), len(path) - 1))
         lines.append(np.array(piece))
-        cross_flags.append(k >= n_main)
+        kinds.append("main" if k < n_main else "cross" if k < n_cross else "perimeter")
         turns += 1
         here = b
         out_point = _lead_in(model, b, piece[-2], params.run_out_m)  # the run-in's rule, past the line's end
@@ -477,16 +520,18 @@ def plan_survey(model: Model, name: str, polygon_latlon: AreaLatLon, params: Sur
     if not lines:
         raise SurveyError(f"survey {name!r}: no line of the area can be reached from the start")
     lengths = [float(np.hypot(*np.diff(ln, axis=0).T).sum()) for ln in lines]
-    line_m = sum(x for x, c in zip(lengths, cross_flags) if not c)
-    cross_m = sum(x for x, c in zip(lengths, cross_flags) if c)
-    cross_lines = tuple(ln for ln, c in zip(lines, cross_flags) if c)
-    lines = [ln for ln, c in zip(lines, cross_flags) if not c]  # the main lines: what the coverage is of
-    covered = shapely.union_all(shapely.buffer(np.array([shapely.LineString(ln) for ln in lines], dtype=object),
-                                               spacing / 2, quad_segs=8))
+    line_m = sum(x for x, c in zip(lengths, kinds) if c == "main")
+    cross_m = sum(x for x, c in zip(lengths, kinds) if c == "cross")
+    rim_m = sum(x for x, c in zip(lengths, kinds) if c == "perimeter")
+    cross_lines = tuple(ln for ln, c in zip(lines, kinds) if c == "cross")
+    rims = tuple(ln for ln, c in zip(lines, kinds) if c == "perimeter")
+    lines = [ln for ln, c in zip(lines, kinds) if c == "main"]  # the main lines and the rims: what is covered
+    covered = shapely.union_all(shapely.buffer(np.array([shapely.LineString(ln) for ln in (*lines, *rims)],
+                                                        dtype=object), spacing / 2, quad_segs=8))
     inside = float(shapely.area(shapely.intersection(covered, region)))
     v = model.vessel
     turn_s = math.pi * max(v.min_turn_radius_m, spacing / 2) / v.cruise_speed_mps
-    duration = (line_m + cross_m + transit_m) / v.cruise_speed_mps + max(turns - 1, 0) * turn_s
+    duration = (line_m + cross_m + rim_m + transit_m) / v.cruise_speed_mps + max(turns - 1 - laid, 0) * turn_s
     seafloor = fixed_seafloor = None
     coverage = inside / navigable_m2
     seen = shapely.intersection(covered, region)
@@ -503,7 +548,8 @@ def plan_survey(model: Model, name: str, polygon_latlon: AreaLatLon, params: Sur
                   spacing if adaptive is not None else None, fixed_seafloor, CONTOUR if contour else "parallel",
                   uncovered_parts(model, polygon, seen), trimmed, unfit, _to_contour(model, polygon, seen),
                   tuple(line_depths(model, ln) for ln in lines), params.swath_angle_deg, cross_lines, cross_m,
-                  entry_index, entry_m, entry_m / v.cruise_speed_mps)
+                  entry_index, entry_m, entry_m / v.cruise_speed_mps, planned_turns=laid, perimeter_lines=rims, short_pieces=short,
+                  perimeter_m=rim_m)
 
 
 def line_depths(model: Model, line: FloatArray) -> tuple[float, float, float]:
@@ -595,32 +641,171 @@ def _reason_latlon(model: Model, why: str) -> str:
 #: Line ends are pulled back from a turn that leaves the water in these steps, times the turn radius.
 TRIM_STEPS = (0.25, 0.5, 0.75, 1.0, 1.5, 2.0, 3.0)
 
+#: A planned turn's waypoints lie this much of its arcs apart (30 degrees: the chord is 3.4 % of the radius inside
+#: the arc).
+TURN_STEP_RAD = math.pi / 6
 
-def _fit_turn(model: Model, last: FloatArray, piece: FloatArray, sail: SailParams,
-              water: shapely.Geometry) -> tuple[float, float] | None:
+
+#: Of the pieces nearest the boat, this many are tried in turn for one whose turn fits.
+JOIN_CANDIDATES = 4
+
+
+@dataclass(frozen=True)
+class Join:
     """
-    How far to pull back the end of line ``last`` and the start of ``piece`` (metres each) so that the turn
-    from one to the other, sailed at the vessel's turn radius (turning from the arrived radius and from the line
-    end, :func:`~usvmission.routing.sailed.sailed_path`), stays in the navigable water; None where no trim of up
-    to three turn radii makes it fit (the join is left as it is).
+    The way from a line's end into the next piece (:func:`join_piece`).
+
+    Attributes
+    ----------
+    piece
+        The piece, its start pulled back by ``cut_start``.
+    leg
+        The way from the (pulled back) end of the last line to the piece's first point, its run-in included.
+    lead
+        The run-in's first point, if one.
+    cut_end, cut_start
+        Metres pulled back from the last line's end and the piece's start.
+    planned
+        Whether the turn is a planned (Dubins) one laid as waypoints.
+    fits
+        Whether the way, sailed, stays in the navigable water.
+    """
+
+    piece: FloatArray
+    leg: FloatArray
+    lead: FloatArray | None
+    cut_end: float = 0.0
+    cut_start: float = 0.0
+    planned: bool = False
+    fits: bool = True
+
+
+def join_piece(model: Model, prev: FloatArray | None, here: FloatArray, piece: FloatArray, sail: SailParams,
+               lead_m: float = 0.0) -> Join | None:
+    """
+    The way from ``here`` into ``piece``; with ``prev``, the line (or run-out) just sailed, ending at ``here``, its
+    turn fitted as the boat sails it (:func:`_fit_turn`): planned, straight, or the router's way with its turns
+    judged as sailed. None where the piece cannot be reached.
+    """
+    water = model.area.water
+    fit = _fit_turn(model, prev, piece, sail, water, lead_m) if prev is not None else (0.0, 0.0, None)
+    cut_end, cut_start, turn = fit if fit is not None else (0.0, 0.0, None)
+    end = _trim(prev, cut_end, end=True)[-1] if prev is not None and cut_end > 0 else here
+    piece = _trim(piece, cut_start, end=False)
+    a = piece[0]
+    lead = _lead_in(model, a, piece[1], lead_m)
+    target = lead if lead is not None else a
+    leg = np.vstack([end[None, :], turn, target[None, :]]) if turn is not None else _transit(model, end, target)
+    if leg is None:
+        return None
+    if lead is not None:  # run in along the line's own direction before it starts
+        leg = np.vstack([leg, a[None, :]])
+    fits = fit is not None
+    if prev is not None and fits and turn is None and len(leg) > 2:  # a routed join: its turns as sailed
+        fits = _sails_in(np.vstack([_tail(_trim(prev, cut_end, end=True), sail), leg[1:-1], _head(piece, sail)]), sail, water)
+        if not fits:  # the route from ends pulled back, where the turns into and out of it have room
+            for t in (f * max(sail.turn_radius_m, 1.0) for f in TRIM_STEPS):
+                cuts = (min(t, max(_length(prev) - 1.0, 0.0)), min(t, max(_length(piece) - 1.0, 0.0)))
+                before, after = _trim(prev, cuts[0], end=True), _trim(piece, cuts[1], end=False)
+                lead = _lead_in(model, after[0], after[1], lead_m)
+                routed = _transit(model, before[-1], lead if lead is not None else after[0])
+                if routed is None:
+                    continue
+                routed = routed if lead is None else np.vstack([routed, after[:1]])
+                if _sails_in(np.vstack([_tail(before, sail), routed[1:-1], _head(after, sail)]), sail, water):
+                    return Join(after, routed, lead, cuts[0], cuts[1], False, True)
+    return Join(piece, leg, lead, cut_end, cut_start, turn is not None, fits)
+
+
+def perimeter_rings(region: shapely.Geometry, turn_radius_m: float) -> list[FloatArray]:
+    """
+    The rings a boat can sail round the edge of ``region`` (the navigable water, its clearance kept): every
+    boundary, outer and islands', moved a turn radius and a metre inside and opened by the turn radius, so the
+    ring bends no tighter than the turn radius round a corner of land as round a corner of water (both are arcs
+    of at least that radius), simplified to half a metre. Rings shorter than a turn circle are left out.
+    """
+    r = max(turn_radius_m, 1.0)
+    inner = shapely.buffer(shapely.buffer(region, -(2 * r + 1.0), quad_segs=8), r, quad_segs=8)
+    rings: list[FloatArray] = []
+    for poly in shapely.get_parts(inner):
+        for ring in (shapely.get_exterior_ring(poly), *shapely.get_interior_ring(poly, np.arange(shapely.get_num_interior_rings(poly)))):
+            xy = shapely.get_coordinates(shapely.simplify(ring, 0.5))
+            if len(xy) >= 4 and float(shapely.length(ring)) >= 2 * math.pi * r:
+                rings.append(xy)
+    return rings
+
+
+def _oriented(piece: FloatArray, e: int, closed: bool) -> FloatArray:
+    """A piece sailed from its end ``e``: a line from its first (0) or last (-1) point, a closed ring from its
+    vertex ``e`` round to it."""
+    if closed:
+        return np.vstack([piece[e:-1], piece[:e + 1]])
+    return piece if e == 0 else piece[::-1]
+
+
+def _length(line: FloatArray) -> float:
+    return float(np.hypot(*np.diff(line, axis=0).T).sum())
+
+
+def _fit_turn(model: Model, last: FloatArray, piece: FloatArray, sail: SailParams, water: shapely.Geometry,
+              lead_m: float = 0.0) -> tuple[float, float, FloatArray | None] | None:
+    """
+    The turn from line ``last`` into ``piece`` as it will be sailed: how far to pull back the end of ``last`` and
+    the start of ``piece`` (metres each), and the join's waypoints between them.
+
+    At each pull-back, least first (none, then :data:`TRIM_STEPS` turn radii, the line's end, the next one's start
+    or both), the turn is tried as the Dubins path at the vessel's turn radius (:mod:`usvmission.routing.dubins`,
+    laid as waypoints every :data:`TURN_STEP_RAD` of arc), then as one straight join; the first whose track, sailed
+    turning from the arrived radius and from the waypoint (:func:`~usvmission.routing.sailed.sailed_path`), stays
+    in the navigable water is kept. The join is None for the straight join (the planner lays it), an empty array
+    where the Dubins path is straight. None where nothing fits: the join is left as it is.
     """
     exact = model.exact
-    if exact is not None and not exact.leg_ok(last[-1], piece[0]):
-        return (0.0, 0.0)  # the join is routed round something: its turns are the route's, judged by `check`
+    straight_ok = exact is None or exact.leg_ok(last[-1], piece[0])
     len_last = float(np.hypot(*np.diff(last, axis=0).T).sum())
     len_next = float(np.hypot(*np.diff(piece, axis=0).T).sum())
+    r = sail.turn_radius_m
     tried: set[tuple[float, float]] = set()
-    for t in (0.0, *(f * sail.turn_radius_m for f in TRIM_STEPS)):
+    for t in (0.0, *(f * max(r, 1.0) for f in TRIM_STEPS)):
         for u, w in ((t, 0.0), (0.0, t), (t, t)):  # the line's end, the next one's start, or both, least first
             cut = (min(u, max(len_last - 1.0, 0.0)), min(w, max(len_next - 1.0, 0.0)))
             if cut in tried:
                 continue
             tried.add(cut)
-            corner = np.vstack([_trim(last, cut[0], end=True)[-2:], _trim(piece, cut[1], end=False)[:2]])
-            if all(_in_water(water, sailed_path(corner, replace(sail, arrived_radius_m=r))[0])
-                   for r in (sail.arrived_radius_m, 0.5)):
-                return cut
-    return None
+            before, after = _trim(last, cut[0], end=True), _trim(piece, cut[1], end=False)
+            lead = _lead_in(model, after[0], after[1], lead_m)
+            into = after if lead is None else np.vstack([lead[None, :], after])
+            if r > 0:
+                turn = dubins_path(pose_at_end(before), pose_at_start(into), r).points(TURN_STEP_RAD)[1:-1]
+                legs = np.vstack([before[-1:], turn, into[:1]])
+                if (exact is None or all(exact.leg_ok(p, q) for p, q in zip(legs[:-1], legs[1:]))) and \
+                        _sails_in(np.vstack([_tail(before, sail), turn, _head(into, sail)]), sail, water):
+                    return cut[0], cut[1], turn
+            if (exact is None or exact.leg_ok(before[-1], into[0])) and \
+                    _sails_in(np.vstack([_tail(before, sail), _head(into, sail)]), sail, water):
+                return cut[0], cut[1], None
+    return (0.0, 0.0, None) if not straight_ok else None  # routed round something: the route's turns are judged
+
+
+def _tail(line: FloatArray, sail: SailParams) -> FloatArray:
+    """The last points of ``line`` spanning at least the way a boat needs to settle on it (three turn radii and
+    the arrived radius), so a turn out of a curved line (a perimeter ring) is sailed from where the boat is."""
+    reach = 3 * sail.turn_radius_m + sail.arrived_radius_m
+    back = np.cumsum(np.hypot(*np.diff(line[::-1], axis=0).T))
+    k = int(np.searchsorted(back, reach)) + 2
+    return line[-min(max(k, 2), len(line)):]
+
+
+def _head(line: FloatArray, sail: SailParams) -> FloatArray:
+    """The first points of ``line`` spanning at least that way (:func:`_tail`)."""
+    return _tail(line[::-1], sail)[::-1]
+
+
+def _sails_in(corner: FloatArray, sail: SailParams, water: shapely.Geometry) -> bool:
+    """Whether the waypoints ``corner``, sailed turning from the arrived radius and from each waypoint, keep to
+    ``water``."""
+    return all(_in_water(water, sailed_path(corner, replace(sail, arrived_radius_m=r))[0])
+               for r in (sail.arrived_radius_m, 0.5))
 
 
 def _in_water(water: shapely.Geometry, track: FloatArray, tolerance_m: float = 0.5) -> bool:
