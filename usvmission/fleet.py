@@ -16,6 +16,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -44,7 +45,8 @@ from usvmission.vessel import VesselProfile
 FloatArray = npt.NDArray[np.float64]
 
 #: Vessel keys where the fleet's shared model takes the largest of the boats' values (the water all can sail).
-STRICTEST = ("draft_m", "under_keel_m", "hazard_clearance_m", "air_draft_m", "air_draft_margin_m", "buoy_clearance_m")
+#: (The buoy clearance too, as each boat keeps it.)
+STRICTEST = ("draft_m", "under_keel_m", "hazard_clearance_m", "air_draft_m", "air_draft_margin_m")
 
 
 @dataclass(frozen=True)
@@ -109,7 +111,8 @@ class FleetPlan:
 
 def fleet_vessel(spec: MissionSpec) -> VesselProfile:
     """The vessel of the fleet's shared model: the spec's, with the largest of the boats' :data:`STRICTEST` keys."""
-    values = {key: max(getattr(b.vessel, key) for b in spec.boats) for key in STRICTEST}
+    values: dict[str, Any] = {key: max(getattr(b.vessel, key) for b in spec.boats) for key in STRICTEST}
+    values["buoy_clearance_m"] = max(b.vessel.buoy_keep_m for b in spec.boats)
     return replace(spec.vessel, **values)
 
 

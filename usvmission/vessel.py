@@ -32,7 +32,9 @@ class VesselProfile:
     air_draft_margin_m
         Margin kept under overhead clearances.
     buoy_clearance_m
-        Distance kept from floating marks (buoys), which are passed close but not hit.
+        Distance kept from floating marks (buoys); None (the default) keeps the hazard clearance from them too: a
+        moored buoy swings round its sinker by its chain's scope, and the boat's own track has an error. Give
+        less only where a buoyed channel needs it (:attr:`buoy_keep_m` is what is kept).
     zoc
         Add each zone of confidence's depth uncertainty (``M_QUAL`` ``CATZOC``) to the
         under-keel allowance.
@@ -51,7 +53,7 @@ class VesselProfile:
     cruise_speed_mps: float = 2.5
     air_draft_m: float = 2.0
     air_draft_margin_m: float = 1.0
-    buoy_clearance_m: float = 5.0
+    buoy_clearance_m: float | None = None
     zoc: bool = False
     berth_clearance_m: float | None = None
     berth_distance_m: float = 150.0
@@ -62,10 +64,17 @@ class VesselProfile:
     tide_m: float = 0.0
     tide_above_clearance_datum_m: float = 0.0
 
+    @property
+    def buoy_keep_m(self) -> float:
+        """The distance kept from floating marks: ``buoy_clearance_m``, else the hazard clearance."""
+        return self.hazard_clearance_m if self.buoy_clearance_m is None else self.buoy_clearance_m
+
     def __post_init__(self) -> None:
         for name in ("draft_m", "under_keel_m", "hazard_clearance_m", "arrived_radius_m", "min_turn_radius_m",
                      "air_draft_m", "air_draft_margin_m", "buoy_clearance_m"):
             value = getattr(self, name)
+            if value is None and name == "buoy_clearance_m":
+                continue
             if not (math.isfinite(value) and value >= 0):
                 raise ValueError(f"{name} must be a finite length >= 0, got {value}")
         if self.berth_clearance_m is not None and not (

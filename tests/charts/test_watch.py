@@ -21,3 +21,15 @@ def test_a_grounding_beside_a_charted_buoy_names_the_buoy() -> None:
     assert said.startswith(f"struck the buoy {buoys[0].name!r} ({buoys[0].object_class}, 2 m from it); charted depth")
     lon, lat = watch.frame.to_lonlat(x + 60.0, y)
     assert "buoy" not in watch.charted_depth(float(lat), float(lon))
+
+
+def test_deep_water_within_the_clearance_of_the_shallows_is_not_called_shallow() -> None:
+    """
+    The real Rover SITL, holding at the last line end of the Ruston survey, drifted 0.1 m into the clearance band of
+    the safety contour: `monitor` said "in charted depth under 1.7 m", where the depth was 9.1 m.
+    """
+    watch = DangerWatch(read_chart(shared_cell("US5WA22M.000")), VesselProfile())
+    said = watch(47.275920, -122.460542)
+    assert said is not None and "within the 30 m clearance of the safety contour" in said
+    assert "in charted depth under" not in said
+    assert watch(47.2790, -122.4550) is None  # open water off Ruston

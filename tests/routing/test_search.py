@@ -189,7 +189,9 @@ def test_landmarks_cut_the_cells_a_search_round_land_expands() -> None:
     from usvmission.vessel import VesselProfile
 
     chart = read_chart(shared_cell("US5WA22M.000"))
-    vessel = VesselProfile(draft_m=2.0, hazard_clearance_m=20.0)
+    # the buoy clearance of the pairs this bound was measured on (it became the hazard clearance by default in issue
+    # 32; with it the same draw gives a mean of 0.51: other water, other pairs)
+    vessel = VesselProfile(draft_m=2.0, hazard_clearance_m=20.0, buoy_clearance_m=5.0)
     model = build_model(chart, vessel, HexSide(15, "m"))
     plain = replace(model.env, landmark_count=0)
     marked = replace(model.env, landmark_count=6)

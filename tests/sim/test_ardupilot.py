@@ -76,6 +76,16 @@ def test_paper_mission_uploads_reads_back_and_sets_params_right_after_boot(sitl,
     assert "PANIC" not in sitl.output()
 
 
+def test_monitor_of_a_vehicle_that_holds_no_mission_is_one_line(sitl, capsys) -> None:  # type: ignore[no-untyped-def]
+    """A fresh Rover holds its home alone (seq 0): monitor said so with an IndexError traceback before."""
+    from usvmission.cli.main import main
+
+    assert main(["monitor", "--connect", sitl.url, "--until-complete", "--timeout-s", "60"]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert [line for line in err if line.startswith("error:")] == [
+        "error: MonitorError: the vehicle holds no mission to monitor: upload one and start it (usvmission start)"]
+
+
 def test_a_fence_the_vehicle_cannot_hold_is_never_sent(sitl) -> None:  # type: ignore[no-untyped-def]
     """
     24 + 59 vertices (672 bytes: the real SITL dies on it) are refused before sending, naming the bytes; told the

@@ -264,7 +264,7 @@ def navigable_area(
     raw = shapely.difference(shapely.difference(shapely.difference(deep, land), solid), closed)
     water = clear_buffer(raw, -c) if c > 0 else raw
     buoy_geoms = np.array([f.geometry for f in marks], dtype=object)
-    buoys = (shapely.union_all(clear_buffer(buoy_geoms, max(vessel.buoy_clearance_m, _MIN_POINT_BUFFER_M)))
+    buoys = (shapely.union_all(clear_buffer(buoy_geoms, max(vessel.buoy_keep_m, _MIN_POINT_BUFFER_M)))
              if buoy_geoms.size else shapely.Polygon())
     water = shapely.make_valid(shapely.difference(water, buoys))
     hazards = shapely.GeometryCollection([g for g in (solid, buoys) if not shapely.is_empty(g)])

@@ -47,7 +47,7 @@ class DangerWatch:
         fx, fy = self.frame.to_xy(lon, lat)
         x, y = float(fx), float(fy)
         point = shapely.Point(x, y)
-        reach = self.vessel.buoy_clearance_m + 2.0
+        reach = self.vessel.buoy_keep_m + 2.0
         buoys = [self.features[int(k)] for k in self.tree.query(point, predicate="dwithin", distance=reach)
                  if self.features[int(k)].rule == "floating mark"]
         if buoys:
@@ -88,6 +88,13 @@ class DangerWatch:
             f = min((self.features[int(k)] for k in near), key=lambda f: float(shapely.distance(f.geometry, point)))
             return (f"usvmission: within {clearance:g} m of {f.object_class}"[:50],
                     f"vehicle at {where} is within the {clearance:g} m clearance of {f.describe()}")
+        hits = self._depth_tree.query(shapely.Point(lon, lat), predicate="intersects")
+        lo = self._drval[0]
+        here = [float(lo[int(j)]) for j in hits] if lo is not None else []
+        if here and all(d == d and d >= depth for d in here):  # deep enough here: the shallows are near, not under
+            return (f"usvmission: within {clearance:g} m of shallows"[:50],
+                    f"vehicle at {where} is within the {clearance:g} m clearance of the safety contour (charted depth "
+                    f"under {depth:g} m nearby; {min(here):g} m here)")
         return (f"usvmission: charted depth < {depth:g} m",
                 f"vehicle at {where} is in charted depth under {depth:g} m (draft + under-keel)")
 

@@ -81,7 +81,8 @@ def add_vessel_options(p: argparse.ArgumentParser, spec: bool = False) -> None:
                    help="height above the waterline; bridges and overhead cables are passed only where their charted "
                         f"clearance is at least this plus {base.air_draft_margin_m:g} m ({default(base.air_draft_m)})")
     p.add_argument("--buoy-clearance-m", type=float, default=None,
-                   help=f"distance in metres kept from buoys ({default(base.buoy_clearance_m)})")
+                   help="distance in metres kept from buoys (default: the hazard clearance, as from any danger: "
+                        "a moored buoy swings round its anchor; give less where a buoyed channel needs it)")
     p.add_argument("--berth-clearance-m", type=float, default=None,
                    help="a smaller clearance in metres the first and last legs may keep within --berth-distance-m of "
                         "their point, to leave or reach a berth alongside a pier (default: none, the full clearance)")

@@ -66,7 +66,7 @@ class Model:
             return None
         from usvmission.routing.exact import ExactWater
 
-        return ExactWater(self.area, self.vessel.hazard_clearance_m, max(self.vessel.buoy_clearance_m, 1.0))
+        return ExactWater(self.area, self.vessel.hazard_clearance_m, max(self.vessel.buoy_keep_m, 1.0))
 
     def cell_of_lonlat(self, lon: float, lat: float) -> tuple[int, int]:
         """The cell holding a lon/lat point."""
@@ -145,7 +145,7 @@ class Model:
 
     def _clearance_for(self, rule: str) -> float:
         v = self.vessel
-        return max(v.buoy_clearance_m if rule == "floating mark" else v.hazard_clearance_m, 1.0)
+        return max(v.buoy_keep_m if rule == "floating mark" else v.hazard_clearance_m, 1.0)
 
 
 T = TypeVar("T")

@@ -226,7 +226,7 @@ class _Judge:
             if tree is not None:
                 for idx in tree.query(leg, predicate="dwithin", distance=c):
                     f = area.features[int(idx)]
-                    limit = max(vessel.buoy_clearance_m if f.rule == "floating mark" else c, 1.0)
+                    limit = max(vessel.buoy_keep_m if f.rule == "floating mark" else c, 1.0)
                     d = float(shapely.distance(leg, f.geometry))
                     if d >= limit - TOLERANCE_M:
                         continue

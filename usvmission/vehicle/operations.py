@@ -364,6 +364,8 @@ class MonitorResult:
 def legs_of(mission: Mission, speed_mps: float) -> Legs:
     """The mission's positional items as the watch follows them (its own DO_CHANGE_SPEED beats ``speed_mps``)."""
     points, legs, _ = sailed_points(mission)
+    if not points:  # no positional item: nothing to follow
+        return Legs({}, {}, {}, max(0.1, speed_mps))
     if len(points) > len(legs):  # home starts the path
         starts = dict(zip(legs, points[:-1]))
         targets = dict(zip(legs, points[1:]))
