@@ -224,14 +224,16 @@ def plan(spec: MissionSpec, progress: Callable[[str, int, int], None] | None = N
     return replace(result, tide=voyage_tide(clock, depart, span, result.duration_s, vessel))
 
 
-def lay_survey(model: Model, sv: SurveySpec, hint: tuple[float, float] | None, spec: MissionSpec) -> Survey:
+def lay_survey(model: Model, sv: SurveySpec, hint: tuple[float, float] | None, spec: MissionSpec,
+               progress: Callable[[str, int, int], None] | None = None) -> Survey:
     """
     One survey's lines; with a current and the heading left to the planner, laid both at the heading of fewest
     lines and across the current, and the one sailed sooner over the ground kept (``current_choice`` says both).
     """
     params = SurveyParams(sv.line_spacing_m, sv.heading_deg, sv.swath_angle_deg, sv.overlap, sv.lead_in_m,
                           sv.run_out_m, sv.cross_spacing_m, sv.perimeter)
-    laid = plan_survey(model, sv.name, sv.area_latlon, params, hint)
+    laid = plan_survey(model, sv.name, sv.area_latlon, params, hint,
+                       (lambda k, n: progress(f"survey {sv.name}", k, n)) if progress else None)
     current = spec.current
     if current is None or sv.heading_deg is not None:
         return laid
@@ -286,7 +288,7 @@ def _plan(spec: MissionSpec, progress: Callable[[str, int, int], None] | None, c
 
     def attempt(model: Model) -> CostNetwork:
         stage["network"] = time.perf_counter()
-        surveys = tuple(lay_survey(model, sv, hint, spec).from_entry()  # the way there is the network's to route
+        surveys = tuple(lay_survey(model, sv, hint, spec, progress).from_entry()  # the way there is the network's to route
                         for sv in spec.surveys)
         laid["surveys"] = surveys
         # each survey is entered where its first line starts and left where its last one ends

@@ -43,3 +43,16 @@ def test_grid_geojson_size_estimate_is_close(tmp_path) -> None:  # type: ignore[
     write_grid_geojson(model, path)
     per_cell = path.stat().st_size / model.grid.size
     assert 0.7 < per_cell / GEOJSON_BYTES_PER_CELL < 1.3, per_cell
+
+
+def test_a_terminal_bar_shows_the_peak_memory_so_far(capsys) -> None:  # type: ignore[no-untyped-def]
+    import re
+
+    from usvmission.cli.progress import bar_callback, peak_memory
+
+    assert re.fullmatch(r"peak \d+ MB", peak_memory())
+    update, close = bar_callback(enabled=True)
+    update("survey big", 3, 10)
+    close()
+    err = capsys.readouterr().err
+    assert "survey big" in err and re.search(r"peak \d+ MB", err)

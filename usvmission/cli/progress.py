@@ -7,6 +7,16 @@ from collections.abc import Callable
 from typing import Any
 
 
+def peak_memory() -> str:
+    """The process's peak resident memory so far, e.g. ``"peak 412 MB"`` (empty where the platform does not say)."""
+    try:
+        import resource
+    except ImportError:  # not on Windows
+        return ""
+    kib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss  # kilobytes on Linux
+    return f"peak {kib / 1024:.0f} MB"
+
+
 def bar_callback(enabled: bool | None = None) -> tuple[Callable[..., None], Callable[[], None]]:
     """A ``(stage, done, total[, note])`` callback drawing tqdm bars on stderr (``note`` after the bar), and a
     closer."""
@@ -22,8 +32,7 @@ def bar_callback(enabled: bool | None = None) -> tuple[Callable[..., None], Call
         if bar is None:
             bar = bars[stage] = tqdm(total=total, desc=stage, unit="step", leave=False, file=sys.stderr)
         bar.n = done
-        if note:
-            bar.set_postfix_str(note, refresh=False)
+        bar.set_postfix_str(note or peak_memory(), refresh=False)  # long work: what it has taken so far
         bar.refresh()
 
     def close() -> None:

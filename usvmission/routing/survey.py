@@ -19,7 +19,7 @@ Coverage is the share of the navigable water inside the polygon lying within hal
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -366,9 +366,11 @@ MAX_CONTOUR_REACH_M = 50_000.0
 
 
 def plan_survey(model: Model, name: str, polygon_latlon: AreaLatLon, params: SurveyParams,
-                start_latlon: tuple[float, float] | None = None) -> Survey:
+                start_latlon: tuple[float, float] | None = None,
+                progress: Callable[[int, int], None] | None = None) -> Survey:
     """
-    Lay and order the lines of one survey area on a model.
+    Lay and order the lines of one survey area on a model; ``progress(done, total)`` after each piece of line is
+    sailed or left.
 
     ``polygon_latlon`` is one ring of (lat, lon) corners (closed if it is not), or polygons as an area file
     holds them (:func:`~usvmission.mission.formats.area.read_area`: each an outer ring and its holes): every
@@ -456,7 +458,10 @@ def plan_survey(model: Model, name: str, polygon_latlon: AreaLatLon, params: Sur
     fitting = not contour and adaptive is None  # straight parallel lines; the others' turns are judged by `check`
     marks: list[tuple[int, int]] = []
     entry_index, entry_m = 0, 0.0
+    total = len(pieces)
     while todo:
+        if progress is not None:
+            progress(total - len(todo), total)
         main_left = [k for k in todo if k < n_main]
         rims_left = [k for k in todo if k >= n_cross]
         if rims_left:
