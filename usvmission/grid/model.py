@@ -136,7 +136,10 @@ class Model:
             f = min(near, key=lambda f: float(shapely.distance(f.geometry, p)))
             d = float(shapely.distance(f.geometry, p)) / per_m
             where = "on" if d == 0 else f"{d:.0f} m from"
-            return f"{where} {f.describe()}, inside the {self._clearance_for(f.rule):g} m clearance"
+            hint = ("; a buoy is kept the hazard clearance away unless --buoy-clearance-m (the spec's [vessel] "
+                    "buoy_clearance_m) asks less" if f.rule == "floating mark" and self.vessel.buoy_clearance_m is None
+                    else "")
+            return f"{where} {f.describe()}, inside the {self._clearance_for(f.rule):g} m clearance{hint}"
         if not shapely.covers(area.deep, p):
             return f"charted depth is less than {self.vessel.required_depth_m:g} m (draft + under-keel clearance)"
         if not shapely.covers(area.water, p):
