@@ -118,8 +118,9 @@ def force_reboot(sim, first):  # type: ignore[no-untyped-def]
                 link.connect(timeout_s=20)
             before = _boot_ms(link, 10.0)
             try:
+                # 15 s for the ACK: a CI rehearsal under the fleet flight's load heard none in 5 s on either link
                 result, _ = link.command(MavCmd.PREFLIGHT_REBOOT_SHUTDOWN, 1, 0, 0, 0, 0, FORCE_REBOOT,
-                                         timeout_s=5.0, retries=0)
+                                         timeout_s=15.0, retries=0)
                 return result, link
             except LinkError:
                 if before is not None and _rebooted_since(link, before, 40.0):
