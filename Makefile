@@ -13,6 +13,7 @@ $(STAMP): pyproject.toml
 	@echo "compiling the planning kernels once (numba caches them)..."
 	$(VENV)/bin/usvmission route charts/demo --from 21.83,112.663 --to 21.664787,112.753098 > /dev/null
 	$(PY) -c "import usvmission.grid.landmarks as m; m.warm()"
+	$(PY) -c "import numpy as np; from usvmission.routing.sailed import sailed_path; sailed_path(np.array([[0.0, 0.0], [100.0, 0.0]]))"
 	touch $(STAMP)
 
 # plan, write the mission files into out/paper/ (untracked) and fly them on the simulated boat

@@ -11,6 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from usvmission.routing.sailed import SailParams, sailed_path
+from usvmission.sim.boat import BoatParams, BoatState, line_target, step, wrap
 
 
 @settings(max_examples=40, deadline=None)
@@ -68,3 +69,53 @@ def test_a_boat_that_turns_on_the_spot_keeps_to_the_polyline() -> None:
     xy = np.array([(0.0, 0.0), (0.0, 100.0), (10.0, 100.0), (10.0, 0.0)])
     track, _ = sailed_path(xy, SailParams(2.0, 0.0, 0.5))
     assert shapely.distance(shapely.linestrings(xy), shapely.points(track)).max() < 1.5
+
+
+def _reference(xy: np.ndarray, p: SailParams) -> tuple[np.ndarray, np.ndarray]:
+    """The sailed track flown step by step with the simulated boat's own ``step`` and ``line_target``: what the
+    compiled kernel must reproduce (it was this loop before it was compiled)."""
+    boat = BoatParams(min_turn_radius_m=p.turn_radius_m, min_turn_rate_dps=0.0, max_speed_mps=p.speed_mps)
+    state = BoatState(xy[0, 0], xy[0, 1], math.atan2(xy[1, 1] - xy[0, 1], xy[1, 0] - xy[0, 0]), p.speed_mps)
+    out, legs, leg = [(state.x_m, state.y_m)], [1], 1
+    lookahead = max(2.0 * p.speed_mps, p.arrived_radius_m, 5.0)
+    while True:
+        (ax, ay), (bx, by) = xy[leg - 1], xy[leg]
+        px, py = state.x_m, state.y_m
+        if math.hypot(bx - px, by - py) <= p.arrived_radius_m or (px - bx) * (bx - ax) + (py - by) * (by - ay) >= 0 \
+                or (bx, by) == (ax, ay):
+            if leg == len(xy) - 1:
+                break
+            leg += 1
+            continue
+        length = math.hypot(bx - ax, by - ay)
+        cross = ((px - ax) * (by - ay) - (py - ay) * (bx - ax)) / length
+        if abs(state.speed_mps - p.speed_mps) <= 1e-6 and abs(cross) <= 0.05 and \
+                abs(wrap(math.atan2(by - ay, bx - ax) - state.heading_rad)) <= math.radians(0.3):
+            ahead = math.hypot(bx - px, by - py) - (p.arrived_radius_m + 2 * lookahead + 3 * p.turn_radius_m)
+            if ahead > 1.0:
+                state = BoatState(px + (bx - ax) / length * ahead, py + (by - ay) / length * ahead,
+                                  state.heading_rad, state.speed_mps)
+                out.append((state.x_m, state.y_m))
+                legs.append(leg)
+                continue
+        tx, ty = line_target(px, py, ax, ay, bx, by, lookahead)
+        want = math.atan2(ty - py, tx - px)
+        err = abs(wrap(want - state.heading_rad))
+        state = step(state, p.step_s, want, p.speed_mps * max(0.25, math.cos(min(err, math.pi / 2))), boat)
+        out.append((state.x_m, state.y_m))
+        legs.append(leg)
+    return np.asarray(out), np.asarray(legs)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.tuples(st.floats(-300, 300), st.floats(-300, 300)), min_size=2, max_size=7),
+       st.floats(0, 30), st.floats(0.5, 15), st.floats(0.5, 5))
+def test_the_compiled_track_is_the_simulated_boat_s_step_for_step(pts, radius_m, arrived_m, speed_mps) -> None:  # type: ignore[no-untyped-def]
+    xy = np.asarray(pts, dtype=float)
+    if np.hypot(*(xy[1] - xy[0])) == 0:
+        return
+    p = SailParams(speed_mps, radius_m, arrived_m)
+    track, legs = sailed_path(xy, p)
+    want, want_legs = _reference(xy, p)
+    assert track.shape == want.shape and (legs == want_legs).all()
+    assert np.abs(track - want).max() < 1e-6

@@ -15,7 +15,14 @@ from tests.conftest import shared_cell
 from usvmission.charts.reader import read_chart
 from usvmission.cli.main import main
 from usvmission.grid.model import build_model
-from usvmission.routing.survey import SurveyError, SurveyParams, lay_lines, plan_survey
+from usvmission.routing.sailed import SailParams
+from usvmission.routing.survey import (
+    SurveyError,
+    SurveyParams,
+    lay_lines,
+    places_sailed_out,
+    plan_survey,
+)
 from usvmission.units import parse_hex_side
 from usvmission.vessel import VesselProfile
 
@@ -542,3 +549,14 @@ def test_a_survey_reports_its_progress_piece_by_piece(demo_model_m) -> None:  # 
     assert seen and seen[0][0] == 0 and all(n == seen[0][1] for _, n in seen)
     assert [k for k, _ in seen] == sorted(k for k, _ in seen) and seen[-1][0] < seen[0][1]
     assert seen[0][1] >= len(survey.lines)
+
+
+def test_the_places_a_path_sailed_whole_leaves_the_water_are_found_and_only_those() -> None:
+    """Two U-turns between lines 30 m apart at a 20 m turn radius: the one laid against the water's edge swings
+    out past it (one place, its legs), the one with room does not."""
+    path = np.array([(0.0, 0.0), (0.0, 300.0), (30.0, 300.0), (30.0, 0.0), (60.0, 0.0), (60.0, 300.0)])
+    sail = SailParams(2.0, 20.0, 10.0)
+    water = shapely.box(-60.0, -100.0, 120.0, 310.0)  # 10 m beyond the north ends; 100 m beyond the south ones
+    places = places_sailed_out(path, sail, water)
+    assert len(places) == 1 and set(places[0]) <= {2, 3, 4}
+    assert places_sailed_out(path, sail, shapely.box(-60.0, -100.0, 120.0, 400.0)) == []

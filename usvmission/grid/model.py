@@ -74,9 +74,10 @@ class Model:
         r, c = self.grid.cell_of(x, y)
         return int(r), int(c)
 
-    def check_point(self, name: str, lat: float, lon: float) -> tuple[int, int]:
+    def check_point(self, name: str, lat: float, lon: float, explain: bool = True) -> tuple[int, int]:
         """
-        The cell of a mission point, checked to be navigable.
+        The cell of a mission point, checked to be navigable; without ``explain``, a blocked point's error gives
+        no reason (:meth:`why_blocked` reads the features: a caller that will look closer itself skips it).
 
         Raises
         ------
@@ -91,7 +92,7 @@ class Model:
         if not self.grid.contains(row, col):
             raise OutsideChartError(f"{name} ({lat:.6f}, {lon:.6f}) is outside the chart area{self._extent_hint(lat, lon)}")
         if not self.env.navigable[row, col]:
-            raise BlockedPointError(name, lat, lon, self.why_blocked(lon, lat))
+            raise BlockedPointError(name, lat, lon, self.why_blocked(lon, lat) if explain else "")
         return row, col
 
     def _extent_hint(self, lat: float, lon: float) -> str:

@@ -102,7 +102,7 @@ def anchor_point(model: Model, name: str, lat: float, lon: float) -> Anchor:
         The point itself does not keep the clearance (or the berth clearance), with what blocks it and how far.
     """
     try:
-        cell = model.check_point(name, lat, lon)
+        cell = model.check_point(name, lat, lon, explain=model.exact is None)  # else the reason is _why's
         x, y = model.frame.to_xy(lon, lat)
         return Anchor(name, lat, lon, cell, np.array([[float(x), float(y)]]))
     except BlockedPointError:

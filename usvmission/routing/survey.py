@@ -32,7 +32,7 @@ import shapely.ops
 from usvmission.errors import NoPathError, PlanningError
 from usvmission.grid.model import Model
 from usvmission.routing.anchor import anchor_point
-from usvmission.routing.dubins import dubins_path, pose_at_end, pose_at_start
+from usvmission.routing.dubins import dubins_paths, pose_at_end, pose_at_start
 from usvmission.routing.route import route_between
 from usvmission.routing.sailed import SailParams, sailed_path
 from usvmission.routing.swath import (
@@ -147,7 +147,8 @@ class Survey:
     #: What inside the area is not covered, by cause (:data:`UNCOVERED_CAUSES`), in the model's plane.
     uncovered_parts: tuple[tuple[str, shapely.Geometry], ...] = ()
     #: Joins whose line ends were pulled back so the turn, as sailed, stays in the water; joins where no trim, no
-    #: planned turn and none of the nearest pieces did (the nearest is sailed to, and ``check`` names the turn).
+    #: planned turn and none of the nearest pieces did (the nearest is sailed to, and ``check`` names the turn),
+    #: or, if more, the places where the whole path, sailed, leaves the water (:func:`places_sailed_out`).
     trimmed_turns: int = 0
     unfit_turns: int = 0
     #: The share of the deep water free of dangers, up to the safety contour (no clearance kept), that is covered:
@@ -475,19 +476,23 @@ def plan_survey(model: Model, name: str, polygon_latlon: AreaLatLon, params: Sur
         prev = (np.array(path[-2:]) if ran_out else lines[-1]) if lines else None
         join: Join | None = None
         fallback: tuple[Join, int] | None = None  # the nearest reachable piece, if no turn fits
-        for _, k, e in ends[:2 * JOIN_CANDIDATES] if fitting and lines else ends[:1]:
-            if k not in todo:  # its other end was tried
-                continue
-            piece = _oriented(pieces[k], e, closed=k >= n_cross)
-            tried = join_piece(model, prev if fitting else None, here, piece, sail, params.lead_in_m)
-            if tried is None:  # no way there from here
-                todo.remove(k)
-                skipped += 1
-            elif tried.fits:
-                join = tried
+        # the nearest pieces by the shortest turns; where none fits, by the Dubins loops too
+        for loops in (False, True) if fitting and lines else (False,):
+            for _, k, e in (ends[:JOIN_ENDS] if fitting and lines else ends[:1]):
+                if k not in todo:  # its other end was tried
+                    continue
+                piece = _oriented(pieces[k], e, closed=k >= n_cross)
+                tried = join_piece(model, prev if fitting else None, here, piece, sail, params.lead_in_m, loops)
+                if tried is None:  # no way there from here
+                    todo.remove(k)
+                    skipped += 1
+                elif tried.fits:
+                    join = tried
+                    break
+                elif fallback is None:
+                    fallback = (tried, k)
+            if join is not None or fallback is None:
                 break
-            elif fallback is None:
-                fallback = (tried, k)
         if join is None and fallback is not None:  # no turn into the nearest pieces fits: the nearest, said
             join, k = fallback
             unfit += 1
@@ -524,6 +529,8 @@ def plan_survey(model: Model, name: str, polygon_latlon: AreaLatLon, params: Sur
             here = out_point
     if not lines:
         raise SurveyError(f"survey {name!r}: no line of the area can be reached from the start")
+    if fitting:  # the whole path sailed: a turn judged alone can still leave the water after a short line
+        unfit = max(unfit, len(places_sailed_out(np.array(path), sail, water)))
     lengths = [float(np.hypot(*np.diff(ln, axis=0).T).sum()) for ln in lines]
     line_m = sum(x for x, c in zip(lengths, kinds) if c == "main")
     cross_m = sum(x for x, c in zip(lengths, kinds) if c == "cross")
@@ -651,8 +658,9 @@ TRIM_STEPS = (0.25, 0.5, 0.75, 1.0, 1.5, 2.0, 3.0)
 TURN_STEP_RAD = math.pi / 6
 
 
-#: Of the pieces nearest the boat, this many are tried in turn for one whose turn fits.
-JOIN_CANDIDATES = 4
+#: Piece ends tried, nearest first, for a join that fits (both ends of a piece count), before the nearest is
+#: joined by one that does not.
+JOIN_ENDS = 8
 
 
 @dataclass(frozen=True)
@@ -686,14 +694,15 @@ class Join:
 
 
 def join_piece(model: Model, prev: FloatArray | None, here: FloatArray, piece: FloatArray, sail: SailParams,
-               lead_m: float = 0.0) -> Join | None:
+               lead_m: float = 0.0, loops: bool = False) -> Join | None:
     """
     The way from ``here`` into ``piece``; with ``prev``, the line (or run-out) just sailed, ending at ``here``, its
     turn fitted as the boat sails it (:func:`_fit_turn`): planned, straight, or the router's way with its turns
-    judged as sailed. None where the piece cannot be reached.
+    judged as sailed; with ``loops``, Dubins loops where no shortest turn fits. None where the piece cannot be
+    reached.
     """
     water = model.area.water
-    fit = _fit_turn(model, prev, piece, sail, water, lead_m) if prev is not None else (0.0, 0.0, None)
+    fit = _fit_turn(model, prev, piece, sail, water, lead_m, loops) if prev is not None else (0.0, 0.0, None)
     cut_end, cut_start, turn = fit if fit is not None else (0.0, 0.0, None)
     end = _trim(prev, cut_end, end=True)[-1] if prev is not None and cut_end > 0 else here
     piece = _trim(piece, cut_start, end=False)
@@ -753,16 +762,18 @@ def _length(line: FloatArray) -> float:
 
 
 def _fit_turn(model: Model, last: FloatArray, piece: FloatArray, sail: SailParams, water: shapely.Geometry,
-              lead_m: float = 0.0) -> tuple[float, float, FloatArray | None] | None:
+              lead_m: float = 0.0, loops: bool = False) -> tuple[float, float, FloatArray | None] | None:
     """
     The turn from line ``last`` into ``piece`` as it will be sailed: how far to pull back the end of ``last`` and
     the start of ``piece`` (metres each), and the join's waypoints between them.
 
     At each pull-back, least first (none, then :data:`TRIM_STEPS` turn radii, the line's end, the next one's start
-    or both), the turn is tried as the Dubins path at the vessel's turn radius (:mod:`usvmission.routing.dubins`,
-    laid as waypoints every :data:`TURN_STEP_RAD` of arc), then as one straight join; the first whose track, sailed
-    turning from the arrived radius and from the waypoint (:func:`~usvmission.routing.sailed.sailed_path`), stays
-    in the navigable water is kept. The join is None for the straight join (the planner lays it), an empty array
+    or both), the turn is tried as the shortest Dubins path at the vessel's turn radius
+    (:mod:`usvmission.routing.dubins`, laid as waypoints every :data:`TURN_STEP_RAD` of arc), then as one straight
+    join; with ``loops``, where none fits at any pull-back, the other Dubins words (the loops the other way round)
+    at each. The first
+    whose track, sailed turning from the arrived radius and from the waypoint
+    (:func:`~usvmission.routing.sailed.sailed_path`), stays in the navigable water is kept. The join is None for the straight join (the planner lays it), an empty array
     where the Dubins path is straight. None where nothing fits: the join is left as it is.
     """
     exact = model.exact
@@ -770,26 +781,53 @@ def _fit_turn(model: Model, last: FloatArray, piece: FloatArray, sail: SailParam
     len_last = float(np.hypot(*np.diff(last, axis=0).T).sum())
     len_next = float(np.hypot(*np.diff(piece, axis=0).T).sum())
     r = sail.turn_radius_m
-    tried: set[tuple[float, float]] = set()
-    for t in (0.0, *(f * max(r, 1.0) for f in TRIM_STEPS)):
-        for u, w in ((t, 0.0), (0.0, t), (t, t)):  # the line's end, the next one's start, or both, least first
-            cut = (min(u, max(len_last - 1.0, 0.0)), min(w, max(len_next - 1.0, 0.0)))
-            if cut in tried:
-                continue
-            tried.add(cut)
-            before, after = _trim(last, cut[0], end=True), _trim(piece, cut[1], end=False)
-            lead = _lead_in(model, after[0], after[1], lead_m)
-            into = after if lead is None else np.vstack([lead[None, :], after])
-            if r > 0:
-                turn = dubins_path(pose_at_end(before), pose_at_start(into), r).points(TURN_STEP_RAD)[1:-1]
-                legs = np.vstack([before[-1:], turn, into[:1]])
-                if (exact is None or all(exact.leg_ok(p, q) for p, q in zip(legs[:-1], legs[1:]))) and \
-                        _sails_in(np.vstack([_tail(before, sail), turn, _head(into, sail)]), sail, water):
-                    return cut[0], cut[1], turn
-            if (exact is None or exact.leg_ok(before[-1], into[0])) and \
-                    _sails_in(np.vstack([_tail(before, sail), _head(into, sail)]), sail, water):
-                return cut[0], cut[1], None
+    for other_words in (False, True) if loops else (False,):  # the shortest turns at every pull-back, then loops
+        tried: set[tuple[float, float]] = set()
+        for t in (0.0, *(f * max(r, 1.0) for f in TRIM_STEPS)):
+            for u, w in ((t, 0.0), (0.0, t), (t, t)):  # the line's end, the next one's start, or both, least first
+                cut = (min(u, max(len_last - 1.0, 0.0)), min(w, max(len_next - 1.0, 0.0)))
+                if cut in tried:
+                    continue
+                tried.add(cut)
+                before, after = _trim(last, cut[0], end=True), _trim(piece, cut[1], end=False)
+                lead = _lead_in(model, after[0], after[1], lead_m)
+                into = after if lead is None else np.vstack([lead[None, :], after])
+                words = dubins_paths(pose_at_end(before), pose_at_start(into), r) if r > 0 else []
+                for word in words[1:] if other_words else words[:1]:
+                    turn = word.points(TURN_STEP_RAD)[1:-1]
+                    legs = np.vstack([before[-1:], turn, into[:1]])
+                    if (exact is None or all(exact.leg_ok(p, q) for p, q in zip(legs[:-1], legs[1:]))) and \
+                            _sails_in(np.vstack([_tail(before, sail), turn, _head(into, sail)]), sail, water):
+                        return cut[0], cut[1], turn
+                if not other_words and (exact is None or exact.leg_ok(before[-1], into[0])) and \
+                        _sails_in(np.vstack([_tail(before, sail), _head(into, sail)]), sail, water):
+                    return cut[0], cut[1], None
     return (0.0, 0.0, None) if not straight_ok else None  # routed round something: the route's turns are judged
+
+
+def places_sailed_out(path: FloatArray, sail: SailParams, water: shapely.Geometry,
+                      tolerance_m: float = 1.0) -> list[list[int]]:
+    """
+    The places where the waypoints ``path``, sailed whole (turning from the arrived radius and from each
+    waypoint, as :func:`_sails_in` and ``check`` judge them), leave ``water`` by more than ``tolerance_m`` (a
+    metre: ``check`` judges against its own polygons of the same chart, which differ from the model's by tenths
+    of a metre): per place, the legs (numbered from 1) whose track leaves it, legs within three of each other
+    counted as one place.
+    """
+    legs_out: set[int] = set()
+    for r in (sail.arrived_radius_m, 0.5):
+        track, legs = sailed_path(path, replace(sail, arrived_radius_m=r))
+        out = ~shapely.contains_xy(water, *track.T)
+        if out.any():
+            out[out] = ~shapely.dwithin(water, shapely.points(track[out]), tolerance_m)
+        legs_out.update(int(leg) for leg in legs[out])
+    places: list[list[int]] = []
+    for leg in sorted(legs_out):
+        if places and leg - places[-1][-1] <= 3:
+            places[-1].append(leg)
+        else:
+            places.append([leg])
+    return places
 
 
 def _tail(line: FloatArray, sail: SailParams) -> FloatArray:
