@@ -14,7 +14,7 @@ import shapely
 from tests.conftest import shared_cell
 from usvmission.charts.reader import read_chart
 from usvmission.cli.main import main
-from usvmission.grid.model import build_model
+from usvmission.grid.model import build_model, points_box
 from usvmission.routing.sailed import SailParams
 from usvmission.routing.survey import (
     SurveyError,
@@ -560,3 +560,20 @@ def test_the_places_a_path_sailed_whole_leaves_the_water_are_found_and_only_thos
     places = places_sailed_out(path, sail, water)
     assert len(places) == 1 and set(places[0]) <= {2, 3, 4}
     assert places_sailed_out(path, sail, shapely.box(-60.0, -100.0, 120.0, 400.0)) == []
+
+
+def test_the_turns_said_to_leave_the_water_are_never_fewer_than_the_places_the_boat_would_ground() -> None:
+    """Tacoma's waterways at 20 m (narrow slips and pier corners, where lines run into corners narrower than a turn):
+    every place where the whole survey, sailed, leaves the free water (land, shallows, dangers) is among the turns
+    the survey says leave the water, and the report says as much."""
+    chart = read_chart([shared_cell("US5WA22M.000")])
+    ring = [(47.262, -122.437), (47.262, -122.415), (47.280, -122.415), (47.280, -122.437), (47.262, -122.437)]
+    model = build_model(chart, VESSEL, parse_hex_side("50 m"), points_box(ring, 620.0))
+    survey = plan_survey(model, "waterways", ring, SurveyParams(20.0))
+    v = model.vessel
+    sail = SailParams(v.cruise_speed_mps, v.min_turn_radius_m, v.arrived_radius_m)
+    aground = places_sailed_out(survey.path_xy, sail, model.exact.free)
+    assert len(aground) <= survey.unfit_turns
+    entry = survey.as_dict()
+    assert entry["dead_end_pieces_left_out"] == survey.dead_end_pieces
+    assert entry["turns_leaving_the_water"] == survey.unfit_turns

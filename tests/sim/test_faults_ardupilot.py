@@ -87,12 +87,15 @@ def _boot_ms(link: Any, within_s: float) -> int | None:
 
 
 def _rebooted_since(link: Any, boot_ms: int, within_s: float) -> bool:
-    """Whether the vehicle's clock since boot went back below ``boot_ms`` (it restarted) within ``within_s``."""
+    """Whether the vehicle's clock since boot went back (it restarted) within ``within_s``: below the latest time
+    heard, from ``boot_ms`` on, not only below ``boot_ms`` (at a speed-up the new clock soon passes an old one)."""
     end = time.monotonic() + within_s
+    latest = boot_ms
     while time.monotonic() < end:
         now = _boot_ms(link, end - time.monotonic())
-        if now is not None and now < boot_ms:
+        if now is not None and now < latest:
             return True
+        latest = max(latest, now or 0)
     return False
 
 
@@ -105,10 +108,20 @@ def force_reboot(sim, first):  # type: ignore[no-untyped-def]
     Sent once a link, never re-sent on a lost COMMAND_ACK: a vehicle that rebooted before its ACK got out would
     take the re-sent command after its boot and reboot twice (a CI rehearsal under load: the monitor lost its link
     twice). A missing ACK counts as ACCEPTED when the vehicle's clock since boot went back.
+
+    ``first`` is opened afresh on its URL first: left unread through the upload and the start, its socket held a
+    minute of old messages, full, so the ACK that came was dropped, and the clock "before" read from the backlog
+    was so old that the rebooted vehicle's clock (at the speed-up) was past it again by the time it was read (two
+    CI rehearsals under the fleet flight's load failed so).
     """
     from usvmission.mission.mavenums import MavCmd, MavResult
 
     link = first
+    if link is not None:
+        url = link.url
+        link.close()
+        link = _open_when_listening(url)
+        link.connect(timeout_s=30)
     for port in (None, 3):
         try:
             if port is not None:

@@ -99,6 +99,9 @@ def cmd_survey(args: argparse.Namespace) -> int:
             if survey.unfit_turns else ""
         print(f"{'warning' if survey.unfit_turns else 'note'}: {'; '.join(t for t in (fitted, left) if t)}",
               file=sys.stderr)
+    if survey.dead_end_pieces:
+        print(f"note: {survey.dead_end_pieces} line(s) left out: each runs into a corner where no turn out of it, "
+              f"at the {vessel.min_turn_radius_m:g} m turn radius, fits in the water", file=sys.stderr)
     if survey.short_pieces:
         print(f"note: {survey.short_pieces} piece(s) of line shorter than the turn radius (or the spacing, if less) "
               "are left out, between reefs or dangers: each would cost two turns for a few metres", file=sys.stderr)

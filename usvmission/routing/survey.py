@@ -172,6 +172,8 @@ class Survey:
     planned_turns: int = 0
     #: Pieces of line shorter than the turn radius (or the spacing, if less), left out.
     short_pieces: int = 0
+    #: Lines left out because no turn out of them fits, even with their end pulled back (into a narrow corner).
+    dead_end_pieces: int = 0
     #: The perimeter rings sailed (``perimeter``), first, and their length; the coverage counts them.
     perimeter_lines: tuple[FloatArray, ...] = ()
     perimeter_m: float = 0.0
@@ -196,7 +198,7 @@ class Survey:
                 "navigable_m2": round(self.navigable_m2, 1), "uncovered_m2": round(self.uncovered_m2, 1),
                 "duration_s": round(self.duration_s, 1), "unreachable_lines": self.skipped,
                 "turns_trimmed": self.trimmed_turns, "turns_planned": self.planned_turns,
-                "short_pieces_left_out": self.short_pieces,
+                "short_pieces_left_out": self.short_pieces, "dead_end_pieces_left_out": self.dead_end_pieces,
                 "turns_leaving_the_water": self.unfit_turns,
                 **({} if self.coverage_to_contour is None else
                    {"coverage_to_contour": round(self.coverage_to_contour, 4)}),
@@ -460,6 +462,9 @@ def plan_survey(model: Model, name: str, polygon_latlon: AreaLatLon, params: Sur
     marks: list[tuple[int, int]] = []
     entry_index, entry_m = 0, 0.0
     total = len(pieces)
+    before: tuple[Any, ...] | None = None  # the state before the last line was laid, to leave it out again
+    rolled_back = False
+    dead_ends = 0
     while todo:
         if progress is not None:
             progress(total - len(todo), total)
@@ -493,12 +498,41 @@ def plan_survey(model: Model, name: str, polygon_latlon: AreaLatLon, params: Sur
                     fallback = (tried, k)
             if join is not None or fallback is None:
                 break
+        grounds = join is None and fallback is not None and fitting and prev is not None and \
+            _grounds(model, prev, fallback[0], sail)
+        if grounds and not ran_out:
+            # a line into a corner too narrow to turn in: its end pulled back farther, to where a turn fits
+            assert prev is not None
+            for f in DEAD_END_STEPS:
+                cut = f * max(rmin, 1.0)
+                if cut >= _length(prev) - 1.0:
+                    break
+                shorter = _trim(prev, cut, end=True)
+                for _, k, e in ends[:JOIN_ENDS]:
+                    if k in todo:
+                        piece = _oriented(pieces[k], e, closed=k >= n_cross)
+                        tried = join_piece(model, shorter, shorter[-1], piece, sail, params.lead_in_m, True)
+                        if tried is not None and tried.fits:
+                            join = replace(tried, cut_end=tried.cut_end + cut)
+                            break
+                if join is not None:
+                    break
+        if join is None and grounds and before is not None and not rolled_back:
+            # nor that: the line is left out (a short one in a corner, say) and the way on sought from the last
+            path, lines, marks, kinds = list(before[0]), list(before[1]), list(before[2]), list(before[3])
+            here, ran_out, transit_m, trimmed, laid, turns, entry_index, entry_m = before[4:]
+            before, rolled_back = None, True
+            dead_ends += 1
+            continue
         if join is None and fallback is not None:  # no turn into the nearest pieces fits: the nearest, said
             join, k = fallback
             unfit += 1
         if join is None:
             continue
+        rolled_back = rolled_back and not join.fits
         todo.remove(k)
+        before = (list(path), list(lines), list(marks), list(kinds), here, ran_out, transit_m, trimmed, laid, turns,
+                  entry_index, entry_m)
         piece, leg, lead = join.piece, join.leg, join.lead
         if join.cut_end > 0 or join.cut_start > 0:
             trimmed += 1
@@ -560,7 +594,7 @@ def plan_survey(model: Model, name: str, polygon_latlon: AreaLatLon, params: Sur
                   spacing if adaptive is not None else None, fixed_seafloor, CONTOUR if contour else "parallel",
                   uncovered_parts(model, polygon, seen), trimmed, unfit, _to_contour(model, polygon, seen),
                   tuple(line_depths(model, ln) for ln in lines), params.swath_angle_deg, cross_lines, cross_m,
-                  entry_index, entry_m, entry_m / v.cruise_speed_mps, planned_turns=laid, perimeter_lines=rims, short_pieces=short,
+                  entry_index, entry_m, entry_m / v.cruise_speed_mps, planned_turns=laid, perimeter_lines=rims, short_pieces=short, dead_end_pieces=dead_ends,
                   perimeter_m=rim_m)
 
 
@@ -652,6 +686,10 @@ def _reason_latlon(model: Model, why: str) -> str:
 
 #: Line ends are pulled back from a turn that leaves the water in these steps, times the turn radius.
 TRIM_STEPS = (0.25, 0.5, 0.75, 1.0, 1.5, 2.0, 3.0)
+#: Where no turn out of a line fits at those and the nearest, sailed, would leave the free water (not only the
+#: clearance), its end alone is pulled back farther, in these steps (a line run into a corner narrower than a
+#: turn); where none fits either, the line is left out.
+DEAD_END_STEPS = (4.0, 6.0, 8.0, 12.0, 16.0)
 
 #: A planned turn's waypoints lie this much of its arcs apart (30 degrees: the chord is 3.4 % of the radius inside
 #: the arc).
@@ -803,6 +841,16 @@ def _fit_turn(model: Model, last: FloatArray, piece: FloatArray, sail: SailParam
                         _sails_in(np.vstack([_tail(before, sail), _head(into, sail)]), sail, water):
                     return cut[0], cut[1], None
     return (0.0, 0.0, None) if not straight_ok else None  # routed round something: the route's turns are judged
+
+
+def _grounds(model: Model, prev: FloatArray, join: Join, sail: SailParams) -> bool:
+    """Whether ``join`` out of the line ``prev``, sailed, leaves the free water (land, too shallow, a danger, a
+    structure or a closed area: what ``check`` calls an alarm), not only the clearance kept from it."""
+    exact = model.exact
+    if exact is None:
+        return False
+    before = _trim(prev, join.cut_end, end=True)
+    return not _sails_in(np.vstack([_tail(before, sail), join.leg[1:-1], _head(join.piece, sail)]), sail, exact.free)
 
 
 def places_sailed_out(path: FloatArray, sail: SailParams, water: shapely.Geometry,
