@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import signal
+import socket
 import subprocess
 import sys
 import tempfile
@@ -99,6 +100,23 @@ def _rebooted_since(link: Any, boot_ms: int, within_s: float) -> bool:
     return False
 
 
+def drain(link: Any) -> int:
+    """Drop every datagram (or byte) waiting in the link's socket and every message parsed from it and not yet
+    read: the next message read is one the vehicle sends from now on. Returns how many were dropped."""
+    sock = link.conn.port
+    dropped = 0
+    while True:
+        try:
+            if not sock.recv(65536, socket.MSG_DONTWAIT):
+                break
+        except OSError:  # nothing waits (EAGAIN), or a refusal the socket reported
+            break
+        dropped += 1
+    while link.conn.recv_match(blocking=False) is not None:
+        dropped += 1
+    return dropped
+
+
 def force_reboot(sim, first):  # type: ignore[no-untyped-def]
     """
     MAV_CMD_PREFLIGHT_REBOOT_SHUTDOWN with the force code from a second ground station: over ``first`` (the UDP
@@ -109,19 +127,16 @@ def force_reboot(sim, first):  # type: ignore[no-untyped-def]
     take the re-sent command after its boot and reboot twice (a CI rehearsal under load: the monitor lost its link
     twice). A missing ACK counts as ACCEPTED when the vehicle's clock since boot went back.
 
-    ``first`` is opened afresh on its URL first: left unread through the upload and the start, its socket held a
-    minute of old messages, full, so the ACK that came was dropped, and the clock "before" read from the backlog
-    was so old that the rebooted vehicle's clock (at the speed-up) was past it again by the time it was read (two
-    CI rehearsals under the fleet flight's load failed so).
+    What waits unread in the link's socket is dropped first: ``first``, left unread through the upload and the
+    start, held a full socket of old messages, so the ACK that came was dropped, and the clock "before" read from
+    that backlog was so old that the rebooted vehicle's clock (at the speed-up) had passed it again by the time it
+    was read (two CI rehearsals under the fleet flight's load failed so). Opening the link afresh instead failed
+    too: no heartbeat came on the new socket in 30 s (a CI rehearsal; the SITL's UDP client, refused while no
+    socket listened, likely stopped sending).
     """
     from usvmission.mission.mavenums import MavCmd, MavResult
 
     link = first
-    if link is not None:
-        url = link.url
-        link.close()
-        link = _open_when_listening(url)
-        link.connect(timeout_s=30)
     for port in (None, 3):
         try:
             if port is not None:
@@ -129,6 +144,7 @@ def force_reboot(sim, first):  # type: ignore[no-untyped-def]
                     link.close()
                 link = _open_when_listening(f"tcp:127.0.0.1:{sim.port + port}")
                 link.connect(timeout_s=20)
+            drain(link)
             before = _boot_ms(link, 10.0)
             try:
                 # 15 s for the ACK: a CI rehearsal under the fleet flight's load heard none in 5 s on either link

@@ -20,7 +20,8 @@ from usvmission.errors import InputError, UsvMissionError
 from usvmission.mission.files import read_mission_file
 
 #: A TCP link that brings no heartbeat this long is opened again, until the connect timeout (a fresh TCP link to
-#: the SITL twice got no heartbeat in 10-30 s on a loaded machine, cause not found).
+#: the SITL twice got no heartbeat in 10-30 s on a loaded machine; one cause found since: a SITL frozen by a reset
+#: link, see ``close_stream``, which no reopening cures).
 TCP_REOPEN_S = 4.0
 #: How often a TCP vehicle that refused the connection is tried again, within the connect timeout.
 TCP_RETRY_S = 0.5

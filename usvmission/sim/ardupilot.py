@@ -20,6 +20,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from usvmission.errors import UsvMissionError
+from usvmission.vehicle.link import close_stream
 
 
 class ArduPilotNotFound(UsvMissionError):
@@ -132,10 +133,12 @@ def start(home_lat: float, home_lon: float, speedup: float = 1.0, instance: int 
     while time.monotonic() < end:
         if proc.poll() is not None:
             raise ArduPilotNotFound(f"ardurover exited with status {proc.returncode}")
-        with socket.socket() as s:
-            s.settimeout(0.5)
-            if s.connect_ex(("127.0.0.1", port)) == 0:
-                return ArduPilotSitl(proc, f"tcp:127.0.0.1:{port}", wd)
+        probe = socket.socket()
+        probe.settimeout(0.5)
+        if probe.connect_ex(("127.0.0.1", port)) == 0:
+            close_stream(probe)  # not reset: see close_stream
+            return ArduPilotSitl(proc, f"tcp:127.0.0.1:{port}", wd)
+        probe.close()
         time.sleep(0.3)
     proc.kill()
     raise ArduPilotNotFound(f"ardurover did not listen on TCP {port} within {timeout_s:g} s")

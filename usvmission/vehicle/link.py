@@ -15,6 +15,8 @@ from __future__ import annotations
 
 import contextlib
 import re
+import select
+import socket
 import sys
 import threading
 import time
@@ -99,6 +101,42 @@ def open_mavfile(url: str, source_system: int, source_component: int) -> Any:
     conn.WIRE_PROTOCOL_VERSION = "2.0"
     _raise_on_loss(conn, url)
     return conn
+
+
+#: How long closing a TCP link waits for the vehicle to close its end after ours (ArduPilot's SITL: milliseconds).
+CLOSE_WAIT_S = 1.0
+
+
+def close_stream(sock: socket.socket, within_s: float = CLOSE_WAIT_S) -> None:
+    """
+    Close a TCP socket gracefully: shut for writing, then read and drop what the peer still sends until it closes
+    its end (or ``within_s``), then close.
+
+    A TCP socket closed with unread data in it is reset (RST), not closed. ArduPilot's SITL at a speed-up above 1
+    pauses its simulation while SERIAL0's unacknowledged output is 1 kB or more; on a socket reset with that much
+    in flight the count never falls, so the vehicle froze for good and never accepted another ground station
+    (``monitor`` right after ``start``: about 1 run in 10 on a quiet machine).
+    """
+    try:
+        sock.shutdown(socket.SHUT_WR)
+        end = time.monotonic() + within_s
+        while (left := end - time.monotonic()) > 0:
+            if select.select([sock], [], [], left)[0] and not sock.recv(65536):
+                break  # the peer closed its end: nothing more can come
+    except OSError:
+        pass  # already reset or closed: nothing to do gracefully
+    sock.close()
+
+
+def close_mavfile(conn: Any, within_s: float = CLOSE_WAIT_S) -> None:
+    """Close a pymavlink connection; a TCP one with :func:`close_stream`."""
+    sock = getattr(conn, "port", None)
+    if isinstance(sock, socket.socket) and sock.type == socket.SOCK_STREAM:
+        close_stream(sock, within_s)
+    try:
+        conn.close()
+    except (OSError, AttributeError):
+        pass
 
 
 def _raise_on_loss(conn: Any, url: str) -> None:
@@ -256,10 +294,7 @@ class MavlinkLink:
         """Stop the heartbeat and close the connection."""
         self._stop.set()
         self._beat.join(timeout=2)
-        try:
-            self.conn.close()
-        except OSError:
-            pass
+        close_mavfile(self.conn)
 
     def _heartbeats(self) -> None:
         while not self._stop.is_set():
@@ -425,10 +460,7 @@ class MavlinkLink:
                     enable_signing(fresh, self._key)
                 with self.lock:
                     old, self.conn = self.conn, fresh
-                try:
-                    old.close()
-                except (OSError, AttributeError):
-                    pass
+                close_mavfile(old)
             try:
                 self.state = VehicleState()
                 named = self.named

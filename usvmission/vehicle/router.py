@@ -35,7 +35,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 from usvmission.errors import LinkError
-from usvmission.vehicle.link import CONNECTION, CONNECTION_FORMS
+from usvmission.vehicle.link import CONNECTION, CONNECTION_FORMS, close_mavfile
 from usvmission.vehicle.nmea import NmeaFeed
 
 if TYPE_CHECKING:
@@ -115,10 +115,7 @@ class Endpoint:
 
     def close(self) -> None:
         if self.conn is not None:
-            try:
-                self.conn.close()
-            except OSError:
-                pass
+            close_mavfile(self.conn)
         self.conn = None
 
     def fileno(self) -> int | None:
