@@ -15,13 +15,14 @@ from tests.conftest import shared_cell
 from usvmission.charts.reader import read_chart
 from usvmission.cli.main import main
 from usvmission.grid.model import build_model, points_box
-from usvmission.routing.sailed import SailParams
+from usvmission.routing.sailed import SailParams, sailed_path
 from usvmission.routing.survey import (
     SurveyError,
     SurveyParams,
     lay_lines,
     places_sailed_out,
     plan_survey,
+    sails_in,
 )
 from usvmission.units import parse_hex_side
 from usvmission.vessel import VesselProfile
@@ -562,18 +563,40 @@ def test_the_places_a_path_sailed_whole_leaves_the_water_are_found_and_only_thos
     assert places_sailed_out(path, sail, shapely.box(-60.0, -100.0, 120.0, 400.0)) == []
 
 
-def test_the_turns_said_to_leave_the_water_are_never_fewer_than_the_places_the_boat_would_ground() -> None:
-    """Tacoma's waterways at 20 m (narrow slips and pier corners, where lines run into corners narrower than a turn):
-    every place where the whole survey, sailed, leaves the free water (land, shallows, dangers) is among the turns
-    the survey says leave the water, and the report says as much."""
-    chart = read_chart([shared_cell("US5WA22M.000")])
-    ring = [(47.262, -122.437), (47.262, -122.415), (47.280, -122.415), (47.280, -122.437), (47.262, -122.437)]
+def test_a_turn_straight_back_is_judged_both_ways_round() -> None:
+    """Straight back along the same line the boat turns left or right on centimetres of where it is: the simulated
+    boat happens to turn south here, so water only to the south fits the corner sailed once, yet it is judged
+    clear only where either way round keeps to the water."""
+    sail = SailParams(2.5, 20.0, 10.0)
+    corner = np.array([(-150.0, 0.0), (0.0, 0.0), (-150.0, 0.0)])
+    south_only = shapely.box(-200.0, -60.0, 40.0, 3.0)
+    track, _ = sailed_path(corner, sail)
+    assert shapely.contains_xy(south_only, *track.T).all()  # the way round it happens to take fits
+    assert not sails_in(corner, sail, south_only)
+    assert sails_in(corner, sail, shapely.box(-200.0, -60.0, 40.0, 60.0))
+    assert sails_in(np.array([(-150.0, 0.0), (0.0, 0.0), (0.0, 150.0)]), sail, shapely.box(-200.0, -40.0, 40.0, 200.0))
+
+
+@pytest.mark.parametrize(("cell", "ring"), [
+    ("US5WA22M.000", [(47.262, -122.437), (47.262, -122.415), (47.280, -122.415), (47.280, -122.437)]),
+    ("US5OH10M.000", [(41.648, -82.830), (41.648, -82.805), (41.662, -82.805), (41.662, -82.830)]),
+], ids=["Tacoma waterways", "Put-in-Bay"])
+def test_a_survey_sailed_whole_never_leaves_the_free_water(cell: str, ring: list[tuple[float, float]]) -> None:
+    """
+    Tacoma's waterways (narrow slips and pier corners, lines into corners narrower than a turn) and Put-in-Bay
+    (islands, short lines) at 20 m: the whole survey, sailed, never leaves the free water (land, shallows,
+    dangers). Before the turns were judged with the way the boat came into them, and both ways round where they
+    turn straight back, it left it at one and two places (33 m and 28 m); the turns said to leave the water
+    (within the clearance) are reported as such.
+    """
+    chart = read_chart([shared_cell(cell)])
+    ring = [*ring, ring[0]]
     model = build_model(chart, VESSEL, parse_hex_side("50 m"), points_box(ring, 620.0))
-    survey = plan_survey(model, "waterways", ring, SurveyParams(20.0))
+    survey = plan_survey(model, "area", ring, SurveyParams(20.0))
     v = model.vessel
     sail = SailParams(v.cruise_speed_mps, v.min_turn_radius_m, v.arrived_radius_m)
-    aground = places_sailed_out(survey.path_xy, sail, model.exact.free)
-    assert len(aground) <= survey.unfit_turns
+    assert places_sailed_out(survey.path_xy, sail, model.exact.free) == []
+    assert len(places_sailed_out(survey.path_xy, sail, model.area.water)) <= survey.unfit_turns
     entry = survey.as_dict()
     assert entry["dead_end_pieces_left_out"] == survey.dead_end_pieces
     assert entry["turns_leaving_the_water"] == survey.unfit_turns

@@ -437,14 +437,14 @@ def plan_survey(model: Model, name: str, polygon_latlon: AreaLatLon, params: Sur
             order = racetrack(len(rows), int(math.ceil(2 * rmin / spacing)) + 1)  # steps >= (skip - 1) spacing >= 2 r
     if start_latlon is not None:
         here = anchor_point(model, "start", *start_latlon).xy  # a start off the water is refused, saying why
-    else:
-        here = pieces[0][0]
     n_main = len(pieces)
     if params.cross_spacing_m > 0 and not contour:  # tie lines square to the main ones, sailed after them
         pieces = [*pieces, *lay_lines(laying, params.cross_spacing_m, (heading + 90.0) % 180.0)]
     n_cross = len(pieces)
     if params.perimeter:  # the edge of the water first
         pieces = [*pieces, *perimeter_rings(region, rmin)]
+    if start_latlon is None:  # begun where the first piece sailed begins (a ring, if any, is sailed first)
+        here = pieces[n_cross if len(pieces) > n_cross else order[0] if order is not None else 0][0]
     kinds: list[str] = []  # per line laid: "main", "cross" or "perimeter"
     todo = list(range(len(pieces)))
     path: list[FloatArray] = [here]
@@ -465,6 +465,7 @@ def plan_survey(model: Model, name: str, polygon_latlon: AreaLatLon, params: Sur
     before: tuple[Any, ...] | None = None  # the state before the last line was laid, to leave it out again
     rolled_back = False
     dead_ends = 0
+    routes: dict[bytes, FloatArray | None] = {}  # the router's ways found in this survey, by their ends
     while todo:
         if progress is not None:
             progress(total - len(todo), total)
@@ -479,27 +480,39 @@ def plan_survey(model: Model, name: str, polygon_latlon: AreaLatLon, params: Sur
         ends = sorted((float(np.hypot(*(pieces[k][e] - here))), k, e) for k in candidates
                       for e in (range(len(pieces[k]) - 1) if k >= n_cross else (0, -1)))
         prev = (np.array(path[-2:]) if ran_out else lines[-1]) if lines else None
+        # the path sailed before prev (path ends with prev), to where the boat settles on it
+        lead_up = np.array(path[max(0, len(path) - len(prev) - LEAD_UP_POINTS):len(path) - len(prev) + 1]) \
+            if prev is not None and len(path) > len(prev) else None
         join: Join | None = None
-        fallback: tuple[Join, int] | None = None  # the nearest reachable piece, if no turn fits
+        unfit_tried: list[tuple[Join, int]] = []  # the reachable pieces no turn fits, nearest first
         # the nearest pieces by the shortest turns; where none fits, by the Dubins loops too
         for loops in (False, True) if fitting and lines else (False,):
             for _, k, e in (ends[:JOIN_ENDS] if fitting and lines else ends[:1]):
                 if k not in todo:  # its other end was tried
                     continue
                 piece = _oriented(pieces[k], e, closed=k >= n_cross)
-                tried = join_piece(model, prev if fitting else None, here, piece, sail, params.lead_in_m, loops)
+                tried = join_piece(model, prev if fitting else None, here, piece, sail, params.lead_in_m, loops, lead_up,
+                                   routes)
                 if tried is None:  # no way there from here
                     todo.remove(k)
                     skipped += 1
                 elif tried.fits:
                     join = tried
                     break
-                elif fallback is None:
-                    fallback = (tried, k)
-            if join is not None or fallback is None:
+                else:
+                    unfit_tried.append((tried, k))
+            if join is not None or not unfit_tried:
                 break
-        grounds = join is None and fallback is not None and fitting and prev is not None and \
-            _grounds(model, prev, fallback[0], sail)
+        # where no turn fits: the nearest piece whose join, sailed, keeps to the free water (only the clearance
+        # cut), else the nearest, which grounds
+        fallback = unfit_tried[0] if join is None and unfit_tried else None
+        grounds = fallback is not None and fitting and prev is not None
+        if grounds:
+            assert prev is not None
+            for tried, k in unfit_tried:
+                if not _grounds(model, prev, tried, sail, lead_up):
+                    fallback, grounds = (tried, k), False
+                    break
         if grounds and not ran_out:
             # a line into a corner too narrow to turn in: its end pulled back farther, to where a turn fits
             assert prev is not None
@@ -511,7 +524,8 @@ def plan_survey(model: Model, name: str, polygon_latlon: AreaLatLon, params: Sur
                 for _, k, e in ends[:JOIN_ENDS]:
                     if k in todo:
                         piece = _oriented(pieces[k], e, closed=k >= n_cross)
-                        tried = join_piece(model, shorter, shorter[-1], piece, sail, params.lead_in_m, True)
+                        tried = join_piece(model, shorter, shorter[-1], piece, sail, params.lead_in_m, True, lead_up,
+                                           routes)
                         if tried is not None and tried.fits:
                             join = replace(tried, cut_end=tried.cut_end + cut)
                             break
@@ -694,6 +708,12 @@ DEAD_END_STEPS = (4.0, 6.0, 8.0, 12.0, 16.0)
 #: A planned turn's waypoints lie this much of its arcs apart (30 degrees: the chord is 3.4 % of the radius inside
 #: the arc).
 TURN_STEP_RAD = math.pi / 6
+#: The sharpest bend a straight join may make: at a near reversal the way the boat turns (left or right) hangs on
+#: centimetres of where it is, so a straight hairpin judged clear alone grounded, sailed whole (Tacoma's waterways:
+#: 31 m out at a 170-degree bend); beyond this only a planned turn, whose arc says the way round, is laid.
+MAX_STRAIGHT_BEND_DEG = 150.0
+#: How many points of the path before a line are sailed with it, at most, where it is too short to settle on.
+LEAD_UP_POINTS = 40
 
 
 #: Piece ends tried, nearest first, for a join that fits (both ends of a piece count), before the nearest is
@@ -732,39 +752,45 @@ class Join:
 
 
 def join_piece(model: Model, prev: FloatArray | None, here: FloatArray, piece: FloatArray, sail: SailParams,
-               lead_m: float = 0.0, loops: bool = False) -> Join | None:
+               lead_m: float = 0.0, loops: bool = False, lead_up: FloatArray | None = None,
+               routes: dict[bytes, FloatArray | None] | None = None) -> Join | None:
     """
     The way from ``here`` into ``piece``; with ``prev``, the line (or run-out) just sailed, ending at ``here``, its
     turn fitted as the boat sails it (:func:`_fit_turn`): planned, straight, or the router's way with its turns
-    judged as sailed; with ``loops``, Dubins loops where no shortest turn fits. None where the piece cannot be
+    judged as sailed; with ``loops``, Dubins loops where no shortest turn fits; ``lead_up``, the path sailed
+    before ``prev`` (ending at its first point), is sailed too where ``prev`` is shorter than the way the boat
+    needs to settle on it; ``routes`` keeps the router's ways already found (one survey asks for the same way
+    again and again: 629 routes, 345 of them different, on Tacoma's waterways). None where the piece cannot be
     reached.
     """
     water = model.area.water
-    fit = _fit_turn(model, prev, piece, sail, water, lead_m, loops) if prev is not None else (0.0, 0.0, None)
+    fit = _fit_turn(model, prev, piece, sail, water, lead_m, loops, lead_up) if prev is not None else (0.0, 0.0, None)
     cut_end, cut_start, turn = fit if fit is not None else (0.0, 0.0, None)
     end = _trim(prev, cut_end, end=True)[-1] if prev is not None and cut_end > 0 else here
     piece = _trim(piece, cut_start, end=False)
     a = piece[0]
     lead = _lead_in(model, a, piece[1], lead_m)
     target = lead if lead is not None else a
-    leg = np.vstack([end[None, :], turn, target[None, :]]) if turn is not None else _transit(model, end, target)
+    leg = np.vstack([end[None, :], turn, target[None, :]]) if turn is not None else \
+        _transit(model, end, target, routes)
     if leg is None:
         return None
     if lead is not None:  # run in along the line's own direction before it starts
         leg = np.vstack([leg, a[None, :]])
     fits = fit is not None
     if prev is not None and fits and turn is None and len(leg) > 2:  # a routed join: its turns as sailed
-        fits = _sails_in(np.vstack([_tail(_trim(prev, cut_end, end=True), sail), leg[1:-1], _head(piece, sail)]), sail, water)
+        fits = sails_in(np.vstack([_settling(_trim(prev, cut_end, end=True), lead_up, sail), leg[1:-1],
+                                    _head(piece, sail)]), sail, water)
         if not fits:  # the route from ends pulled back, where the turns into and out of it have room
             for t in (f * max(sail.turn_radius_m, 1.0) for f in TRIM_STEPS):
                 cuts = (min(t, max(_length(prev) - 1.0, 0.0)), min(t, max(_length(piece) - 1.0, 0.0)))
                 before, after = _trim(prev, cuts[0], end=True), _trim(piece, cuts[1], end=False)
                 lead = _lead_in(model, after[0], after[1], lead_m)
-                routed = _transit(model, before[-1], lead if lead is not None else after[0])
+                routed = _transit(model, before[-1], lead if lead is not None else after[0], routes)
                 if routed is None:
                     continue
                 routed = routed if lead is None else np.vstack([routed, after[:1]])
-                if _sails_in(np.vstack([_tail(before, sail), routed[1:-1], _head(after, sail)]), sail, water):
+                if sails_in(np.vstack([_settling(before, lead_up, sail), routed[1:-1], _head(after, sail)]), sail, water):
                     return Join(after, routed, lead, cuts[0], cuts[1], False, True)
     return Join(piece, leg, lead, cut_end, cut_start, turn is not None, fits)
 
@@ -800,7 +826,8 @@ def _length(line: FloatArray) -> float:
 
 
 def _fit_turn(model: Model, last: FloatArray, piece: FloatArray, sail: SailParams, water: shapely.Geometry,
-              lead_m: float = 0.0, loops: bool = False) -> tuple[float, float, FloatArray | None] | None:
+              lead_m: float = 0.0, loops: bool = False,
+              lead_up: FloatArray | None = None) -> tuple[float, float, FloatArray | None] | None:
     """
     The turn from line ``last`` into ``piece`` as it will be sailed: how far to pull back the end of ``last`` and
     the start of ``piece`` (metres each), and the join's waypoints between them.
@@ -835,29 +862,40 @@ def _fit_turn(model: Model, last: FloatArray, piece: FloatArray, sail: SailParam
                     turn = word.points(TURN_STEP_RAD)[1:-1]
                     legs = np.vstack([before[-1:], turn, into[:1]])
                     if (exact is None or all(exact.leg_ok(p, q) for p, q in zip(legs[:-1], legs[1:]))) and \
-                            _sails_in(np.vstack([_tail(before, sail), turn, _head(into, sail)]), sail, water):
+                            sails_in(np.vstack([_settling(before, lead_up, sail), turn, _head(into, sail)]), sail, water):
                         return cut[0], cut[1], turn
-                if not other_words and (exact is None or exact.leg_ok(before[-1], into[0])) and \
-                        _sails_in(np.vstack([_tail(before, sail), _head(into, sail)]), sail, water):
+                if not other_words and _bend_deg(before[-2], before[-1], into[0]) <= MAX_STRAIGHT_BEND_DEG and \
+                        (exact is None or exact.leg_ok(before[-1], into[0])) and \
+                        sails_in(np.vstack([_settling(before, lead_up, sail), _head(into, sail)]), sail, water):
                     return cut[0], cut[1], None
     return (0.0, 0.0, None) if not straight_ok else None  # routed round something: the route's turns are judged
 
 
-def _grounds(model: Model, prev: FloatArray, join: Join, sail: SailParams) -> bool:
+def _bend_deg(a: FloatArray, b: FloatArray, c: FloatArray) -> float:
+    """How far the way a -> b -> c turns at b, in degrees (0 straight on, 180 straight back)."""
+    u, w = b - a, c - b
+    nu, nw = float(np.hypot(*u)), float(np.hypot(*w))
+    if nu == 0 or nw == 0:
+        return 0.0
+    return math.degrees(math.acos(max(-1.0, min(1.0, float(u @ w) / (nu * nw)))))
+
+
+def _grounds(model: Model, prev: FloatArray, join: Join, sail: SailParams, lead_up: FloatArray | None = None) -> bool:
     """Whether ``join`` out of the line ``prev``, sailed, leaves the free water (land, too shallow, a danger, a
     structure or a closed area: what ``check`` calls an alarm), not only the clearance kept from it."""
     exact = model.exact
     if exact is None:
         return False
     before = _trim(prev, join.cut_end, end=True)
-    return not _sails_in(np.vstack([_tail(before, sail), join.leg[1:-1], _head(join.piece, sail)]), sail, exact.free)
+    return not sails_in(np.vstack([_settling(before, lead_up, sail), join.leg[1:-1], _head(join.piece, sail)]), sail,
+                         exact.free)
 
 
 def places_sailed_out(path: FloatArray, sail: SailParams, water: shapely.Geometry,
                       tolerance_m: float = 1.0) -> list[list[int]]:
     """
     The places where the waypoints ``path``, sailed whole (turning from the arrived radius and from each
-    waypoint, as :func:`_sails_in` and ``check`` judge them), leave ``water`` by more than ``tolerance_m`` (a
+    waypoint, as :func:`sails_in` and ``check`` judge them), leave ``water`` by more than ``tolerance_m`` (a
     metre: ``check`` judges against its own polygons of the same chart, which differ from the model's by tenths
     of a metre): per place, the legs (numbered from 1) whose track leaves it, legs within three of each other
     counted as one place.
@@ -887,16 +925,50 @@ def _tail(line: FloatArray, sail: SailParams) -> FloatArray:
     return line[-min(max(k, 2), len(line)):]
 
 
+def _settling(line: FloatArray, lead_up: FloatArray | None, sail: SailParams) -> FloatArray:
+    """
+    The way the boat comes to the end of ``line``: its last points spanning the way it needs to settle
+    (:func:`_tail`), the path before it (``lead_up``, ending at the line's first point) included where the line
+    is shorter: a line cut to a metre by a pull-back, judged alone, was sailed as if the boat came along it, while
+    it came out of a turn (Burnett Inlet: 28 m out of the water, sailed whole).
+    """
+    whole = line if lead_up is None or len(lead_up) < 2 else np.vstack([lead_up[:-1], line])
+    return _tail(whole, sail)
+
+
 def _head(line: FloatArray, sail: SailParams) -> FloatArray:
     """The first points of ``line`` spanning at least that way (:func:`_tail`)."""
     return _tail(line[::-1], sail)[::-1]
 
 
-def _sails_in(corner: FloatArray, sail: SailParams, water: shapely.Geometry) -> bool:
+def sails_in(corner: FloatArray, sail: SailParams, water: shapely.Geometry) -> bool:
     """Whether the waypoints ``corner``, sailed turning from the arrived radius and from each waypoint, keep to
-    ``water``."""
-    return all(_in_water(water, sailed_path(corner, replace(sail, arrived_radius_m=r))[0])
-               for r in (sail.arrived_radius_m, 0.5))
+    ``water``, both ways round wherever they turn straight back (:func:`_either_way`)."""
+    return all(_in_water(water, sailed_path(c, replace(sail, arrived_radius_m=r))[0])
+               for c in _either_way(corner) for r in (sail.arrived_radius_m, 0.5))
+
+
+#: How far the way on from a near reversal is moved to either side to judge both ways round (:func:`_either_way`).
+REVERSAL_SHIFT_M = 1.0
+
+
+def _either_way(corner: FloatArray) -> list[FloatArray]:
+    """
+    ``corner``, and, at each waypoint where it turns back by more than :data:`MAX_STRAIGHT_BEND_DEG`, the same
+    with the way on from there moved :data:`REVERSAL_SHIFT_M` to either side: at a reversal onto (nearly) the same
+    line the boat turns left or right on centimetres of where it is, so both ways round must keep to the water
+    (a join in Tacoma's waterways, judged alone, turned the side that fits; sailed whole, the other, 31 m out).
+    """
+    variants = [corner]
+    for i in range(1, len(corner) - 1):
+        if _bend_deg(corner[i - 1], corner[i], corner[i + 1]) > MAX_STRAIGHT_BEND_DEG:
+            u = corner[i] - corner[i - 1]
+            normal = np.array([-u[1], u[0]]) / float(np.hypot(*u))
+            for side in (-1.0, 1.0):
+                moved = corner.copy()
+                moved[i + 1:] += side * REVERSAL_SHIFT_M * normal
+                variants.append(moved)
+    return variants
 
 
 def _in_water(water: shapely.Geometry, track: FloatArray, tolerance_m: float = 0.5) -> bool:
@@ -926,19 +998,27 @@ def _lead_in(model: Model, a: FloatArray, b: FloatArray, lead_m: float) -> Float
     return p if exact.point_ok(p) and exact.leg_ok(p, a) else None
 
 
-def _transit(model: Model, p: FloatArray, q: FloatArray) -> FloatArray | None:
-    """The way from p to q: straight where the chart's geometry clears it, else the router's route."""
+def _transit(model: Model, p: FloatArray, q: FloatArray,
+             routes: dict[bytes, FloatArray | None] | None = None) -> FloatArray | None:
+    """The way from p to q: straight where the chart's geometry clears it, else the router's route (kept in, and
+    taken from, ``routes``)."""
     if np.allclose(p, q):
         return np.array([p])
     exact = model.exact
     if exact is not None and exact.leg_ok(p, q):
         return np.array([p, q])
+    key = np.asarray(p, dtype=float).tobytes() + np.asarray(q, dtype=float).tobytes()
+    if routes is not None and key in routes:
+        found = routes[key]
+        return None if found is None else found.copy()
     lon, lat = model.frame.to_lonlat(np.array([p[0], q[0]]), np.array([p[1], q[1]]))
+    xy: FloatArray | None
     try:
         s = anchor_point(model, "transit start", float(lat[0]), float(lon[0]))
         g = anchor_point(model, "transit goal", float(lat[1]), float(lon[1]))
-        route = route_between(model, s, g)
+        xy = route_between(model, s, g).xy
     except (NoPathError, PlanningError):
-        return None
-    xy: FloatArray = route.xy
+        xy = None
+    if routes is not None:
+        routes[key] = None if xy is None else xy.copy()
     return xy

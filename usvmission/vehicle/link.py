@@ -115,7 +115,7 @@ def close_stream(sock: socket.socket, within_s: float = CLOSE_WAIT_S) -> None:
     A TCP socket closed with unread data in it is reset (RST), not closed. ArduPilot's SITL at a speed-up above 1
     pauses its simulation while SERIAL0's unacknowledged output is 1 kB or more; on a socket reset with that much
     in flight the count never falls, so the vehicle froze for good and never accepted another ground station
-    (``monitor`` right after ``start``: about 1 run in 10 on a quiet machine).
+    (``monitor`` right after ``start``: 8 runs of 39 on a quiet machine).
     """
     try:
         sock.shutdown(socket.SHUT_WR)
