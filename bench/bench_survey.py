@@ -20,6 +20,7 @@ import argparse
 import os
 import sys
 import time
+from typing import Any
 
 import numpy as np
 import shapely
@@ -195,7 +196,7 @@ def _f2c_plan(f2c, field: shapely.Geometry, headland_m: float):  # type: ignore[
     return lines, shapely.get_coordinates(shapely.from_wkt(path.toLineString().exportToWkt())), took
 
 
-def peer_fields2cover() -> None:
+def peer_fields2cover(ours_only: bool = False) -> None:
     """
     Our surveys beside Fields2Cover's (issue 32 part 4), same areas, spacing (20 m) and turn radius (the vessel's).
 
@@ -207,16 +208,20 @@ def peer_fields2cover() -> None:
     path in unsafe water and within the clearance, both as planned and as sailed (the waypoints flown with
     the vessel's turn radius and arrived radius, as ``check`` judges them; the peer's path given as waypoints
     where it bends by more than 0.5 m). ``usvmission rim`` is ours with ``perimeter`` (the rings round the edge
-    of the water sailed first; their swath counted).
+    of the water sailed first; their swath counted). ``ours_only``: our rows alone, where the peer is not
+    installed (both planners are deterministic, so the path columns compare with the peer's from another run).
     """
-    try:
-        import fields2cover as f2c
-    except ImportError:
-        sys.exit("--peer fields2cover needs the fields2cover package in this environment (an optional peer, never a "
-                 "dependency: README, 'Surveys against Fields2Cover')")
-    sail = SailParams(turn_radius_m=VESSEL.min_turn_radius_m, arrived_radius_m=VESSEL.arrived_radius_m)
+    f2c: Any = None
+    if not ours_only:
+        try:
+            import fields2cover as f2c
+        except ImportError:
+            sys.exit("--peer fields2cover needs the fields2cover package in this environment (an optional peer, never "
+                     "a dependency: README, 'Surveys against Fields2Cover'); --ours prints our rows alone")
+    sail = SailParams(VESSEL.cruise_speed_mps, VESSEL.min_turn_radius_m, VESSEL.arrived_radius_m)
     r = VESSEL.min_turn_radius_m
-    print(f"== surveys at {SPACING_M:g} m, turn radius {r:g} m: ours beside Fields2Cover {f2c.__version__ if hasattr(f2c, '__version__') else ''}, "
+    peer = "our rows alone" if f2c is None else f"ours beside Fields2Cover {getattr(f2c, '__version__', '')}"
+    print(f"== surveys at {SPACING_M:g} m, turn radius {r:g} m: {peer}, "
           f"{cpu_note()}, load {os.getloadavg()[0]:.2f} ==")
     print(f"{'area':<36} {'planner':<18} {'cover':>6} {'path km':>8} {'km/km2':>7} {'plan s':>7} "
           f"{'unsafe m':>9} {'in clr m':>9} {'sailed unsafe':>13} {'sailed in clr':>13}")
@@ -234,7 +239,7 @@ def peer_fields2cover() -> None:
         took = time.perf_counter() - t0
         rows.append(("usvmission rim", [*rim.lines, *rim.perimeter_lines], rim.path_xy, took, f"{took:.2f}"))
         field = shapely.simplify(shapely.buffer(region, -1.0), 1.0)
-        for k in (1, 2):
+        for k in (1, 2) if f2c is not None else ():
             lines, path, took = _f2c_plan(f2c, field, k * r)
             rows.append((f"F2C headland {k * r:g} m", lines, path, took, f"{took:.2f}"))
         figures = []
@@ -270,7 +275,9 @@ def peer_fields2cover() -> None:
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[1])
     parser.add_argument("--peer", choices=["fields2cover"], help="compare with a peer instead of the default tables")
-    if parser.parse_args().peer == "fields2cover":
-        peer_fields2cover()
+    parser.add_argument("--ours", action="store_true", help="with --peer: our rows of its table alone, without the peer")
+    args = parser.parse_args()
+    if args.peer == "fields2cover":
+        peer_fields2cover(args.ours)
     else:
         main()

@@ -510,10 +510,38 @@ def test_a_perimeter_ring_keeps_a_turn_radius_inside_the_water_and_adds_to_the_c
     assert np.allclose(rim.path_xy[first], rim.path_xy[last]) and last - first > 4  # the ring is sailed first
     region = shapely.intersection(area_polygon(model, "rim", area), model.area.water)
     r = model.vessel.min_turn_radius_m
-    for ring in perimeter_rings(region, r):
+    for ring in perimeter_rings(region, r, 60.0):
         assert np.allclose(ring[0], ring[-1])
         inside = shapely.distance(shapely.boundary(region), shapely.points(ring))
-        assert inside.min() >= r + 0.5  # room to turn either way, round a corner of land as of water
+        assert 29.5 <= inside.min() <= 30.5  # half a spacing in (less the half metre it is simplified by): its
+        # swath reaches the edge of the water
+
+
+@pytest.mark.parametrize(("spacing_m", "count"), [(60.0, 1), (40.0, 1), (20.0, 2), (10.0, 4)])
+def test_perimeter_rings_cover_the_band_a_turn_reaches_past_the_line_ends(spacing_m: float, count: int) -> None:
+    """Rings half a spacing in, then a spacing apart, as many as cover two turn radii (20 m) from the edge: in a
+    square of open water, ``count`` concentric rings at those insets, each rounding the corners at the turn
+    radius."""
+    from usvmission.routing.survey import perimeter_count, perimeter_rings
+
+    assert perimeter_count(20.0, spacing_m) == count
+    square = shapely.box(0.0, 0.0, 600.0, 600.0)
+    rings = perimeter_rings(square, 20.0, spacing_m)
+    assert len(rings) == count
+    for k, ring in enumerate(rings):
+        inset = spacing_m / 2 + k * spacing_m
+        gap = shapely.distance(shapely.boundary(square), shapely.points(ring))
+        assert inset - 0.5 <= gap.min() <= inset + 0.01
+        # the corner: a quarter circle of the turn radius whose centre is inset + radius in from both sides
+        corner = ring[np.argmin(np.hypot(*ring.T))]
+        assert np.hypot(*(corner - (inset + 20.0))) == pytest.approx(20.0, abs=0.6)
+    covered = shapely.union_all(shapely.buffer([shapely.LineString(r) for r in rings], spacing_m / 2))
+    band = shapely.difference(square, shapely.buffer(square, -40.0))
+    left = shapely.difference(band, covered)
+    c = count * spacing_m + 20.0  # the corners, rounded at the turn radius, are all that is left
+    corners = shapely.union_all([shapely.box(x, y, x + c, y + c) for x in (0.0, 600.0 - c) for y in (0.0, 600.0 - c)])
+    assert shapely.area(shapely.difference(left, corners)) < 1.0
+    assert shapely.area(left) < 0.03 * shapely.area(band)
 
 
 def test_contour_rings_a_boat_cannot_sail_round_are_left_out() -> None:
@@ -581,18 +609,22 @@ def test_a_turn_straight_back_is_judged_both_ways_round() -> None:
     ("US5WA22M.000", [(47.262, -122.437), (47.262, -122.415), (47.280, -122.415), (47.280, -122.437)]),
     ("US5OH10M.000", [(41.648, -82.830), (41.648, -82.805), (41.662, -82.805), (41.662, -82.830)]),
 ], ids=["Tacoma waterways", "Put-in-Bay"])
-def test_a_survey_sailed_whole_never_leaves_the_free_water(cell: str, ring: list[tuple[float, float]]) -> None:
+@pytest.mark.parametrize("perimeter", [False, True], ids=["plain", "perimeter"])
+def test_a_survey_sailed_whole_never_leaves_the_free_water(cell: str, ring: list[tuple[float, float]],
+                                                          perimeter: bool) -> None:
     """
     Tacoma's waterways (narrow slips and pier corners, lines into corners narrower than a turn) and Put-in-Bay
-    (islands, short lines) at 20 m: the whole survey, sailed, never leaves the free water (land, shallows,
-    dangers). Before the turns were judged with the way the boat came into them, and both ways round where they
-    turn straight back, it left it at one and two places (33 m and 28 m); the turns said to leave the water
-    (within the clearance) are reported as such.
+    (islands, short lines) at 20 m, with and without the perimeter rings: the whole survey, sailed, never leaves
+    the free water (land, shallows, dangers). Before the turns were judged with the way the boat came into them,
+    and both ways round where they turn straight back, it left it at one and two places (33 m and 28 m); with
+    rings half a spacing in, Put-in-Bay's left it at two (53 m: lines into a wedge too narrow to turn in, the way
+    out of each found to ground only after the line laid from it was left out) before dead-end lines could be left
+    out more than one at a time. The turns said to leave the water (within the clearance) are reported as such.
     """
     chart = read_chart([shared_cell(cell)])
     ring = [*ring, ring[0]]
     model = build_model(chart, VESSEL, parse_hex_side("50 m"), points_box(ring, 620.0))
-    survey = plan_survey(model, "area", ring, SurveyParams(20.0))
+    survey = plan_survey(model, "area", ring, SurveyParams(20.0, perimeter=perimeter))
     v = model.vessel
     sail = SailParams(v.cruise_speed_mps, v.min_turn_radius_m, v.arrived_radius_m)
     assert places_sailed_out(survey.path_xy, sail, model.exact.free) == []

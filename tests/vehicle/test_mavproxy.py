@@ -76,7 +76,10 @@ def test_mavproxy_and_usvmission_share_the_real_vehicle_through_the_bridge(tmp_p
     from usvmission.mission.files import read_mission_file
     from usvmission.sim import ardupilot
 
-    sim = ardupilot.start(21.83, 112.663, speedup=10, instance=sitl_instance(), workdir=Path(tempfile.mkdtemp()))
+    # At speed-up 1: the vehicle's upload timeout (8 s without an item) runs on the simulation's clock and MAVProxy
+    # answers on the wall's, so at speed-up 10 a MAVProxy held up for 0.8 s on a loaded machine lost its upload
+    # ("Mission upload timeout", seen in CI) where a real boat would have waited 8 s.
+    sim = ardupilot.start(21.83, 112.663, speedup=1, instance=sitl_instance(), workdir=Path(tempfile.mkdtemp()))
     gcs_port, local_port = free_udp_port(), free_udp_port()
     bridge = subprocess.Popen([sys.executable, "-m", "usvmission", "bridge", "--connect", sim.url,
                                "--out", f"udpout:127.0.0.1:{gcs_port}", "--local", f"udpin:127.0.0.1:{local_port}"],

@@ -188,8 +188,9 @@ def add_commands(sub: Any) -> None:
                    help="cross lines (tie lines for the sonar's quality control) at this spacing, square to the main "
                         "lines, sailed after them and reported apart (default 0: none)")
     p.add_argument("--perimeter", action="store_true",
-                   help="sail the edge of the area's navigable water first, a turn radius inside the clearance, so "
-                        "the band the lines' ends leave is surveyed too (default: off)")
+                   help="sail the edge of the area's navigable water first: rings half a line spacing inside the "
+                        "clearance and a spacing apart, enough to cover two turn radii, so the band the lines' ends "
+                        "leave for their turns is surveyed too (default: off)")
     p.add_argument("--overlap", type=float, default=0.1,
                    help="share of a swath overlapping its neighbour's, with --swath-angle-deg (default 0.1)")
     p.add_argument("--heading-deg", default="auto",

@@ -147,29 +147,28 @@ def potential_hazards(env: EnvironmentModel, xy: FloatArray) -> int:
     """
     grid = env.grid
     nrows, ncols = grid.shape
-    found_r, found_c = [], []
-    for p, q in zip(xy[:-1], xy[1:]):
-        rows, cols = segment_cells(grid, p[0], p[1], q[0], q[1])
-        keep = (rows >= -1) & (rows <= nrows) & (cols >= -1) & (cols <= ncols)
-        rows, cols = rows[keep], cols[keep]
-        found_r.append(rows)
-        found_c.append(cols)
-        if isinstance(grid, HexGrid):  # only a touched cell with an unnavigable neighbour (eq. 2 n > 0) adds one
-            on = (rows >= 0) & (rows < nrows) & (cols >= 0) & (cols < ncols)
-            near = ~on
-            near[on] = env.blocked_neighbours[rows[on], cols[on]] > 0
-            rows, cols = rows[near], cols[near]
-        for parity in (0, 1):
-            sel = (rows & 1) == parity
-            if isinstance(grid, HexGrid):
-                offs = ODD_ROW_NEIGHBOURS if parity else EVEN_ROW_NEIGHBOURS
-            else:
-                offs = SQUARE8
-            for dr, dc in offs:
-                found_r.append(np.clip(rows[sel] + dr, -1, nrows))
-                found_c.append(np.clip(cols[sel] + dc, -1, ncols))
-    if not found_r:
+    if len(xy) < 2:
         return 0
+    cells = [segment_cells(grid, p[0], p[1], q[0], q[1]) for p, q in zip(xy[:-1], xy[1:])]
+    rows = np.concatenate([c[0] for c in cells]).astype(np.int64, copy=False)
+    cols = np.concatenate([c[1] for c in cells]).astype(np.int64, copy=False)
+    keep = (rows >= -1) & (rows <= nrows) & (cols >= -1) & (cols <= ncols)
+    rows, cols = rows[keep], cols[keep]
+    found_r, found_c = [rows], [cols]
+    if isinstance(grid, HexGrid):  # only a touched cell with an unnavigable neighbour (eq. 2 n > 0) adds one
+        on = (rows >= 0) & (rows < nrows) & (cols >= 0) & (cols < ncols)
+        near = ~on
+        near[on] = env.blocked_neighbours[rows[on], cols[on]] > 0
+        rows, cols = rows[near], cols[near]
+    for parity in (0, 1):
+        sel = (rows & 1) == parity
+        if isinstance(grid, HexGrid):
+            offs = ODD_ROW_NEIGHBOURS if parity else EVEN_ROW_NEIGHBOURS
+        else:
+            offs = SQUARE8
+        for dr, dc in offs:
+            found_r.append(np.clip(rows[sel] + dr, -1, nrows))
+            found_c.append(np.clip(cols[sel] + dc, -1, ncols))
     r = np.concatenate(found_r)
     c = np.concatenate(found_c)
     key = np.unique((r + 1) * (ncols + 2) + (c + 1))  # padded index: off-grid neighbours stay distinct
@@ -278,8 +277,10 @@ def plan_route(
 
 
 def route_between(model: Model, s: Anchor, g: Anchor, method: Method = "guided", smooth: bool = True,
-                  smooth_params: SmoothParams = SmoothParams(), t0: float | None = None) -> Route:
-    """The route between two anchored points: the grid's search where it connects them, else the exact corridor."""
+                  smooth_params: SmoothParams = SmoothParams(), t0: float | None = None, turns: bool = True) -> Route:
+    """The route between two anchored points: the grid's search where it connects them, else the exact corridor;
+    without ``turns``, no turn geometry (:func:`route_turns`) is worked out (a caller judging the waypoints as
+    sailed itself: a survey's transits, half its time on a reef field)."""
     t0 = time.perf_counter() if t0 is None else t0
     names = (s.name, g.name)
     blocked: NoPathError | None = None
@@ -289,15 +290,17 @@ def route_between(model: Model, s: Anchor, g: Anchor, method: Method = "guided",
         except NoPathError as exc:
             blocked = exc
         else:
-            return route_from_path(model, path, s, g, method, smooth, smooth_params, search_s=time.perf_counter() - t0)
+            return route_from_path(model, path, s, g, method, smooth, smooth_params, search_s=time.perf_counter() - t0,
+                                   turns=turns)
     if model.exact is None:
         raise blocked or NoPathError(*names, "a point's cell touches unnavigable area (use a smaller hex side)")
-    return corridor_route(model, s, g, method)
+    return corridor_route(model, s, g, method, turns)
 
 
-def corridor_route(model: Model, s: Anchor, g: Anchor, method: str = "guided") -> Route:
+def corridor_route(model: Model, s: Anchor, g: Anchor, method: str = "guided", turns: bool = True) -> Route:
     """
-    The route along the exact corridor of the navigable water, where the grid's cells block it.
+    The route along the exact corridor of the navigable water, where the grid's cells block it (with its turns'
+    geometry where ``turns``).
 
     Raises
     ------
@@ -319,7 +322,7 @@ def corridor_route(model: Model, s: Anchor, g: Anchor, method: str = "guided") -
     pitch = math.sqrt(3.0) * model.grid.side if isinstance(model.grid, HexGrid) else model.grid.side
     empty = np.empty(0, dtype=np.int64)
     path = GridPath(empty, empty, length / pitch, 0, 0, elapsed)
-    return _finish(model, path, xy, xy, method, (s.name, g.name), elapsed, 0.0, s.berth_m + g.berth_m, True)
+    return _finish(model, path, xy, xy, method, (s.name, g.name), elapsed, 0.0, s.berth_m + g.berth_m, turns)
 
 
 def least_penalised(model: Model, exact: ExactWater, a: FloatArray, b: FloatArray, core: FloatArray) -> FloatArray:
@@ -388,9 +391,10 @@ def _enclosed(model: Model, exact: ExactWater, s: Anchor, g: Anchor, a: FloatArr
 def route_from_path(
     model: Model, path: GridPath, start: Anchor | tuple[float, float], goal: Anchor | tuple[float, float],
     method: str, smooth: bool = True, smooth_params: SmoothParams = SmoothParams(),
-    names: tuple[str, str] = ("start", "goal"), search_s: float | None = None,
+    names: tuple[str, str] = ("start", "goal"), search_s: float | None = None, turns: bool = True,
 ) -> Route:
-    """Smooth a searched cell path, join each point's lead to it, and add its turns and metrics."""
+    """Smooth a searched cell path, join each point's lead to it, and add its turns (smoothed, where ``turns``) and
+    metrics."""
     t1 = time.perf_counter()
     env = model.env
     s = start if isinstance(start, Anchor) else _direct(model, names[0], start)
@@ -412,7 +416,7 @@ def route_from_path(
             xy = _shortcut_ends(checker_for(model), xy, len(s.lead) - 1, len(g.lead) - 1)
     search_time = path.time_s if search_s is None else search_s
     return _finish(model, path, pts, xy, method, (s.name, g.name), search_time, time.perf_counter() - t1,
-                   s.berth_m + g.berth_m, smooth)
+                   s.berth_m + g.berth_m, smooth and turns)
 
 
 def _direct(model: Model, name: str, latlon: tuple[float, float]) -> Anchor:

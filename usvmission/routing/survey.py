@@ -19,6 +19,7 @@ Coverage is the share of the navigable water inside the polygon lying within hal
 from __future__ import annotations
 
 import math
+from collections import deque
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from typing import Any
@@ -88,9 +89,9 @@ class SurveyParams:
         Cross lines (tie lines for the sonar's quality control) at this spacing, square to the main lines and
         sailed after them, reported apart (0: none; not with contour lines).
     perimeter
-        Sail the edge of the area's navigable water first (:func:`perimeter_rings`): a ring a turn radius inside
-        the clearance, its corners rounded to the turn radius, so the band the parallel lines' ends leave is
-        surveyed too.
+        Sail the edge of the area's navigable water first (:func:`perimeter_rings`): rings half a spacing inside
+        the clearance and a spacing apart, enough to cover two turn radii from the edge, their corners rounded to
+        the turn radius, so the band the parallel lines' ends leave for their turns is surveyed too.
     """
 
     line_spacing_m: float = 0.0
@@ -442,139 +443,158 @@ def plan_survey(model: Model, name: str, polygon_latlon: AreaLatLon, params: Sur
         pieces = [*pieces, *lay_lines(laying, params.cross_spacing_m, (heading + 90.0) % 180.0)]
     n_cross = len(pieces)
     if params.perimeter:  # the edge of the water first
-        pieces = [*pieces, *perimeter_rings(region, rmin)]
+        pieces = [*pieces, *perimeter_rings(region, rmin, spacing)]
     if start_latlon is None:  # begun where the first piece sailed begins (a ring, if any, is sailed first)
         here = pieces[n_cross if len(pieces) > n_cross else order[0] if order is not None else 0][0]
-    kinds: list[str] = []  # per line laid: "main", "cross" or "perimeter"
-    todo = list(range(len(pieces)))
-    path: list[FloatArray] = [here]
-    lines: list[FloatArray] = []
-    line_m = transit_m = 0.0
-    skipped = 0
-    turns = 0
-    trimmed = unfit = laid = 0
-    ran_out = False
-    v = model.vessel
-    sail = SailParams(v.cruise_speed_mps, v.min_turn_radius_m, v.arrived_radius_m)
-    water = model.area.water
-    shapely.prepare(water)
-    fitting = not contour and adaptive is None  # straight parallel lines; the others' turns are judged by `check`
-    marks: list[tuple[int, int]] = []
-    entry_index, entry_m = 0, 0.0
-    total = len(pieces)
-    before: tuple[Any, ...] | None = None  # the state before the last line was laid, to leave it out again
-    rolled_back = False
-    dead_ends = 0
     routes: dict[bytes, FloatArray | None] = {}  # the router's ways found in this survey, by their ends
-    while todo:
-        if progress is not None:
-            progress(total - len(todo), total)
-        main_left = [k for k in todo if k < n_main]
-        rims_left = [k for k in todo if k >= n_cross]
-        if rims_left:
-            candidates = rims_left
-        elif main_left:
-            candidates = [order[len(order) - len(main_left)]] if order is not None else main_left
-        else:
-            candidates = todo
-        ends = sorted((float(np.hypot(*(pieces[k][e] - here))), k, e) for k in candidates
-                      for e in (range(len(pieces[k]) - 1) if k >= n_cross else (0, -1)))
-        prev = (np.array(path[-2:]) if ran_out else lines[-1]) if lines else None
-        # the path sailed before prev (path ends with prev), to where the boat settles on it
-        lead_up = np.array(path[max(0, len(path) - len(prev) - LEAD_UP_POINTS):len(path) - len(prev) + 1]) \
-            if prev is not None and len(path) > len(prev) else None
-        join: Join | None = None
-        unfit_tried: list[tuple[Join, int]] = []  # the reachable pieces no turn fits, nearest first
-        # the nearest pieces by the shortest turns; where none fits, by the Dubins loops too
-        for loops in (False, True) if fitting and lines else (False,):
-            for _, k, e in (ends[:JOIN_ENDS] if fitting and lines else ends[:1]):
-                if k not in todo:  # its other end was tried
-                    continue
-                piece = _oriented(pieces[k], e, closed=k >= n_cross)
-                tried = join_piece(model, prev if fitting else None, here, piece, sail, params.lead_in_m, loops, lead_up,
-                                   routes)
-                if tried is None:  # no way there from here
-                    todo.remove(k)
-                    skipped += 1
-                elif tried.fits:
-                    join = tried
-                    break
-                else:
-                    unfit_tried.append((tried, k))
-            if join is not None or not unfit_tried:
-                break
-        # where no turn fits: the nearest piece whose join, sailed, keeps to the free water (only the clearance
-        # cut), else the nearest, which grounds
-        fallback = unfit_tried[0] if join is None and unfit_tried else None
-        grounds = fallback is not None and fitting and prev is not None
-        if grounds:
-            assert prev is not None
-            for tried, k in unfit_tried:
-                if not _grounds(model, prev, tried, sail, lead_up):
-                    fallback, grounds = (tried, k), False
-                    break
-        if grounds and not ran_out:
-            # a line into a corner too narrow to turn in: its end pulled back farther, to where a turn fits
-            assert prev is not None
-            for f in DEAD_END_STEPS:
-                cut = f * max(rmin, 1.0)
-                if cut >= _length(prev) - 1.0:
-                    break
-                shorter = _trim(prev, cut, end=True)
-                for _, k, e in ends[:JOIN_ENDS]:
-                    if k in todo:
-                        piece = _oriented(pieces[k], e, closed=k >= n_cross)
-                        tried = join_piece(model, shorter, shorter[-1], piece, sail, params.lead_in_m, True, lead_up,
-                                           routes)
-                        if tried is not None and tried.fits:
-                            join = replace(tried, cut_end=tried.cut_end + cut)
-                            break
-                if join is not None:
-                    break
-        if join is None and grounds and before is not None and not rolled_back:
-            # nor that: the line is left out (a short one in a corner, say) and the way on sought from the last
-            path, lines, marks, kinds = list(before[0]), list(before[1]), list(before[2]), list(before[3])
-            here, ran_out, transit_m, trimmed, laid, turns, entry_index, entry_m = before[4:]
-            before, rolled_back = None, True
-            dead_ends += 1
-            continue
-        if join is None and fallback is not None:  # no turn into the nearest pieces fits: the nearest, said
-            join, k = fallback
-            unfit += 1
-        if join is None:
-            continue
-        rolled_back = rolled_back and not join.fits
-        todo.remove(k)
-        before = (list(path), list(lines), list(marks), list(kinds), here, ran_out, transit_m, trimmed, laid, turns,
-                  entry_index, entry_m)
-        piece, leg, lead = join.piece, join.leg, join.lead
-        if join.cut_end > 0 or join.cut_start > 0:
-            trimmed += 1
-            if ran_out:  # after a run-out the boat turns at its end: shorten that, not the line
-                path[-1] = leg[0]
+    left_out: set[int] = set()  # pieces whose way out, sailed whole, grounded in an earlier attempt
+    start_xy = here
+    for attempt in range(MAX_REPLANS + 1):
+        here = start_xy
+        kinds: list[str] = []  # per line laid: "main", "cross" or "perimeter"
+        todo = [k for k in range(len(pieces)) if k not in left_out]
+        sailed_k: list[int] = []  # per line laid, its piece
+        path: list[FloatArray] = [here]
+        lines: list[FloatArray] = []
+        line_m = transit_m = 0.0
+        skipped = 0
+        turns = 0
+        trimmed = unfit = laid = 0
+        ran_out = False
+        v = model.vessel
+        sail = SailParams(v.cruise_speed_mps, v.min_turn_radius_m, v.arrived_radius_m)
+        water = model.area.water
+        shapely.prepare(water)
+        fitting = not contour and adaptive is None  # straight parallel lines; the others' turns are judged by `check`
+        marks: list[tuple[int, int]] = []
+        entry_index, entry_m = 0, 0.0
+        total = len(pieces)
+        # the states before the last lines were laid, to leave them out again, latest last
+        befores: deque[tuple[Any, ...]] = deque(maxlen=MAX_LEFT_OUT)
+        dead_ends = 0
+        while todo:
+            if progress is not None:
+                progress(total - len(todo), total)
+            main_left = [k for k in todo if k < n_main]
+            rims_left = [k for k in todo if k >= n_cross]
+            if rims_left:
+                candidates = rims_left
+            elif main_left:
+                candidates = [order[len(order) - len(main_left)]] if order is not None else main_left
             else:
-                lines[-1] = _trim(prev, join.cut_end, end=True)  # type: ignore[arg-type]
-                path[len(path) - (len(prev) - 1):] = list(lines[-1][1:])  # type: ignore[arg-type]
-                marks[-1] = (marks[-1][0], len(path) - 1)
-        laid += join.planned
-        b = piece[-1]
-        transit_m += float(np.hypot(*np.diff(leg, axis=0).T).sum()) if len(leg) > 1 else 0.0
-        path.extend(leg[1:])
-        if not lines and start_latlon is not None:  # the way from the start ends here (at the run-in, if one)
-            entry_index = len(path) - 1 - (1 if lead is not None else 0)
-            entry_m = float(np.hypot(*np.diff(np.array(path[:entry_index + 1]), axis=0).T).sum())
-        path.extend(piece[1:])
-        marks.append((len(path) - len(piece), len(path) - 1))
-        lines.append(np.array(piece))
-        kinds.append("main" if k < n_main else "cross" if k < n_cross else "perimeter")
-        turns += 1
-        here = b
-        out_point = _lead_in(model, b, piece[-2], params.run_out_m)  # the run-in's rule, past the line's end
-        ran_out = out_point is not None
-        if out_point is not None:
-            path.append(out_point)
-            transit_m += params.run_out_m
-            here = out_point
+                candidates = todo
+            ends = sorted((float(np.hypot(*(pieces[k][e] - here))), k, e) for k in candidates
+                          for e in (range(len(pieces[k]) - 1) if k >= n_cross else (0, -1)))
+            prev = (np.array(path[-2:]) if ran_out else lines[-1]) if lines else None
+            # the path sailed before prev (path ends with prev), to where the boat settles on it
+            lead_up = np.array(path[max(0, len(path) - len(prev) - LEAD_UP_POINTS):len(path) - len(prev) + 1]) \
+                if prev is not None and len(path) > len(prev) else None
+            join: Join | None = None
+            unfit_tried: list[tuple[Join, int]] = []  # the reachable pieces no turn fits, nearest first
+            # the nearest pieces by the shortest turns; where none fits, by the Dubins loops too
+            for loops in (False, True) if fitting and lines else (False,):
+                for _, k, e in (ends[:JOIN_ENDS] if fitting and lines else ends[:1]):
+                    if k not in todo:  # its other end was tried
+                        continue
+                    piece = _oriented(pieces[k], e, closed=k >= n_cross)
+                    tried = join_piece(model, prev if fitting else None, here, piece, sail, params.lead_in_m, loops, lead_up,
+                                       routes)
+                    if tried is None:  # no way there from here
+                        todo.remove(k)
+                        skipped += 1
+                    elif tried.fits:
+                        join = tried
+                        break
+                    else:
+                        unfit_tried.append((tried, k))
+                if join is not None or not unfit_tried:
+                    break
+            # where no turn fits: the nearest piece whose join, sailed, keeps to the free water (only the clearance
+            # cut), else the nearest, which grounds
+            fallback = unfit_tried[0] if join is None and unfit_tried else None
+            grounds = fallback is not None and fitting and prev is not None
+            if grounds:
+                assert prev is not None
+                for tried, k in unfit_tried:
+                    if not _grounds(model, prev, tried, sail, lead_up):
+                        fallback, grounds = (tried, k), False
+                        break
+            if grounds and not ran_out:
+                # a line into a corner too narrow to turn in: its end pulled back farther, to where a turn fits
+                assert prev is not None
+                for f in DEAD_END_STEPS:
+                    cut = f * max(rmin, 1.0)
+                    if cut >= _length(prev) - 1.0:
+                        break
+                    shorter = _trim(prev, cut, end=True)
+                    for _, k, e in ends[:JOIN_ENDS]:
+                        if k in todo:
+                            piece = _oriented(pieces[k], e, closed=k >= n_cross)
+                            tried = join_piece(model, shorter, shorter[-1], piece, sail, params.lead_in_m, True, lead_up,
+                                               routes)
+                            if tried is not None and tried.fits:
+                                join = replace(tried, cut_end=tried.cut_end + cut)
+                                break
+                    if join is not None:
+                        break
+            if join is None and grounds and befores:
+                # nor that: the line is left out (a short one in a corner, say) and the way on sought from the one
+                # before; where that grounds too, it is left out as well (a corner line whose way out was found to
+                # ground only after the line laid from it was left out)
+                before = befores.pop()
+                path, lines, marks, kinds = list(before[0]), list(before[1]), list(before[2]), list(before[3])
+                here, ran_out, transit_m, trimmed, laid, turns, entry_index, entry_m, sailed_k = before[4:]
+                sailed_k = list(sailed_k)
+                dead_ends += 1
+                continue
+            if join is None and fallback is not None:  # no turn into the nearest pieces fits: the nearest, said
+                join, k = fallback
+                unfit += 1
+            if join is None:
+                continue
+            todo.remove(k)
+            befores.append((list(path), list(lines), list(marks), list(kinds), here, ran_out, transit_m, trimmed, laid,
+                            turns, entry_index, entry_m, list(sailed_k)))
+            piece, leg, lead = join.piece, join.leg, join.lead
+            if join.cut_end > 0 or join.cut_start > 0:
+                trimmed += 1
+                if ran_out:  # after a run-out the boat turns at its end: shorten that, not the line
+                    path[-1] = leg[0]
+                else:
+                    lines[-1] = _trim(prev, join.cut_end, end=True)  # type: ignore[arg-type]
+                    path[len(path) - (len(prev) - 1):] = list(lines[-1][1:])  # type: ignore[arg-type]
+                    marks[-1] = (marks[-1][0], len(path) - 1)
+            laid += join.planned
+            b = piece[-1]
+            transit_m += float(np.hypot(*np.diff(leg, axis=0).T).sum()) if len(leg) > 1 else 0.0
+            path.extend(leg[1:])
+            if not lines and start_latlon is not None:  # the way from the start ends here (at the run-in, if one)
+                entry_index = len(path) - 1 - (1 if lead is not None else 0)
+                entry_m = float(np.hypot(*np.diff(np.array(path[:entry_index + 1]), axis=0).T).sum())
+            path.extend(piece[1:])
+            marks.append((len(path) - len(piece), len(path) - 1))
+            lines.append(np.array(piece))
+            kinds.append("main" if k < n_main else "cross" if k < n_cross else "perimeter")
+            sailed_k.append(k)
+            turns += 1
+            here = b
+            out_point = _lead_in(model, b, piece[-2], params.run_out_m)  # the run-in's rule, past the line's end
+            ran_out = out_point is not None
+            if out_point is not None:
+                path.append(out_point)
+                transit_m += params.run_out_m
+                here = out_point
+        if not fitting or not lines or model.exact is None or attempt == MAX_REPLANS:
+            break
+        # the whole path sailed: where it leaves the free water (a turn judged alone, after a short line, can), the
+        # line before each place is left out and the survey laid again
+        grounded = places_sailed_out(np.array(path), sail, model.exact.free)
+        if not grounded:
+            break
+        for place in grounded:
+            j = max([i for i, (a, _) in enumerate(marks) if a <= place[0]], default=0)
+            left_out.add(sailed_k[j])
+    dead_ends += len(left_out)
     if not lines:
         raise SurveyError(f"survey {name!r}: no line of the area can be reached from the start")
     if fitting:  # the whole path sailed: a turn judged alone can still leave the water after a short line
@@ -716,6 +736,14 @@ MAX_STRAIGHT_BEND_DEG = 150.0
 LEAD_UP_POINTS = 40
 
 
+#: At most this many lines in a row are left out, the last first, where the way on from each grounds (see
+#: ``DEAD_END_STEPS``).
+MAX_LEFT_OUT = 3
+
+#: How many times a survey is laid again, each time without the lines after which its whole path, sailed,
+#: left the free water.
+MAX_REPLANS = 3
+
 #: Piece ends tried, nearest first, for a join that fits (both ends of a piece count), before the nearest is
 #: joined by one that does not.
 JOIN_ENDS = 8
@@ -795,22 +823,36 @@ def join_piece(model: Model, prev: FloatArray | None, here: FloatArray, piece: F
     return Join(piece, leg, lead, cut_end, cut_start, turn is not None, fits)
 
 
-def perimeter_rings(region: shapely.Geometry, turn_radius_m: float) -> list[FloatArray]:
+def perimeter_rings(region: shapely.Geometry, turn_radius_m: float, spacing_m: float) -> list[FloatArray]:
     """
-    The rings a boat can sail round the edge of ``region`` (the navigable water, its clearance kept): every
-    boundary, outer and islands', moved a turn radius and a metre inside and opened by the turn radius, so the
-    ring bends no tighter than the turn radius round a corner of land as round a corner of water (both are arcs
-    of at least that radius), simplified to half a metre. Rings shorter than a turn circle are left out.
+    The rings a boat sails round the edge of ``region`` (the navigable water, its clearance kept), as a field's
+    headland passes: every boundary, outer and islands', moved half a spacing inside (the first ring's swath
+    reaches the edge), then one spacing farther for each next ring, as many as cover two turn radii from the edge
+    (:func:`perimeter_count`: the band a turn between neighbouring lines reaches beyond their ends, which the
+    lines leave). Each is opened by the turn radius, so it rounds a corner of water at that radius; round a
+    corner of land it may bend tighter, where the boat's wider turn takes it off the land, not onto it.
+    Simplified to half a metre; rings shorter than a turn circle are left out.
     """
     r = max(turn_radius_m, 1.0)
-    inner = shapely.buffer(shapely.buffer(region, -(2 * r + 1.0), quad_segs=8), r, quad_segs=8)
     rings: list[FloatArray] = []
-    for poly in shapely.get_parts(inner):
-        for ring in (shapely.get_exterior_ring(poly), *shapely.get_interior_ring(poly, np.arange(shapely.get_num_interior_rings(poly)))):
-            xy = shapely.get_coordinates(shapely.simplify(ring, 0.5))
-            if len(xy) >= 4 and float(shapely.length(ring)) >= 2 * math.pi * r:
-                rings.append(xy)
+    for k in range(perimeter_count(turn_radius_m, spacing_m)):
+        inset = spacing_m / 2 + k * spacing_m
+        inner = shapely.buffer(shapely.buffer(region, -(inset + r), quad_segs=8), r, quad_segs=8)
+        for poly in shapely.get_parts(inner):
+            for ring in (shapely.get_exterior_ring(poly),
+                         *shapely.get_interior_ring(poly, np.arange(shapely.get_num_interior_rings(poly)))):
+                xy = shapely.get_coordinates(shapely.simplify(ring, 0.5))
+                if len(xy) >= 4 and float(shapely.length(ring)) >= 2 * math.pi * r:
+                    rings.append(xy)
     return rings
+
+
+def perimeter_count(turn_radius_m: float, spacing_m: float) -> int:
+    """How many perimeter rings :func:`perimeter_rings` lays: enough to cover two turn radii from the edge (the
+    reach of a turn between lines a spacing apart, beyond their ends: 46 m at 20 m spacing and a 20 m radius),
+    at least one. Measured on the four bench areas at 20 m: one ring (then laid a turn radius in) covered
+    90.8-98.1 % of the navigable water, two 97.2-99.7 %, three 97.7-99.9 % for 7 % more path."""
+    return max(1, round(2 * max(turn_radius_m, 1.0) / spacing_m))
 
 
 def _oriented(piece: FloatArray, e: int, closed: bool) -> FloatArray:
@@ -1016,7 +1058,7 @@ def _transit(model: Model, p: FloatArray, q: FloatArray,
     try:
         s = anchor_point(model, "transit start", float(lat[0]), float(lon[0]))
         g = anchor_point(model, "transit goal", float(lat[1]), float(lon[1]))
-        xy = route_between(model, s, g).xy
+        xy = route_between(model, s, g, turns=False).xy  # its turns are judged as sailed here
     except (NoPathError, PlanningError):
         xy = None
     if routes is not None:
