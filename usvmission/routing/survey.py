@@ -448,6 +448,22 @@ def plan_survey(model: Model, name: str, polygon_latlon: AreaLatLon, params: Sur
         here = pieces[n_cross if len(pieces) > n_cross else order[0] if order is not None else 0][0]
     routes: dict[bytes, FloatArray | None] = {}  # the router's ways found in this survey, by their ends
     left_out: set[int] = set()  # pieces whose way out, sailed whole, grounded in an earlier attempt
+    v = model.vessel
+    sail = SailParams(v.cruise_speed_mps, v.min_turn_radius_m, v.arrived_radius_m)
+    water = model.area.water
+    shapely.prepare(water)
+    fitting = not contour and adaptive is None  # straight parallel lines; the others' turns are judged by `check`
+    joins: dict[tuple[object, ...], Join | None] = {}  # the joins tried, by what they were tried from and into
+
+    def joined(prev: FloatArray | None, here: FloatArray, piece: FloatArray, loops: bool,
+               lead_up: FloatArray | None) -> Join | None:
+        """:func:`join_piece`, each asked once: a survey laid again (``left_out``) asks the same until it parts
+        from the last attempt."""
+        key = tuple(None if a is None else a.tobytes() for a in (prev, here, piece, lead_up)) + (loops,)
+        if key not in joins:
+            joins[key] = join_piece(model, prev, here, piece, sail, params.lead_in_m, loops, lead_up, routes)
+        return joins[key]
+
     start_xy = here
     for attempt in range(MAX_REPLANS + 1):
         here = start_xy
@@ -461,11 +477,6 @@ def plan_survey(model: Model, name: str, polygon_latlon: AreaLatLon, params: Sur
         turns = 0
         trimmed = unfit = laid = 0
         ran_out = False
-        v = model.vessel
-        sail = SailParams(v.cruise_speed_mps, v.min_turn_radius_m, v.arrived_radius_m)
-        water = model.area.water
-        shapely.prepare(water)
-        fitting = not contour and adaptive is None  # straight parallel lines; the others' turns are judged by `check`
         marks: list[tuple[int, int]] = []
         entry_index, entry_m = 0, 0.0
         total = len(pieces)
@@ -497,8 +508,7 @@ def plan_survey(model: Model, name: str, polygon_latlon: AreaLatLon, params: Sur
                     if k not in todo:  # its other end was tried
                         continue
                     piece = _oriented(pieces[k], e, closed=k >= n_cross)
-                    tried = join_piece(model, prev if fitting else None, here, piece, sail, params.lead_in_m, loops, lead_up,
-                                       routes)
+                    tried = joined(prev if fitting else None, here, piece, loops, lead_up)
                     if tried is None:  # no way there from here
                         todo.remove(k)
                         skipped += 1
@@ -530,8 +540,7 @@ def plan_survey(model: Model, name: str, polygon_latlon: AreaLatLon, params: Sur
                     for _, k, e in ends[:JOIN_ENDS]:
                         if k in todo:
                             piece = _oriented(pieces[k], e, closed=k >= n_cross)
-                            tried = join_piece(model, shorter, shorter[-1], piece, sail, params.lead_in_m, True, lead_up,
-                                               routes)
+                            tried = joined(shorter, shorter[-1], piece, True, lead_up)
                             if tried is not None and tried.fits:
                                 join = replace(tried, cut_end=tried.cut_end + cut)
                                 break
