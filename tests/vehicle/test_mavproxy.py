@@ -6,6 +6,7 @@ is what MAVProxy's ``wp list`` reads back; both keep their heartbeats and see ea
 
 from __future__ import annotations
 
+import re
 import shutil
 import subprocess
 import sys
@@ -54,6 +55,16 @@ class MavProxy:
             time.sleep(0.2)
         raise AssertionError(f"MAVProxy never printed {words!r}; it printed: ...{self.text()[-1500:]}")
 
+    def wait_for_pattern(self, pattern: str, timeout_s: float = 30.0, after: int = 0) -> str:
+        """The console's text once ``pattern`` (a regular expression) is in it after ``after``."""
+        end = time.monotonic() + timeout_s
+        while time.monotonic() < end:
+            text = self.text()
+            if re.search(pattern, text[after:]):
+                return text
+            time.sleep(0.2)
+        raise AssertionError(f"MAVProxy never printed {pattern!r}; it printed: ...{self.text()[-1500:]}")
+
     def close(self) -> None:
         try:
             self.send("exit")
@@ -88,11 +99,22 @@ def test_mavproxy_and_usvmission_share_the_real_vehicle_through_the_bridge(tmp_p
     ours = f"udpout:127.0.0.1:{local_port}"
     try:
         mp.wait_for("online system 1", 60)
-        mp.wait_for("parameters", 60)  # MAVProxy has fetched the vehicle's parameters through the bridge
-        # 1. MAVProxy uploads our .waypoints; usvmission downloads exactly that
-        mark = len(mp.text())
-        mp.send(f"wp load {PAPER_WAYPOINTS}")
-        mp.wait_for("Sent all", 60, after=mark)
+        # MAVProxy has fetched the vehicle's parameters through the bridge ("Received 1283 parameters (ftp)"), and
+        # the vehicle has booted (out of INITIALISING: at speed-up 1 MAVProxy fetches them while it boots)
+        mp.wait_for_pattern(r"Received \d+ parameters", 120)
+        mp.wait_for("Mode MANUAL", 120)
+        # 1. MAVProxy uploads our .waypoints; usvmission downloads exactly that. A vehicle still booting refuses
+        #    it ("Only 0 items are supported", NO_SPACE: mavlink-facts 7.1), as it refused MAVProxy in CI when the
+        #    test loaded it as soon as the parameters came: loaded again, as its operator would
+        for _ in range(10):
+            mark = len(mp.text())
+            mp.send(f"wp load {PAPER_WAYPOINTS}")
+            said = mp.wait_for_pattern("Sent all|NO_SPACE", 60, after=mark)
+            if "Sent all" in said[mark:]:
+                break
+            time.sleep(3.0)
+        else:
+            raise AssertionError("the vehicle refused MAVProxy's upload ten times with NO_SPACE")
         got = tmp_path / "got.plan"
         assert main(["download", "--connect", ours, "-o", str(got)]) == 0
         downloaded = read_mission_file(got)
