@@ -25,7 +25,7 @@ examples: $(STAMP)
 	$(VENV)/bin/usvmission plan missions/paper.toml -o missions/paper
 
 test: $(STAMP)
-	$(PY) -m pytest -q -rs -n 2 --durations=40
+	$(PY) -m pytest -q -rs -n 4 --dist loadgroup --durations=40
 
 bench: $(STAMP)
 	for b in bench/bench_*.py; do $(PY) $$b || exit 1; done

@@ -2,12 +2,17 @@
 
 from __future__ import annotations
 
-import itertools
 import os
 import tempfile
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
+
+# no deadline on any property test: a timing is not a property (one example took 313 ms against hypothesis's default
+# 200 ms under a second test run's load, and the test failed as "flaky"); timings are bench/'s
+settings.register_profile("usvmission", deadline=None)
+settings.load_profile("usvmission")
 
 ROOT = Path(__file__).resolve().parent.parent
 SHARED_CHARTS = ROOT.parent / "shared" / "charts"
@@ -71,11 +76,48 @@ def ardurover() -> Path:
     pytest.skip(f"no ardurover: set ARDUROVER or put ArduPilot's SITL in {SHARED_SITL} (usvmission never downloads it)")
 
 
-_INSTANCES = itertools.count()
+#: Where each SITL instance number is taken (a lock file each), for every test run on this machine.
+SITL_LOCKS = Path(tempfile.gettempdir()) / f"usvmission-sitl-{os.getuid()}"
+_TAKEN: list[int] = []  # the open lock files of the instances this process took: held until it ends
 
 
 def sitl_instance() -> int:
-    """A SITL instance number (``-I``) no other test in this run uses: each pytest worker has its own 40."""
-    worker = os.environ.get("PYTEST_XDIST_WORKER", "gw0")
-    w = int(worker[2:]) if worker.startswith("gw") and worker[2:].isdigit() else 0
-    return 1 + 40 * w + next(_INSTANCES) % 40
+    """
+    A SITL instance number (``-I``) no other test uses, in this run or in another run beside it (two `make test` at
+    once had each worker gwN take the same numbers): each number is taken with an exclusive lock on its file in
+    :data:`SITL_LOCKS`, held until this process ends, and only while its TCP port 5760+10*I is free.
+    """
+    import fcntl
+    import socket
+
+    SITL_LOCKS.mkdir(exist_ok=True)
+    for instance in range(1, 250):
+        fd = os.open(SITL_LOCKS / f"{instance}.lock", os.O_CREAT | os.O_RDWR, 0o600)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+                s.bind(("127.0.0.1", 5760 + 10 * instance))
+        except OSError:
+            os.close(fd)
+            continue
+        _TAKEN.append(fd)
+        return instance
+    raise RuntimeError(f"every SITL instance number 1-249 is taken (locks in {SITL_LOCKS})")
+
+
+#: Real-SITL tests run in this many xdist groups (``--dist loadgroup``, as `make test` runs): never more of them at
+#: once, however many workers, as each SITL and the commands around it keep a core busy (with four workers and no
+#: groups three of them failed under that load in one rehearsal of three).
+SITL_GROUPS = 2
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """
+    The real-SITL tests first (they are the longest, and a long test begun last keeps one worker busy after the
+    others are done), each in one of :data:`SITL_GROUPS` groups taken in turn; every other test keeps its place.
+    """
+    real = [it for it in items if it.get_closest_marker("ardupilot") is not None]
+    for k, item in enumerate(real):
+        item.add_marker(pytest.mark.xdist_group(f"ardupilot-{k % SITL_GROUPS}"))
+    rest = [it for it in items if it.get_closest_marker("ardupilot") is None]
+    items[:] = real + rest

@@ -169,7 +169,7 @@ def test_vehicle_refusals_and_rejections(capsys, tmp_path: Path) -> None:  # typ
         assert "stores at most 10 fence items" in line and "keeps its current mission" in line
         line = run(capsys, ["start", "--connect", url, "--ready-timeout-s", "2"])
         assert line.startswith("error: StartRefused: ") and "holds no mission" in line
-        line = run(capsys, ["monitor", "--connect", url, "--until-complete", "--timeout-s", "1"])
+        line = run(capsys, ["monitor", "--connect", url, "--until-complete", "--timeout-s", "20"])  # 1 s: no heartbeat yet, loaded
         assert line.startswith("error: MonitorError: ") and "holds no mission to monitor" in line
         assert main(["upload", "--connect", url, str(near)]) == 0
         line = run(capsys, ["start", "--connect", url, "--plan", str(near), "--ready-timeout-s", "1.5"])

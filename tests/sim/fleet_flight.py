@@ -24,9 +24,9 @@ from tests.conftest import DEMO_CHART, ROOT, sitl_instance
 #: status once, sensors and RC not at all (at speed-up 10 the full streams of three boats starved the ground side).
 RADIO_STREAMS = {"SR1_RAW_SENS": 0.0, "SR1_EXT_STAT": 1.0, "SR1_RC_CHAN": 0.0, "SR1_RAW_CTRL": 0.0, "SR1_POSITION": 2.0,
                  "SR1_EXTRA1": 1.0, "SR1_EXTRA2": 1.0, "SR1_EXTRA3": 1.0, "SR1_ADSB": 0.0}
-#: The monitors' ``--stall-s`` (vehicle seconds): they follow before the boats start, and at speed-up 10 the default
-#: minute of vehicle time is 6 s of wall time while the other monitors come up.
-STALL_S = 600.0
+#: The monitors' ``--stall-s`` (vehicle seconds): they follow before the boats start, and the starts, given together
+#: beside a second test run, took more than 600 s of vehicle time at speed-up 8 (75 s of wall time).
+STALL_S = 2400.0
 #: MAV_MISSION_STATE_COMPLETE in MISSION_CURRENT.mission_state.
 MISSION_STATE_COMPLETE = 5
 
@@ -152,10 +152,25 @@ def finished(proc: subprocess.Popen, timeout_s: float) -> tuple[int, str, str]: 
     return proc.returncode, out, err
 
 
+def speed_up(sysid: int, speedup: float) -> bytes:
+    """
+    PARAM_SET SIM_SPEEDUP, as bytes for a SITL's SERIAL0: the simulation runs ``speedup`` times real time from then
+    on. The vehicle's 8 s mission-upload timeout runs on the simulation's clock: at speed-up 8 from the start it was
+    1 s of wall time, and an upload under a second test run's load was refused (MAV_MISSION_ERROR).
+    """
+    from pymavlink.dialects.v20 import ardupilotmega as mav2
+
+    enc = mav2.MAVLink(None, srcSystem=254, srcComponent=190)
+    msg = enc.param_set_encode(sysid, 1, b"SIM_SPEEDUP", float(speedup), mav2.MAV_PARAM_TYPE_REAL32)
+    return bytes(msg.pack(enc))
+
+
 def fly(boats: list[Boat], workdir: Path, speedup: float, flight_timeout_s: float = 900.0,
         mavproxy: bool = False) -> Flight:
-    """Fly ``boats`` to the end (see the module), with ``mavproxy`` MAVProxy behind the bridge too; each step's
-    failure is in :attr:`Flight.failures`."""
+    """Fly ``boats`` to the end (see the module), with ``mavproxy`` MAVProxy behind the bridge too (until it has
+    detected every boat, before the boats start: it took 60 % of a core through a three-boat flight, and the bridge
+    then goes on sending to a ground station that has gone, as when an operator closes one); each step's failure is
+    in :attr:`Flight.failures`."""
     from usvmission.sim import ardupilot
     from usvmission.sim.demo import free_udp_port
 
@@ -185,7 +200,7 @@ def fly(boats: list[Boat], workdir: Path, speedup: float, flight_timeout_s: floa
 
     try:
         for b in boats:
-            sim = ardupilot.start(b.lat_deg, b.lon_deg, speedup=speedup, instance=sitl_instance(),
+            sim = ardupilot.start(b.lat_deg, b.lon_deg, speedup=1.0, instance=sitl_instance(),
                                   workdir=workdir / f"sitl-{b.name}", serial1=f"udpclient:127.0.0.1:{radio}",
                                   params={"SYSID_THISMAV": float(b.sysid), **RADIO_STREAMS})
             sitls.append(sim)
@@ -193,6 +208,17 @@ def fly(boats: list[Boat], workdir: Path, speedup: float, flight_timeout_s: floa
         for b in boats:  # one after another, each by its sysid, read back and verified
             if not step(f"upload {b.name}", usvmission("upload", str(b.plan), "--connect", link, "--sysid", str(b.sysid),
                                                        "--set-params", "--timeout-s", "60"), 240):
+                return flight
+        if proxy is not None:  # MAVProxy has seen every boat by now; closed, it frees its core for the flight
+            try:
+                for b in boats:
+                    proxy.wait_for(f"Detected vehicle {b.sysid}:1", timeout_s=60)
+            except AssertionError as e:
+                flight.failures.append(str(e))
+            flight.mavproxy_text = proxy.text()
+            proxy.close()
+            proxy = None
+            if flight.failures:
                 return flight
         for b in boats:
             monitors.append(usvmission("monitor", "--connect", link, "--sysid", str(b.sysid), "--until-complete",
@@ -209,9 +235,12 @@ def fly(boats: list[Boat], workdir: Path, speedup: float, flight_timeout_s: floa
             time.sleep(0.2)
         for b, proc, r in zip(boats, monitors, records):
             if not r.exists():
-                flight.failures.append(f"monitor {b.name} kept no record within 120 s (exit {proc.poll()})")
+                said = finished(proc, 5)[2][-1500:] if proc.poll() is not None else ""
+                flight.failures.append(f"monitor {b.name} kept no record within 120 s (exit {proc.poll()}) {said}")
         if flight.failures:
             return flight
+        for b, drain in zip(boats, drains):  # sped up only now: booted, uploaded and followed at real speed
+            drain.sendall(speed_up(b.sysid, speedup))
         def start(b: Boat) -> Any:
             return usvmission("start", "--connect", link, "--sysid", str(b.sysid), "--plan", str(b.plan),
                               "--timeout-s", "60")

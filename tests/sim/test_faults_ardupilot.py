@@ -288,7 +288,11 @@ def test_a_reboot_mid_mission_is_said_once_and_monitor_reconnects(tmp_path: Path
             done = run(*step)
             assert done.returncode == 0, done.stderr
         mon = usvmission("monitor", "--connect", sim.url, "--until-complete", "--track", str(track))
-        time.sleep(8.0)
+        end = time.monotonic() + 120  # until the track holds positions from before the reboot (8 s of sleep was a
+        while time.monotonic() < end and mon.poll() is None:  # single point under a second test run's load)
+            if track.exists() and len(json.loads(track.read_text())["features"][0]["geometry"]["coordinates"]) > 5:
+                break
+            time.sleep(0.2)
         result, second = force_reboot(sim, second)
         assert result == MavResult.ACCEPTED
         before = json.loads(track.read_text())["features"][0]["geometry"]["coordinates"]

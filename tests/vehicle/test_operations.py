@@ -97,17 +97,17 @@ def test_monitor_of_a_mission_never_started_says_so() -> None:
 def test_monitor_has_no_wall_deadline_at_real_speed() -> None:
     """
     A mission at real speed that lasts longer than the (shortened) deadline completes: --until-complete has
-    none. The old monitor failed every mission longer than its 600 s here; the deadline is cut to 3 s instead.
+    none. The old monitor failed every mission longer than its 600 s here; the deadline is cut to 2 s instead.
     """
     vehicle, port = start_boat(speedup=1)
     items = (MissionItem(0, MavFrame.GLOBAL_INT, MavCmd.NAV_WAYPOINT, x=218300000, y=1126630000),
-             MissionItem(1, MavFrame.GLOBAL_RELATIVE_ALT_INT, MavCmd.NAV_WAYPOINT, x=218301000, y=1126630000),
-             MissionItem(2, MavFrame.GLOBAL_RELATIVE_ALT_INT, MavCmd.NAV_WAYPOINT, x=218301000, y=1126631200))
+             MissionItem(1, MavFrame.GLOBAL_RELATIVE_ALT_INT, MavCmd.NAV_WAYPOINT, x=218300500, y=1126630000),
+             MissionItem(2, MavFrame.GLOBAL_RELATIVE_ALT_INT, MavCmd.NAV_WAYPOINT, x=218300500, y=1126630600))
     try:
         with ready(port, items) as link:
             start_mission(link)
-            result = monitor_mission(link, timeout_s=3, until_complete=True)
-        assert result.completed and result.wall_s > 3 and result.reached == [1, 2] and result.waypoints == 2
+            result = monitor_mission(link, timeout_s=2, until_complete=True)
+        assert result.completed and result.wall_s > 2 and result.reached == [1, 2] and result.waypoints == 2
     finally:
         vehicle.stop()
 

@@ -57,11 +57,25 @@ def test_upload_to_mavsdk_server(mission) -> None:  # type: ignore[no-untyped-de
 
 
 LOSS = dict(drop=0.2, duplicate=0.05, reorder=0.05)
+SEEDS = (0, 1, 2)
 
 
-@pytest.mark.parametrize("seed", [0, 1, 2])
-def test_upload_to_mavsdk_server_through_lossy_relay(mission, seed: int) -> None:  # type: ignore[no-untyped-def]
-    """Default settings, the paper's whole mission, through a relay that drops 20 %, duplicates and reorders: verified."""
+def each_seed_at_once(upload, mission) -> None:  # type: ignore[no-untyped-def]
+    """
+    ``upload(mission, seed)`` for every seed at once, each on its own thread with its own vehicle and relay (a lossy
+    transfer mostly waits on timeouts: one after another, the three took 2.3 minutes of a test run); any failure is
+    raised, naming its seed.
+    """
+    from concurrent.futures import ThreadPoolExecutor
+
+    with ThreadPoolExecutor(len(SEEDS)) as pool:
+        futures = {seed: pool.submit(upload, mission, seed) for seed in SEEDS}
+    for seed, future in futures.items():
+        if (error := future.exception()) is not None:
+            raise AssertionError(f"seed {seed}: {error!r}") from error
+
+
+def upload_to_mavsdk_through_lossy_relay(mission, seed: int) -> None:  # type: ignore[no-untyped-def]
     from tests.mavsdk_peer import MavsdkPeers
     from usvmission.sim.relay import Loss, LossyRelay
 
@@ -79,9 +93,13 @@ def test_upload_to_mavsdk_server_through_lossy_relay(mission, seed: int) -> None
         peers.close()
 
 
-@pytest.mark.parametrize("seed", [0, 1, 2])
-def test_upload_to_simulated_boat_through_lossy_relay(mission, seed: int) -> None:  # type: ignore[no-untyped-def]
-    """The same to the simulated ArduPilot boat, booting and streaming MISSION_CURRENT/STATUSTEXT at 10 Hz."""
+def test_upload_to_mavsdk_server_through_lossy_relay(mission) -> None:  # type: ignore[no-untyped-def]
+    """Default settings, the paper's whole mission, through a relay that drops 20 %, duplicates and reorders: verified,
+    for three seeds of the loss at once."""
+    each_seed_at_once(upload_to_mavsdk_through_lossy_relay, mission)
+
+
+def upload_to_simulated_boat_through_lossy_relay(mission, seed: int) -> None:  # type: ignore[no-untyped-def]
     from tests.simboat import start_boat
     from usvmission.sim.relay import Loss, LossyRelay
 
@@ -98,3 +116,8 @@ def test_upload_to_simulated_boat_through_lossy_relay(mission, seed: int) -> Non
     finally:
         relay.close()
         vehicle.stop()
+
+
+def test_upload_to_simulated_boat_through_lossy_relay(mission) -> None:  # type: ignore[no-untyped-def]
+    """The same to the simulated ArduPilot boat, booting and streaming MISSION_CURRENT/STATUSTEXT at 10 Hz."""
+    each_seed_at_once(upload_to_simulated_boat_through_lossy_relay, mission)
